@@ -1,0 +1,3 @@
+from critera.cli import main
+
+main()

@@ -1,0 +1,116 @@
+"""The built-in functions of criteria and MAPLE files (SPEC §4.1).
+
+``BUILTIN_FUNCTIONS`` is a list of :class:`critera.plugin.specs.DSLFunction`;
+:mod:`critera.builtin.functions` registers it through the plugin hook.  Every
+``build`` returns an expression whose head the compiler knows (Max, Min, Abs,
+Pow, exp, log, sin, cos, tan, atan), so none needs ``point``/``interval``.
+
+``build`` may raise :class:`DSLValueError`; the parser reports its message at
+the function's name.  Powers go through :func:`checked_pow`, which refuses
+exponents that would make sympy compute astronomically large exact numbers
+(``9^9^9`` would otherwise hang).
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping
+
+import sympy
+
+from critera.plugin.specs import DSLFunction
+
+#: Largest |exponent| accepted when the exponent is a rational number.
+MAX_EXPONENT = 10_000
+#: Largest size (bits of numerator plus denominator) of an exact number.
+MAX_NUMBER_BITS = 100_000
+
+
+class DSLValueError(ValueError):
+    """A user-facing problem found while building an expression."""
+
+
+def number_bits(expr) -> int:
+    """A cheap estimate of the bits of the exact numbers at the top of ``expr``."""
+    if expr.is_Rational:
+        return int(expr.p).bit_length() + int(expr.q).bit_length()
+    if expr.is_Pow:
+        base, exp = expr.args
+        if base.is_Rational and exp.is_Rational:
+            return int(number_bits(base) * abs(exp))
+        return 0
+    if expr.is_Mul:
+        return sum(number_bits(a) for a in expr.args)
+    return 0
+
+
+def checked_pow(base, exponent):
+    """``base ** exponent``, refusing powers sympy could not evaluate in reasonable time."""
+    if exponent.is_Rational:
+        if abs(exponent) > MAX_EXPONENT:
+            raise DSLValueError(
+                f"the exponent {exponent} is too large (at most {MAX_EXPONENT} in absolute value)"
+            )
+        bits = number_bits(base)
+        if bits and bits * abs(exponent) > MAX_NUMBER_BITS:
+            raise DSLValueError(
+                "this power is too large to compute exactly "
+                f"(more than {MAX_NUMBER_BITS} bits)"
+            )
+        if exponent.q > MAX_EXPONENT and bits:
+            raise DSLValueError(
+                f"the exponent {exponent} has too large a denominator for a numeric base"
+            )
+    return sympy.Pow(base, exponent)
+
+
+def _sqr(x):
+    return checked_pow(x, sympy.Integer(2))
+
+
+def _pow(x, n):
+    return checked_pow(x, n)
+
+
+def _sqrt(x):
+    return checked_pow(x, sympy.Rational(1, 2))
+
+
+BUILTIN_FUNCTIONS: list[DSLFunction] = [
+    DSLFunction("Max", 1, None, lambda *a: sympy.Max(*a),
+                "the largest of its arguments", aliases=("max",)),
+    DSLFunction("Min", 1, None, lambda *a: sympy.Min(*a),
+                "the smallest of its arguments", aliases=("min",)),
+    DSLFunction("abs", 1, 1, sympy.Abs, "absolute value"),
+    DSLFunction("sqrt", 1, 1, _sqrt, "square root"),
+    DSLFunction("sqr", 1, 1, _sqr, "square, sqr(x) = x^2"),
+    DSLFunction("exp", 1, 1, sympy.exp, "exponential"),
+    DSLFunction("log", 1, 1, sympy.log, "natural logarithm", aliases=("ln",)),
+    DSLFunction("sin", 1, 1, sympy.sin, "sine (radians)"),
+    DSLFunction("cos", 1, 1, sympy.cos, "cosine (radians)"),
+    DSLFunction("tan", 1, 1, sympy.tan, "tangent (radians)"),
+    DSLFunction("atan", 1, 1, sympy.atan, "arc tangent (radians)"),
+    DSLFunction("pow", 2, 2, _pow, "power, pow(x, n) = x^n"),
+]
+
+
+def function_table(functions: Iterable[DSLFunction] | Mapping[str, DSLFunction] | None = None
+                   ) -> dict[str, DSLFunction]:
+    """name or alias -> DSLFunction, from a list of records or a mapping.
+
+    ``None`` gives the built-in functions.  A mapping's own keys are kept and
+    the records' aliases added where free.
+    """
+    if functions is None:
+        functions = BUILTIN_FUNCTIONS
+    out: dict[str, DSLFunction] = {}
+    if isinstance(functions, Mapping):
+        out.update(functions)
+        records = list(functions.values())
+    else:
+        records = list(functions)
+        for f in records:
+            out.setdefault(f.name, f)
+    for f in records:
+        for a in f.aliases:
+            out.setdefault(a, f)
+    return out

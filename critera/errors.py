@@ -1,0 +1,101 @@
+"""The one error type for bad user input, and the rendering of it.
+
+Every file the user gives (criteria, MAPLE, robot TOML, problem TOML, …) reports
+its problems as :class:`InputError`.  The message reads::
+
+    FILE:LINE:COL: what is wrong
+        offending source line
+              ^
+
+The CLI prints ``str(error)`` to stderr and exits with code 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from typing import Iterable
+
+
+class CriteraError(Exception):
+    """Base class of critera's own errors."""
+
+
+@dataclass
+class SourceLocation:
+    """A place in a user file: 1-based line and column, with the file's text."""
+
+    filename: str
+    line: int | None = None
+    column: int | None = None
+    text: str | None = None  # the whole file text, to show the offending line
+
+    def source_line(self) -> str | None:
+        if self.text is None or self.line is None:
+            return None
+        lines = self.text.splitlines()
+        if 1 <= self.line <= len(lines):
+            return lines[self.line - 1]
+        return None
+
+
+class InputError(CriteraError):
+    """Bad user input: a file, line, column, message, the source line and a caret.
+
+    ``filename`` may be ``"<string>"`` for expressions that do not come from a
+    file.  ``line``/``column`` are 1-based; either may be ``None`` when the
+    problem concerns the whole file (for example a missing file).
+    """
+
+    exit_code = 2
+
+    def __init__(
+        self,
+        message: str,
+        filename: str | None = None,
+        line: int | None = None,
+        column: int | None = None,
+        text: str | None = None,
+        source_line: str | None = None,
+    ):
+        self.message = message
+        self.filename = filename
+        self.line = line
+        self.column = column
+        self.text = text
+        if source_line is None and text is not None and line is not None:
+            lines = text.splitlines()
+            if 1 <= line <= len(lines):
+                source_line = lines[line - 1]
+        self.source_line = source_line
+        super().__init__(self.render())
+
+    def render(self) -> str:
+        where = self.filename or "<input>"
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.column is not None:
+                where += f":{self.column}"
+        out = f"{where}: {self.message}"
+        if self.source_line is not None:
+            src = self.source_line.expandtabs(1).rstrip("\n")
+            out += "\n    " + src
+            if self.column is not None:
+                col = max(1, min(self.column, len(src) + 1))
+                out += "\n    " + " " * (col - 1) + "^"
+        return out
+
+    def __str__(self) -> str:  # keep in sync if attributes are edited
+        return self.render()
+
+
+def closest(name: str, candidates: Iterable[str]) -> str | None:
+    """The candidate closest to ``name`` (for 'did you mean …?' hints), or None."""
+    matches = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return matches[0] if matches else None
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str:
+    """' (did you mean 'X'?)' or '' — appended to unknown-name messages."""
+    best = closest(name, candidates)
+    return f" (did you mean '{best}'?)" if best else ""

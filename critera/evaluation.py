@@ -1,0 +1,147 @@
+"""Evaluating a problem's criterion and constraints, at points and over boxes.
+
+:class:`ProblemFunctions` compiles, once per problem, the criterion, the tool
+path (for trajectories) and the wrench, and builds the kinematic contexts the
+quantities and constraints read.  It sees the plugins only through the
+registry.  Point mode gives float arrays; interval mode gives enclosures that
+contain the point values at every (T, φ) of each box.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from critera.intervals.compile import compile_expression
+from critera.kinematics import POSE_NAMES, WRENCH_NAMES, IntervalContext, PointContext
+from critera.plugin.manager import Registry, get_registry
+
+PATH_NAMES = ("x", "y", "z", "psi", "theta")
+
+
+class _QuantityEnv(Mapping):
+    """Lazy mapping name -> quantity value for one context (computed once)."""
+
+    def __init__(self, registry: Registry, ctx, mode: str):
+        self._reg, self._ctx, self._mode, self._cache = registry, ctx, mode, {}
+
+    def __getitem__(self, name):
+        if name not in self._cache:
+            q = self._reg.quantities[name]
+            self._cache[name] = q.point(self._ctx) if self._mode == "point" else q.interval(self._ctx)
+        return self._cache[name]
+
+    def __iter__(self):
+        return iter(self._reg.quantities)
+
+    def __len__(self):
+        return len(self._reg.quantities)
+
+
+@dataclass
+class PointEvaluation:
+    """Everything ``critera eval`` shows for one pose."""
+
+    T: float
+    pose: dict
+    wrench: np.ndarray
+    rho: np.ndarray
+    det: float
+    tau: np.ndarray
+    criterion: float
+    constraints: dict  # name -> (satisfied: bool, explanation: str)
+
+
+class ProblemFunctions:
+    """Compiled criterion, path and wrench of a problem, and context builders."""
+
+    def __init__(self, problem, registry: Registry | None = None, backend: str | None = None):
+        self.problem = problem
+        self.registry = registry or get_registry()
+        self.backend = self.registry.backend(backend or getattr(problem, "backend", "numpy"))
+        funcs = self.registry.function_table()
+        self.criterion = compile_expression(problem.criterion.expr, funcs)
+        if problem.trajectory is not None:
+            self.path = {k: compile_expression(problem.trajectory.exprs[k], funcs) for k in PATH_NAMES}
+        else:
+            self.path = None
+        self.wrench = [compile_expression(problem.wrench.exprs[k], funcs) for k in WRENCH_NAMES]
+        self.constraints = [c for c in self.registry.constraints.values() if c.enabled(problem)]
+
+    # -- points ---------------------------------------------------------------
+    def partial_pose_point(self, T) -> dict:
+        T = np.atleast_1d(np.asarray(T, dtype=float))
+        if self.path is None:
+            pp = self.problem.pose
+            return {k: np.full(T.shape, float(getattr(pp, k))) for k in PATH_NAMES}
+        return {k: np.broadcast_to(self.path[k].point({"T": T}), T.shape).astype(float)
+                for k in PATH_NAMES}
+
+    def point_context(self, phi, T=None) -> PointContext:
+        """Point kinematics at the poses (T, φ) (arrays broadcast together)."""
+        if T is None:
+            T = self.problem.trajectory.T0 if self.problem.trajectory is not None else 0.0
+        phi, T = np.broadcast_arrays(np.atleast_1d(np.asarray(phi, float)),
+                                     np.atleast_1d(np.asarray(T, float)))
+        pose = self.partial_pose_point(T)
+        pose["phi"] = phi
+        env = dict(pose, T=T)
+        W = np.stack([np.broadcast_to(w.point(env), T.shape).astype(float) for w in self.wrench],
+                     axis=-1)
+        return PointContext(self.problem.robot, pose, W, T, self.problem.det_min, self.problem)
+
+    def criterion_point(self, ctx: PointContext) -> np.ndarray:
+        out = self.criterion.point(_QuantityEnv(self.registry, ctx, "point"))
+        return np.broadcast_to(np.asarray(out, float), (ctx.n,))
+
+    def feasible_point(self, ctx: PointContext) -> np.ndarray:
+        ok = np.ones(ctx.n, dtype=bool)
+        for c in self.constraints:
+            ok &= np.asarray(c.point(ctx), dtype=bool)
+        return ok
+
+    def evaluate(self, phi: float, T: float | None = None) -> PointEvaluation:
+        ctx = self.point_context(phi, T)
+        crit = float(self.criterion_point(ctx)[0])
+        cons = {}
+        for c in self.constraints:
+            ok = bool(np.asarray(c.point(ctx))[0])
+            cons[c.name] = (ok, "" if ok else c.explain(ctx, 0))
+        return PointEvaluation(
+            T=float(ctx.T[0]),
+            pose={k: float(ctx.pose[k][0]) for k in POSE_NAMES},
+            wrench=ctx.wrench[0].copy(),
+            rho=ctx.rho[0].copy(),
+            det=float(ctx.det[0]),
+            tau=ctx.tau[0].copy(),
+            criterion=crit,
+            constraints=cons,
+        )
+
+    # -- boxes ----------------------------------------------------------------
+    def interval_context(self, phi, T) -> IntervalContext:
+        """Interval kinematics over boxes φ × T (intervals of shape (n,))."""
+        B = self.backend
+        n = phi.shape[0]
+        if self.path is None:
+            pp = self.problem.pose
+            pose = {k: B.interval(np.full(n, float(getattr(pp, k))), np.full(n, float(getattr(pp, k))))
+                    for k in PATH_NAMES}
+        else:
+            pose = {k: _bcast(B, self.path[k].interval({"T": T}, B), n) for k in PATH_NAMES}
+        pose["phi"] = phi
+        env = dict(pose, T=T)
+        W = [_bcast(B, w.interval(env, B), n) for w in self.wrench]
+        return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min, self.problem)
+
+    def criterion_interval(self, ictx: IntervalContext):
+        out = self.criterion.interval(_QuantityEnv(self.registry, ictx, "interval"), self.backend)
+        return _bcast(self.backend, out, ictx.n)
+
+
+def _bcast(B, iv, n):
+    lo = np.broadcast_to(np.asarray(iv.lo, float), (n,))
+    hi = np.broadcast_to(np.asarray(iv.hi, float), (n,))
+    return B.interval(lo.copy(), hi.copy())

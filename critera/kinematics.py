@@ -1,0 +1,299 @@
+"""Hexapod kinematics and statics: point values and interval enclosures.
+
+Conventions (SPEC §1): ``R = Rz(ψ)·Rx(θ)·Rz(φ)``; ``CB_i = R·b_i``;
+``AB_i = C + CB_i − A_i``; ``ρ_i = |AB_i|``; row i of the semi-inverse
+Jacobian ``M`` is ``(AB_i, CB_i × AB_i)``; statics ``Mᵀσ = W``, ``τ_i = ρ_i σ_i``.
+
+Both contexts are vectorised over ``n`` poses / boxes and compute each
+intermediate once, on first use (quantity plugins read them from the context).
+
+The interval context relies on one identity: with ``Q = Rz(ψ)·Rx(θ)`` and the
+columns ``q1, q2, q3`` of ``Q``, ``CB_i = cos φ·a_i + sin φ·b_i + c_i`` where
+``a_i = bx q1 + by q2``, ``b_i = bx q2 − by q1``, ``c_i = bz q3``.  Every entry
+of ``M`` and every ``ρ_i²`` is then of the form ``α cos φ + β sin φ + γ`` and is
+enclosed through the ``r·cos(φ − β)`` form (near-exact in φ).
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import Any, Mapping
+
+import numpy as np
+
+POSE_NAMES = ("x", "y", "z", "psi", "theta", "phi")
+WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+
+
+def rotation_matrices(psi, theta, phi) -> np.ndarray:
+    """``Rz(ψ)·Rx(θ)·Rz(φ)`` for arrays of angles, shape ``(n, 3, 3)``."""
+    psi, theta, phi = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (psi, theta, phi)))
+    cp, sp = np.cos(psi), np.sin(psi)
+    ct, st = np.cos(theta), np.sin(theta)
+    cf, sf = np.cos(phi), np.sin(phi)
+    R = np.empty(psi.shape + (3, 3))
+    R[..., 0, 0] = cp * cf - sp * ct * sf
+    R[..., 0, 1] = -cp * sf - sp * ct * cf
+    R[..., 0, 2] = sp * st
+    R[..., 1, 0] = sp * cf + cp * ct * sf
+    R[..., 1, 1] = -sp * sf + cp * ct * cf
+    R[..., 1, 2] = -cp * st
+    R[..., 2, 0] = st * sf
+    R[..., 2, 1] = st * cf
+    R[..., 2, 2] = ct
+    return R
+
+
+class PointContext:
+    """Point kinematics of ``n`` poses of one robot (float arrays).
+
+    ``pose`` maps x, y, z, psi, theta, phi to arrays broadcastable to ``(n,)``
+    (angles in radians); ``wrench`` is ``(n, 6)`` or ``(6,)`` in the order
+    Fx Fy Fz Mx My Mz; ``T`` the times (for time-dependent criteria).
+    """
+
+    def __init__(self, robot, pose: Mapping[str, Any], wrench, T=0.0, det_min: float = 0.0,
+                 problem=None):
+        arrays = [np.asarray(pose[k], dtype=float) for k in POSE_NAMES]
+        arrays.append(np.asarray(T, dtype=float))
+        *pose_arrays, T_arr = np.broadcast_arrays(*[np.atleast_1d(a) for a in arrays])
+        self.robot = robot
+        self.pose = dict(zip(POSE_NAMES, pose_arrays))
+        self.T = T_arr
+        self.n = T_arr.shape[0]
+        self.wrench = np.broadcast_to(np.asarray(wrench, dtype=float), (self.n, 6))
+        self.det_min = float(det_min)
+        self.problem = problem
+        self._cache: dict[str, np.ndarray] = {}
+
+    @cached_property
+    def R(self) -> np.ndarray:
+        return rotation_matrices(self.pose["psi"], self.pose["theta"], self.pose["phi"])
+
+    @cached_property
+    def C(self) -> np.ndarray:
+        return np.stack([self.pose["x"], self.pose["y"], self.pose["z"]], axis=-1)  # (n,3)
+
+    @cached_property
+    def CB(self) -> np.ndarray:
+        """``R·b_i``, shape ``(n, 6, 3)``."""
+        return np.einsum("njk,ik->nij", self.R, self.robot.platform)
+
+    @cached_property
+    def AB(self) -> np.ndarray:
+        """Leg vectors ``C + R·b_i − A_i``, shape ``(n, 6, 3)``."""
+        return self.C[:, None, :] + self.CB - self.robot.base[None, :, :]
+
+    @cached_property
+    def rho(self) -> np.ndarray:
+        """Leg lengths, shape ``(n, 6)``."""
+        return np.linalg.norm(self.AB, axis=-1)
+
+    @cached_property
+    def M(self) -> np.ndarray:
+        """Semi-inverse Jacobian, rows ``(AB_i, CB_i × AB_i)``, shape ``(n, 6, 6)``."""
+        return np.concatenate([self.AB, np.cross(self.CB, self.AB)], axis=-1)
+
+    @cached_property
+    def det(self) -> np.ndarray:
+        return np.linalg.det(self.M)
+
+    @cached_property
+    def sigma(self) -> np.ndarray:
+        """Solution of ``Mᵀσ = W`` (nan where M is singular)."""
+        Mt = np.swapaxes(self.M, -1, -2)
+        out = np.full((self.n, 6), np.nan)
+        ok = np.abs(self.det) > 0
+        if ok.any():
+            out[ok] = np.linalg.solve(Mt[ok], self.wrench[ok][..., None])[..., 0]
+        return out
+
+    @cached_property
+    def tau(self) -> np.ndarray:
+        """Leg forces ``τ_i = ρ_i σ_i`` balancing the wrench, shape ``(n, 6)``."""
+        return self.rho * self.sigma
+
+
+class IntervalContext:
+    """Interval enclosures of the kinematics over ``n`` boxes.
+
+    ``pose`` maps x, y, z, psi, theta to intervals of shape ``(n,)`` or ``(1,)``
+    (a fixed partial pose is given once and broadcast) and phi to intervals of
+    shape ``(n,)``; ``wrench`` is a list of six intervals ``(n,)``; ``T`` an
+    interval ``(n,)``.  Every cached property *contains* the value of the same
+    quantity of :class:`PointContext` at every pose of each box.  Arrays over
+    legs have shape ``(n, 6)`` (row = box, column = leg): the six legs are
+    evaluated together, one array operation per formula.
+    """
+
+    def __init__(self, robot, pose: Mapping[str, Any], wrench, T, backend, det_min: float = 0.0,
+                 problem=None):
+        self.robot = robot
+        self.B = backend
+        self.pose = dict(pose)
+        self.T = T
+        self.wrench = list(wrench)
+        self.det_min = float(det_min)
+        self.problem = problem
+        self.n = self.pose["phi"].shape[0]
+
+    def _col(self, iv):
+        """An interval of shape (m,) as a column (m, 1) to broadcast against legs."""
+        return iv.reshape((-1, 1))
+
+    @cached_property
+    def _coeffs(self):
+        """Vectors a, b, c (``CB = cos φ a + sin φ b + c``) and ``D = C − A``.
+
+        Each is a 3-tuple of intervals of shape (m, 6), m = 1 or n.
+        """
+        B = self.B
+        psi, theta = self._col(self.pose["psi"]), self._col(self.pose["theta"])
+        cp, sp, ct, st = B.cos(psi), B.sin(psi), B.cos(theta), B.sin(theta)
+        # columns of Q = Rz(psi) Rx(theta): q1 = (cp, sp, 0), q2 = (-sp ct, cp ct, st),
+        # q3 = (sp st, -cp st, ct)
+        q1 = (cp, sp, None)
+        q2 = (-(sp * ct), cp * ct, st)
+        q3 = (sp * st, -(cp * st), ct)
+        bx, by, bz = (self.robot.platform[:, k].astype(float) for k in range(3))
+        a = tuple(_lin(q1[k], bx, q2[k], by) for k in range(3))
+        b = tuple(_lin(q2[k], bx, q1[k], -by) for k in range(3))
+        c = tuple(_lin(q3[k], bz, None, by) for k in range(3))
+        A = self.robot.base.astype(float)
+        D = tuple(self._col(self.pose[name]) - A[:, k] for k, name in enumerate(("x", "y", "z")))
+        return a, b, c, D
+
+    def _trig(self, alpha, beta, gamma):
+        """Enclosure of ``alpha cos φ + beta sin φ + gamma`` over the φ boxes, (n, 6)."""
+        B = self.B
+        zero = B.constant(0)
+        if alpha is None and beta is None:
+            out = B.interval(np.zeros((self.n, 6)), np.zeros((self.n, 6)))
+        else:
+            out = B.acos_bsin(zero if alpha is None else alpha, zero if beta is None else beta,
+                              self._col(self.pose["phi"]))
+        return out if gamma is None else out + gamma
+
+    @cached_property
+    def CB(self):
+        """``CB_i`` components: 3 intervals (n, 6)."""
+        a, b, c, _ = self._coeffs
+        return tuple(self._trig(a[k], b[k], c[k]) for k in range(3))
+
+    @cached_property
+    def rho2_coeffs(self):
+        """``(U, V, W)`` with ``ρ_i² = U cos φ + V sin φ + W``: intervals (m, 6), m = 1 or n."""
+        a, b, c, D = self._coeffs
+        U = _dot(D, a) * 2.0
+        V = _dot(D, b) * 2.0
+        P = tuple(self.B.interval(col, col) for col in self.robot.platform.astype(float).T)
+        W = _dot(D, D) + _dot(P, P)
+        cD = _dot(D, c)
+        if cD is not None:
+            W = W + cD * 2.0
+        return U, V, W
+
+    @cached_property
+    def rho2(self):
+        """``ρ_i²`` as an interval (n, 6), via ``U cos φ + V sin φ + W``."""
+        return self._trig(*self.rho2_coeffs)
+
+    @cached_property
+    def rho(self):
+        return self.B.sqrt(self.rho2)
+
+    @cached_property
+    def M_columns(self):
+        """The six columns of M as intervals (n, 6) (row = leg).
+
+        Row i: ``AB_i = cos φ a + sin φ b + (c + D)`` and
+        ``CB_i × AB_i = CB_i × D_i = cos φ (a×D) + sin φ (b×D) + c×D``.
+        """
+        a, b, c, D = self._coeffs
+        ab = [self._trig(a[k], b[k], D[k] if c[k] is None else c[k] + D[k]) for k in range(3)]
+        axD, bxD, cxD = _cross(a, D), _cross(b, D), _cross(c, D)
+        mom = [self._trig(axD[k], bxD[k], cxD[k]) for k in range(3)]
+        return ab + mom
+
+    @cached_property
+    def M_arrays(self):
+        """``(lo, hi)`` arrays of M, shape ``(n, 6, 6)``."""
+        cols = self.M_columns
+        lo = np.stack([np.broadcast_to(c.lo, (self.n, 6)) for c in cols], axis=-1)
+        hi = np.stack([np.broadcast_to(c.hi, (self.n, 6)) for c in cols], axis=-1)
+        return lo, hi
+
+    @cached_property
+    def det(self):
+        """Rigorous enclosure of det M over each box, shape (n,)."""
+        from critera.intervals.linalg import det_enclosure
+
+        lo, hi = det_enclosure(*self.M_arrays)
+        return self.B.interval(lo, hi)
+
+    @cached_property
+    def _sigma(self):
+        from critera.intervals.linalg import solve_interval_system
+
+        lo, hi = self.M_arrays
+        Wlo = np.stack([np.broadcast_to(w.lo, (self.n,)) for w in self.wrench], axis=-1)
+        Whi = np.stack([np.broadcast_to(w.hi, (self.n,)) for w in self.wrench], axis=-1)
+        return solve_interval_system(np.swapaxes(lo, 1, 2), np.swapaxes(hi, 1, 2), Wlo, Whi)
+
+    @cached_property
+    def sigma(self):
+        """Enclosure of the solution of ``Mᵀσ = W``, (n, 6) (entire where not verified)."""
+        s_lo, s_hi, _ = self._sigma
+        return self.B.interval(s_lo, s_hi)
+
+    @property
+    def sigma_ok(self) -> np.ndarray:
+        """Boxes where the linear-system enclosure was verified (bool (n,))."""
+        return self._sigma[2]
+
+    @cached_property
+    def tau(self):
+        """Enclosures of the leg forces ``τ_i = ρ_i σ_i``, (n, 6)."""
+        return self.rho * self.sigma
+
+
+def _lin(u, cu, v, cv):
+    """``cu·u + cv·v`` for intervals u, v (or None = 0) and exact float arrays cu, cv (6,)."""
+    terms = []
+    if u is not None and np.any(cu != 0.0):
+        terms.append(u * cu)
+    if v is not None and np.any(cv != 0.0):
+        terms.append(v * cv)
+    if not terms:
+        return None
+    return terms[0] if len(terms) == 1 else terms[0] + terms[1]
+
+
+def _dot(u, v):
+    terms = [p * q for p, q in zip(u, v) if p is not None and q is not None]
+    if not terms:
+        return None
+    acc = terms[0]
+    for t in terms[1:]:
+        acc = acc + t
+    return acc
+
+
+def _mul(p, q):
+    return None if p is None or q is None else p * q
+
+
+def _sub(p, q):
+    if q is None:
+        return p
+    if p is None:
+        return -q
+    return p - q
+
+
+def _cross(u, v):
+    return (
+        _sub(_mul(u[1], v[2]), _mul(u[2], v[1])),
+        _sub(_mul(u[2], v[0]), _mul(u[0], v[2])),
+        _sub(_mul(u[0], v[1]), _mul(u[1], v[0])),
+    )

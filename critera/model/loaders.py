@@ -1,0 +1,545 @@
+"""Loaders of problem files (SPEC §4.4) and of the files they reference.
+
+``load_problem(path)`` reads a problem TOML file, resolves the robot, criteria,
+trajectory and wrench files relative to it, and returns a validated
+:class:`~critera.model.problem.Problem`.  Every bad input is an
+:class:`~critera.errors.InputError` naming the file, line and column: problems
+of the TOML file point into it, problems inside a referenced file come from
+the DSL with that file's own position.
+
+``load_criterion``, ``load_trajectory_file``, ``load_wrench_file`` and
+``detect_kind`` are what ``critera check`` uses on single files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import sympy
+
+from critera.errors import InputError, did_you_mean
+from critera.model import problem as pm
+from critera.model.problem import (
+    POSE_NAMES,
+    WRENCH_NAMES,
+    CompareLaw,
+    Criterion,
+    PartialPose,
+    Problem,
+    Trajectory,
+    Wrench,
+    degrees_to_radians,
+    format_number,
+    setting_error,
+)
+from critera.model.robot import Robot, _type_name, check_number, load_robot
+from critera.model.tomlsource import TomlSource, read_text, read_toml
+
+# -- the problem file's vocabulary -------------------------------------------
+
+ROOT_REQUIRED = ("robot", "criterion", "accuracy", "det_min")
+ROOT_OPTIONAL = ("seed", "width_min", "backend")
+ROOT_KEYS = ROOT_REQUIRED + ROOT_OPTIONAL
+TABLES = ("pose", "trajectory", "wrench", "compare")
+POSE_REQUIRED = ("x", "y", "z")
+POSE_KEYS = POSE_REQUIRED + ("psi_deg", "theta_deg")
+TRAJECTORY_KEYS = ("file", "T", "dt", "dt_min")
+WRENCH_KEYS = WRENCH_NAMES + ("file",)
+COMPARE_KEYS = ("phi_deg", "phi", "label")
+
+# names a trajectory file assigns -> canonical pose names
+TRAJECTORY_ALIASES = {"p": "psi", "t": "theta", "psi": "psi", "theta": "theta", "x": "x", "y": "y", "z": "z"}
+
+
+# -- the DSL and the registry -------------------------------------------------
+
+
+def _registry():
+    from critera.plugin.manager import get_registry
+
+    return get_registry()
+
+
+def _symbols(names: tuple[str, ...] | None = None) -> dict[str, sympy.Symbol]:
+    """The registry's symbol table, restricted to the quantities ``names`` (with their aliases)."""
+    table = _registry().symbols()
+    if names is None:
+        return table
+    return {k: s for k, s in table.items() if s.name in names}
+
+
+def _functions() -> dict:
+    return _registry().function_table()
+
+
+# -- single files ---------------------------------------------------------------
+
+
+def load_criterion(path: str | Path) -> Criterion:
+    """Parse a criteria file (SPEC §4.1) with every registered quantity and function."""
+    from critera.dsl import parse_criterion
+
+    filename = str(path)
+    text = read_text(Path(path), "criteria file")
+    parsed = parse_criterion(text, filename, _symbols(), _functions())
+    return Criterion(
+        text=text,
+        expr=parsed.expr,
+        symbols_used=parsed.symbols_used,
+        filename=filename,
+        definitions=dict(getattr(parsed, "definitions", {}) or {}),
+    )
+
+
+def _parse_maple(text: str, filename: str, symbols: dict, required=(), allowed=None, aliases=None):
+    from critera.dsl import parse_maple
+
+    kwargs: dict[str, Any] = {"required": tuple(required), "allowed": allowed}
+    if aliases is not None:
+        kwargs["aliases"] = aliases
+    return parse_maple(text, filename, symbols, _functions(), **kwargs)
+
+
+def load_trajectory_file(path: str | Path) -> Trajectory:
+    """Parse a MAPLE trajectory file: ``x y z p t`` (or ``psi``/``theta``) as functions of T.
+
+    The returned :class:`Trajectory` has the default time range and steps;
+    :func:`load_problem` replaces them with the problem file's.
+    """
+    filename = str(path)
+    text = read_text(Path(path), "trajectory file")
+    parsed = _parse_maple(
+        text,
+        filename,
+        _symbols(("T",)),
+        required=("x", "y", "z", "p", "t"),
+        aliases={"psi": "p", "theta": "t"},
+    )
+    exprs: dict[str, sympy.Expr] = {}
+    for name, expr in parsed.assignments.items():
+        canon = TRAJECTORY_ALIASES.get(name)
+        if canon is not None:
+            exprs[canon] = expr
+    missing = [n for n in POSE_NAMES if n not in exprs]
+    if missing:  # the DSL reports these itself; this guards a differing DSL
+        raise InputError(f"trajectory file does not define {', '.join(missing)}", filename, text=text)
+    return Trajectory(exprs=exprs, filename=filename)
+
+
+def load_wrench_file(path: str | Path) -> Wrench:
+    """Parse a MAPLE wrench file: any of Fx Fy Fz Mx My Mz (missing ones are 0).
+
+    Components may depend on ``T`` and on the pose ``x y z p t f``.
+    """
+    filename = str(path)
+    text = read_text(Path(path), "wrench file")
+    parsed = _parse_maple(
+        text,
+        filename,
+        _symbols(("T",) + POSE_NAMES + ("phi",)),
+    )
+    exprs = {n: sympy.Integer(0) for n in WRENCH_NAMES}
+    for name, expr in parsed.assignments.items():
+        if name in exprs:
+            exprs[name] = expr
+    if not any(n in parsed.assignments for n in WRENCH_NAMES):
+        raise InputError(
+            f"wrench file defines none of {' '.join(WRENCH_NAMES)}", filename, 1 if text.strip() else None, 1, text=text
+        )
+    return Wrench(exprs=exprs, filename=filename)
+
+
+_MAPLE_ASSIGN = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*:=", re.M)
+_TOML_ROBOT_KEY = re.compile(r"^\s*(base|platform)\s*=", re.M)
+
+
+def maple_kind(path: str | Path) -> str:
+    """``"wrench"`` if a MAPLE file assigns any of Fx..Mz, else ``"trajectory"``."""
+    text = read_text(Path(path), "MAPLE file")
+    names = set(_MAPLE_ASSIGN.findall(_strip_comments(text)))
+    return "wrench" if names & set(WRENCH_NAMES) else "trajectory"
+
+
+def _strip_comments(text: str) -> str:
+    return re.sub(r"#[^\n]*", "", text)
+
+
+def detect_kind(path: str | Path) -> str:
+    """``"criteria"``, ``"maple"``, ``"robot"`` or ``"problem"``, by extension then content.
+
+    ``.crit`` is a criteria file, ``.mpl``/``.maple`` a MAPLE file, ``.toml``
+    a robot file when it sets ``base`` or ``platform`` and a problem file
+    otherwise.  Other files: TOML-looking content is classified as above; text
+    whose statements all end in ``:`` or ``;`` after ``name :=`` is MAPLE;
+    anything else is a criteria file.
+    """
+    p = Path(path)
+    ext = p.suffix.lower()
+    if ext == ".crit":
+        return "criteria"
+    if ext in (".mpl", ".maple"):
+        return "maple"
+    text = read_text(p)
+    if ext == ".toml":
+        return "robot" if _TOML_ROBOT_KEY.search(text) else "problem"
+    body = _strip_comments(text)
+    if _TOML_ROBOT_KEY.search(body):
+        return "robot"
+    if re.search(r"^\s*(robot|criterion)\s*=", body, re.M):
+        return "problem"
+    statements = [s.strip() for s in re.split(r"[:;](?!=)", body) if s.strip()]
+    if statements and all(":=" in s for s in statements) and body.rstrip()[-1:] in (":", ";"):
+        return "maple"
+    return "criteria"
+
+
+# -- the problem file -------------------------------------------------------------
+
+
+class _Ctx:
+    """The problem file being read: its path, text and positions."""
+
+    def __init__(self, path: Path, text: str, src: TomlSource):
+        self.path = path
+        self.filename = str(path)
+        self.text = text
+        self.src = src
+
+    def err(self, message: str, pos) -> InputError:
+        return self.src.error(message, self.filename, pos)
+
+    def at_key(self, *path):
+        return self.src.key(path)
+
+    def at_value(self, *path, index=()):
+        return self.src.value(path, index)
+
+    def resolve(self, value: str) -> Path:
+        p = Path(value).expanduser()
+        if not p.is_absolute():
+            p = Path(os.path.normpath(self.path.parent / p))
+        return p
+
+
+def _table_label(table: tuple) -> str:
+    if not table:
+        return "the problem file"
+    if len(table) == 2 and isinstance(table[1], int):
+        return f"[[{table[0]}]] #{table[1] + 1}"
+    return f"[{'.'.join(map(str, table))}]"
+
+
+def _check_keys(ctx: _Ctx, data: dict, table: tuple, allowed: tuple[str, ...], required: tuple[str, ...] = ()):
+    for key in data:
+        if key not in allowed:
+            raise ctx.err(
+                f"unknown key '{key}' in {_table_label(table)}{did_you_mean(key, allowed)}"
+                f" (known keys: {', '.join(allowed)})",
+                ctx.at_key(*table, key),
+            )
+    for key in required:
+        if key not in data:
+            pos = ctx.src.table(table)
+            raise ctx.err(f"missing required key '{key}' in {_table_label(table)}", pos)
+
+
+def _number(ctx: _Ctx, data: dict, table: tuple, key: str, default=None) -> float:
+    if key not in data:
+        return default
+    return check_number(data[key], f"'{key}'", ctx.src, ctx.filename, table + (key,))
+
+
+def _string(ctx: _Ctx, data: dict, table: tuple, key: str) -> str:
+    value = data[key]
+    if not isinstance(value, str):
+        raise ctx.err(f"'{key}' must be a string, got {_type_name(value)}", ctx.at_value(*table, key))
+    return value
+
+
+def _setting(ctx: _Ctx, data: dict, key: str, default=None):
+    if key not in data:
+        return default
+    value = data[key]
+    if key != "seed" and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    err = setting_error(key, value)
+    if err:
+        raise ctx.err(err, ctx.at_value(key))
+    return value
+
+
+def _existing_file(ctx: _Ctx, table: tuple, key: str, what: str) -> Path:
+    value = _string(ctx, _lookup(ctx, table), table, key)
+    path = ctx.resolve(value)
+    if path.is_dir():
+        raise ctx.err(f"{what} '{value}' is a directory, not a file", ctx.at_value(*table, key))
+    if not path.exists():
+        hint = ""
+        if key == "criterion" and re.search(r"[()+*/^ ]", value):
+            hint = " ('criterion' is the path of a criteria file, not an expression)"
+        raise ctx.err(
+            f"{what} '{value}' not found (looked for {path}){hint}",
+            ctx.at_value(*table, key),
+        )
+    return path
+
+
+def _lookup(ctx: _Ctx, table: tuple) -> dict:
+    d: Any = ctx.data
+    for part in table:
+        d = d[part]
+    return d
+
+
+def _load_with_plugins(kind: str, path: Path, default):
+    """Use a plugin loader registered for ``kind`` and this extension, else ``default``."""
+    ext = path.suffix.lower()
+    try:
+        loaders = _registry().loaders_for(kind)
+    except Exception:  # pragma: no cover - registry problems surface elsewhere
+        loaders = []
+    matching = [ld for ld in loaders if ext in tuple(e.lower() for e in ld.extensions)]
+    if matching:
+        return matching[-1].load(path)
+    return default(path)
+
+
+def _check_table_type(ctx: _Ctx, data: dict, name: str):
+    if name not in data:
+        return
+    value = data[name]
+    if name == "compare":
+        if isinstance(value, dict):
+            raise ctx.err(
+                "'compare' must be an array of tables: write [[compare]] (double brackets) for each law",
+                ctx.src.table(("compare",)),
+            )
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise ctx.err("'compare' must be an array of tables [[compare]]", ctx.at_key("compare"))
+    elif not isinstance(value, dict):
+        raise ctx.err(
+            f"'{name}' must be a table [{name}], got {_type_name(value)}",
+            ctx.at_key(name),
+        )
+
+
+def _pose(ctx: _Ctx) -> PartialPose:
+    table = ("pose",)
+    d = ctx.data["pose"]
+    _check_keys(ctx, d, table, POSE_KEYS, POSE_REQUIRED)
+    vals = {k: _number(ctx, d, table, k) for k in POSE_REQUIRED}
+    psi = _number(ctx, d, table, "psi_deg", 0.0)
+    theta = _number(ctx, d, table, "theta_deg", 0.0)
+    return PartialPose(
+        vals["x"],
+        vals["y"],
+        vals["z"],
+        float(degrees_to_radians(psi)),
+        float(degrees_to_radians(theta)),
+    )
+
+
+def _trajectory(ctx: _Ctx) -> Trajectory:
+    table = ("trajectory",)
+    d = ctx.data["trajectory"]
+    _check_keys(ctx, d, table, TRAJECTORY_KEYS, ("file",))
+    T0, T1 = pm.DEFAULT_T
+    if "T" in d:
+        T = d["T"]
+        if not isinstance(T, list) or len(T) != 2:
+            raise ctx.err(
+                f"'T' must be two increasing numbers [T_start, T_end], got {_type_name(T)}"
+                + (f" of {len(T)}" if isinstance(T, list) else ""),
+                ctx.at_value(*table, "T"),
+            )
+        T0, T1 = (check_number(v, "'T'", ctx.src, ctx.filename, table + ("T",), (i,)) for i, v in enumerate(T))
+        if not T0 < T1:
+            raise ctx.err(
+                f"'T' must be two increasing numbers [T_start, T_end], got [{format_number(T0)}, {format_number(T1)}]",
+                ctx.at_value(*table, "T"),
+            )
+    dt = _tsetting(ctx, d, "dt", pm.DEFAULT_DT)
+    dt_min = _tsetting(ctx, d, "dt_min", pm.DEFAULT_DT_MIN)
+    if dt_min > dt:
+        where = "dt_min" if "dt_min" in d else "dt"
+        raise ctx.err(
+            f"'dt_min' ({format_number(dt_min)}) must be <= 'dt' ({format_number(dt)})",
+            ctx.at_value(*table, where),
+        )
+    path = _existing_file(ctx, table, "file", "trajectory file")
+    traj = _load_with_plugins("trajectory", path, load_trajectory_file)
+    if not isinstance(traj, Trajectory):
+        raise ctx.err(f"the trajectory loader returned {type(traj).__name__}, not a Trajectory",
+                      ctx.at_value(*table, "file"))
+    return dataclasses.replace(traj, T0=T0, T1=T1, dt=dt, dt_min=dt_min)
+
+
+def _tsetting(ctx: _Ctx, d: dict, key: str, default: float) -> float:
+    if key not in d:
+        return default
+    value = check_number(d[key], f"'{key}'", ctx.src, ctx.filename, ("trajectory", key))
+    err = setting_error(key, value)
+    if err:
+        raise ctx.err(err, ctx.at_value("trajectory", key))
+    return value
+
+
+def _wrench(ctx: _Ctx) -> Wrench:
+    if "wrench" not in ctx.data:
+        return Wrench.zero()
+    table = ("wrench",)
+    d = ctx.data["wrench"]
+    _check_keys(ctx, d, table, WRENCH_KEYS)
+    if "file" in d:
+        consts = [k for k in WRENCH_NAMES if k in d]
+        if consts:
+            raise ctx.err(
+                f"[wrench] sets both 'file' and constant components ({', '.join(consts)}); use one or the other",
+                ctx.at_key(*table, consts[0]),
+            )
+        path = _existing_file(ctx, table, "file", "wrench file")
+        return load_wrench_file(path)
+    values = {k: check_number(d[k], f"'{k}'", ctx.src, ctx.filename, table + (k,)) for k in WRENCH_NAMES if k in d}
+    return Wrench.constant(values)
+
+
+def _compare(ctx: _Ctx) -> list[CompareLaw]:
+    laws = []
+    for i, d in enumerate(ctx.data.get("compare", [])):
+        table = ("compare", i)
+        _check_keys(ctx, d, table, COMPARE_KEYS)
+        has_deg, has_expr = "phi_deg" in d, "phi" in d
+        if has_deg == has_expr:
+            msg = (
+                f"{_table_label(table)} sets both 'phi_deg' and 'phi'; use one"
+                if has_deg
+                else f"{_table_label(table)} needs 'phi_deg = NUMBER' or 'phi = \"EXPRESSION in T, p, t\"'"
+            )
+            raise ctx.err(msg, ctx.at_key(*table, "phi") if has_deg else ctx.src.table(table))
+        label = _string(ctx, d, table, "label") if "label" in d else None
+        line, _ = ctx.at_key(*table, "phi_deg" if has_deg else "phi")
+        source = f"{ctx.filename}:{line}"
+        if has_deg:
+            value = d["phi_deg"]
+            check_number(value, "'phi_deg'", ctx.src, ctx.filename, table + ("phi_deg",))
+            laws.append(CompareLaw.from_degrees(value, source, label))
+        else:
+            text = _string(ctx, d, table, "phi")
+            expr = _compare_expression(ctx, table, text)
+            laws.append(CompareLaw(label or f"φ = {text.strip()}", expr, source))
+    return laws
+
+
+def _compare_expression(ctx: _Ctx, table: tuple, text: str) -> sympy.Expr:
+    """Parse ``phi = "..."`` so that errors point into the TOML file."""
+    from critera.dsl import parse_expression
+
+    line, col = ctx.at_value(*table, "phi")
+    entry = ctx.src.entries.get(table + ("phi",))
+    quote = 1
+    if entry is not None and ctx.text.startswith(('"""', "'''"), entry.value_offset):
+        quote = 3
+    col = (col or 1) + quote
+    if not text.strip():
+        raise ctx.err("'phi' is empty: write an expression in T, p, t (radians)", (line, col))
+    try:
+        expr = parse_expression(text, ctx.filename, _symbols(("T", "psi", "theta")), _functions(), line=line, column=col)
+    except InputError as exc:
+        # re-anchor on the TOML file's own text, so the source line shown is the TOML line
+        raise InputError(exc.message, ctx.filename, exc.line, exc.column, text=ctx.text) from None
+    return sympy.sympify(expr)
+
+
+def _robot(ctx: _Ctx) -> Robot:
+    path = _existing_file(ctx, (), "robot", "robot file")
+    robot = _load_with_plugins("robot", path, load_robot)
+    if not isinstance(robot, Robot):
+        raise ctx.err(f"the robot loader returned {type(robot).__name__}, not a Robot", ctx.at_value("robot"))
+    return robot
+
+
+def _backend(ctx: _Ctx) -> str:
+    if "backend" not in ctx.data:
+        return pm.DEFAULT_BACKEND
+    name = _string(ctx, ctx.data, (), "backend")
+    try:
+        known = list(_registry().backends)
+    except Exception:  # pragma: no cover
+        known = []
+    if known and name not in known:
+        raise ctx.err(
+            f"unknown interval backend '{name}'{did_you_mean(name, known)} (known: {', '.join(sorted(known))})",
+            ctx.at_value("backend"),
+        )
+    return name
+
+
+def parse_problem(data: dict, text: str, src: TomlSource, path: Path) -> Problem:
+    """Validate the parsed TOML of a problem file and load what it references."""
+    ctx = _Ctx(path, text, src)
+    ctx.data = data
+    extra = {}
+    for key, value in data.items():
+        if key in ROOT_KEYS or key in TABLES:
+            continue
+        is_table = isinstance(value, dict) or (
+            isinstance(value, list) and value and all(isinstance(v, dict) for v in value)
+        )
+        hint = did_you_mean(key, TABLES if is_table else ROOT_KEYS + TABLES)
+        if is_table and not hint:
+            extra[key] = value  # a plugin's table
+            continue
+        what = f"table [{key}]" if is_table else f"key '{key}'"
+        raise ctx.err(f"unknown {what} in the problem file{hint}", ctx.src.table((key,)) if is_table else ctx.at_key(key))
+    for name in TABLES:
+        _check_table_type(ctx, data, name)
+    has_pose, has_traj = "pose" in data, "trajectory" in data
+    if has_pose and has_traj:
+        raise ctx.err(
+            "the problem has both [pose] and [trajectory]; keep one (a pose problem or a trajectory problem)",
+            ctx.src.table(("trajectory",)),
+        )
+    if not has_pose and not has_traj:
+        raise ctx.err(
+            "the problem needs a [pose] table (one partial pose) or a [trajectory] table (a tool path)",
+            ctx.src.table(()),
+        )
+    _check_keys(ctx, data, (), ROOT_KEYS + TABLES + tuple(extra), ROOT_REQUIRED)
+    accuracy = _setting(ctx, data, "accuracy")
+    det_min = _setting(ctx, data, "det_min")
+    seed = _setting(ctx, data, "seed", pm.DEFAULT_SEED)
+    width_min = _setting(ctx, data, "width_min", pm.DEFAULT_WIDTH_MIN)
+    backend = _backend(ctx)
+    pose = _pose(ctx) if has_pose else None
+    trajectory = _trajectory(ctx) if has_traj else None
+    wrench = _wrench(ctx)
+    compare = _compare(ctx)
+    robot = _robot(ctx)
+    crit_path = _existing_file(ctx, (), "criterion", "criteria file")
+    criterion = load_criterion(crit_path)
+    return Problem(
+        path=path,
+        robot=robot,
+        criterion=criterion,
+        accuracy=accuracy,
+        det_min=det_min,
+        seed=seed,
+        width_min=width_min,
+        pose=pose,
+        trajectory=trajectory,
+        wrench=wrench,
+        compare=compare,
+        backend=backend,
+        extra=extra,
+    )
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read a problem TOML file (SPEC §4.4) and everything it references."""
+    path = Path(path)
+    data, text, src = read_toml(path, "problem file")
+    return parse_problem(data, text, src, path)

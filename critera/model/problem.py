@@ -1,0 +1,269 @@
+"""What critera solves: a robot, a criterion, a pose or a trajectory, a load, settings.
+
+The objects here are plain frozen dataclasses built by the loaders of
+:mod:`critera.model.loaders` (or by hand in scripts and tests).  Angles are in
+radians everywhere in this module; the TOML files use degrees and the loaders
+convert.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import sympy
+
+from critera.errors import InputError
+from critera.model.robot import Robot
+
+POSE_NAMES = ("x", "y", "z", "psi", "theta")
+WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+
+# Defaults of the problem file (documented in docs/formats.md).
+DEFAULT_SEED = 0
+DEFAULT_WIDTH_MIN = 1e-7  # rad; undecided boxes narrower than this are dropped (ε_S)
+DEFAULT_BACKEND = "numpy"
+DEFAULT_T = (0.0, 1.0)
+DEFAULT_DT = 0.01
+DEFAULT_DT_MIN = 1e-4
+
+
+@dataclass(frozen=True)
+class PartialPose:
+    """Position of C and the tool axis angles ψ, θ (radians); φ is free."""
+
+    x: float
+    y: float
+    z: float
+    psi: float = 0.0
+    theta: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {n: getattr(self, n) for n in POSE_NAMES}
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A tool path: ``exprs[name]`` for name in x y z psi theta, sympy in ``T``.
+
+    The path is followed for T in ``[T0, T1]``; the φ law is constant on steps
+    of ``dt``, halved on failure down to ``dt_min``.
+    """
+
+    exprs: dict[str, sympy.Expr]
+    filename: str | None = None
+    T0: float = DEFAULT_T[0]
+    T1: float = DEFAULT_T[1]
+    dt: float = DEFAULT_DT
+    dt_min: float = DEFAULT_DT_MIN
+
+    @property
+    def n_steps(self) -> int:
+        """Number of nominal steps of ``dt`` that tile ``[T0, T1]`` (the last may be shorter)."""
+        return max(1, math.ceil((self.T1 - self.T0) / self.dt - 1e-9))
+
+
+@dataclass(frozen=True)
+class Wrench:
+    """The external wrench (Fx, Fy, Fz, Mx, My, Mz) on the platform, base frame, about C.
+
+    ``exprs`` has all six keys; each value is a sympy expression — a sympy
+    number for a constant load, or a function of ``T`` and the pose symbols
+    ``x y z psi theta phi`` when read from a MAPLE wrench file.
+    """
+
+    exprs: dict[str, sympy.Expr]
+    filename: str | None = None
+
+    @classmethod
+    def zero(cls) -> "Wrench":
+        return cls({n: sympy.Integer(0) for n in WRENCH_NAMES}, None)
+
+    @classmethod
+    def constant(cls, values: dict[str, float], filename: str | None = None) -> "Wrench":
+        """A constant wrench from numbers (missing components are 0)."""
+        exprs = {n: _number(values.get(n, 0)) for n in WRENCH_NAMES}
+        return cls(exprs, filename)
+
+    @property
+    def is_constant(self) -> bool:
+        """True when no component depends on time or on the pose."""
+        return all(not sympy.sympify(e).free_symbols for e in self.exprs.values())
+
+    def values(self) -> tuple[float, ...]:
+        """The six components as floats (only for a constant wrench)."""
+        if not self.is_constant:
+            raise ValueError("the wrench depends on T or on the pose")
+        return tuple(float(self.exprs[n]) for n in WRENCH_NAMES)
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """The parsed criteria file: its text, sympy expression and the symbols it uses."""
+
+    text: str
+    expr: sympy.Expr
+    symbols_used: Any  # names (or sympy Symbols) as reported by the DSL
+    filename: str | None = None
+    definitions: dict = field(default_factory=dict)
+
+    def __str__(self) -> str:
+        return str(self.expr)
+
+
+@dataclass(frozen=True)
+class CompareLaw:
+    """A reference law φ(T, ψ, θ) to compare the optimal law with.
+
+    ``expr`` is a sympy expression in ``T``, ``psi``, ``theta`` (radians);
+    ``label`` is how reports name it ("φ = -10°", "φ = -p"); ``source`` is
+    where it was written (``FILE:LINE``).
+    """
+
+    label: str
+    expr: sympy.Expr
+    source: str = ""
+
+    @property
+    def is_constant(self) -> bool:
+        return not self.expr.free_symbols
+
+    @classmethod
+    def from_degrees(cls, value: float, source: str = "", label: str | None = None) -> "CompareLaw":
+        """φ = value° exactly: ``value·π/180`` with ``value`` as an exact rational."""
+        expr = degrees_to_radians(value)
+        return cls(label or f"φ = {format_number(value)}°", expr, source)
+
+
+def _number(v: Any) -> sympy.Expr:
+    """A TOML number as a sympy number (ints exact; floats as given)."""
+    if isinstance(v, sympy.Basic):
+        return v
+    if isinstance(v, int) and not isinstance(v, bool):
+        return sympy.Integer(v)
+    f = float(v)
+    if f.is_integer():
+        return sympy.Integer(int(f))
+    return sympy.Float(f)
+
+
+def exact_rational(value: float) -> sympy.Rational:
+    """The decimal number the user wrote (``0.1`` -> 1/10), exactly."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return sympy.Integer(value)
+    return sympy.Rational(repr(float(value)))
+
+
+def degrees_to_radians(value: float) -> sympy.Expr:
+    """``value`` degrees as the exact sympy expression ``value·π/180``."""
+    return exact_rational(value) * sympy.pi / 180
+
+
+def format_number(value: float) -> str:
+    """Short human form of a number: 10.0 -> '10', 0.5 -> '0.5'."""
+    f = float(value)
+    if f.is_integer() and abs(f) < 1e15:
+        return str(int(f))
+    return repr(f)
+
+
+# -- settings validation (shared by the loader and with_overrides) -----------
+
+
+def setting_error(name: str, value: Any) -> str | None:
+    """Why ``value`` is not a valid value for setting ``name``, or None if it is."""
+    if name == "seed":
+        if isinstance(value, bool) or not isinstance(value, int):
+            return f"'seed' must be an integer, got {value!r}"
+        if value < 0:
+            return f"'seed' must be >= 0, got {value}"
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"'{name}' must be a number, got {value!r}"
+    if not math.isfinite(value):
+        return f"'{name}' must be a finite number, got {value}"
+    if name in ("accuracy", "det_min", "width_min", "dt", "dt_min") and value <= 0:
+        meaning = {
+            "accuracy": "the accuracy ε",
+            "det_min": "the singularity threshold on |det M|",
+            "width_min": "the smallest box width, in radians",
+            "dt": "the time step",
+            "dt_min": "the smallest time step",
+        }[name]
+        return f"'{name}' ({meaning}) must be > 0, got {format_number(value)}"
+    return None
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A pose or a trajectory problem (exactly one of ``pose`` and ``trajectory`` is set).
+
+    ``extra`` holds the problem file's additional tables (for plugins).
+    """
+
+    path: Path | None
+    robot: Robot
+    criterion: Criterion
+    accuracy: float
+    det_min: float
+    seed: int = DEFAULT_SEED
+    width_min: float = DEFAULT_WIDTH_MIN
+    pose: PartialPose | None = None
+    trajectory: Trajectory | None = None
+    wrench: Wrench = field(default_factory=Wrench.zero)
+    compare: list[CompareLaw] = field(default_factory=list)
+    backend: str = DEFAULT_BACKEND
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if (self.pose is None) == (self.trajectory is None):
+            raise ValueError("a Problem needs exactly one of pose and trajectory")
+
+    @property
+    def kind(self) -> str:
+        """``"pose"`` or ``"trajectory"``."""
+        return "pose" if self.pose is not None else "trajectory"
+
+    def with_overrides(
+        self,
+        accuracy: float | None = None,
+        det_min: float | None = None,
+        seed: int | None = None,
+        dt: float | None = None,
+    ) -> "Problem":
+        """A copy with command-line overrides (``--accuracy``, ``--det-min``, ``--seed``, ``--dt``).
+
+        Values are validated like the file's; a bad one raises
+        :class:`InputError` naming the option.  ``dt`` is ignored for a pose
+        problem.
+        """
+        changes: dict[str, Any] = {}
+        for name, value, option in (
+            ("accuracy", accuracy, "--accuracy"),
+            ("det_min", det_min, "--det-min"),
+            ("seed", seed, "--seed"),
+        ):
+            if value is None:
+                continue
+            if name != "seed" and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            err = setting_error(name, value)
+            if err:
+                raise InputError(f"{option}: {err}", "<command line>")
+            changes[name] = value
+        if dt is not None and self.trajectory is not None:
+            dt = float(dt) if isinstance(dt, int) and not isinstance(dt, bool) else dt
+            err = setting_error("dt", dt)
+            if err:
+                raise InputError(f"--dt: {err}", "<command line>")
+            if dt < self.trajectory.dt_min:
+                raise InputError(
+                    f"--dt: 'dt' ({format_number(dt)}) must be >= 'dt_min' "
+                    f"({format_number(self.trajectory.dt_min)}) of the problem file",
+                    "<command line>",
+                )
+            changes["trajectory"] = dataclasses.replace(self.trajectory, dt=dt)
+        return dataclasses.replace(self, **changes)

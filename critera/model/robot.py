@@ -1,0 +1,208 @@
+"""The hexapod: base points A_i, platform points b_i and leg-length limits.
+
+A robot file (SPEC §4.3) is TOML::
+
+    name = "example hexapod"
+    leg_min = 55.0                 # or a list of 6, one per leg
+    leg_max = 59.0
+    base = [[-9, 9, 0], ...]       # A1..A6, base frame
+    platform = [[-3, 7, 0], ...]   # b1..b6, mobile frame
+
+Any other *table* (``[joints]`` …) is kept verbatim in :attr:`Robot.tables`
+for plugins; any other top-level *key* is an error.  Every problem is an
+:class:`~critera.errors.InputError` naming the file, line and column.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from critera.errors import InputError, did_you_mean
+from critera.model.tomlsource import TomlSource, read_toml
+
+ROBOT_KEYS_REQUIRED = ("leg_min", "leg_max", "base", "platform")
+ROBOT_KEYS_OPTIONAL = ("name", "description")
+ROBOT_KEYS = ROBOT_KEYS_REQUIRED + ROBOT_KEYS_OPTIONAL
+POINT_NAMES = {"base": "A", "platform": "B"}
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A Gough–Stewart platform.
+
+    ``base[i]`` is A_{i+1} in the base frame, ``platform[i]`` is b_{i+1} in
+    the mobile frame (both ``(6, 3)`` float arrays, read-only); ``leg_min`` /
+    ``leg_max`` are ``(6,)`` arrays of leg-length limits.  ``tables`` holds
+    the extra TOML tables of the file (for plugins); ``path`` the file it came
+    from (``None`` for a robot built in code).
+    """
+
+    name: str
+    base: np.ndarray
+    platform: np.ndarray
+    leg_min: np.ndarray
+    leg_max: np.ndarray
+    tables: dict = field(default_factory=dict)
+    path: Path | None = None
+    description: str = ""
+
+    def __post_init__(self):
+        for attr, shape in (("base", (6, 3)), ("platform", (6, 3)), ("leg_min", (6,)), ("leg_max", (6,))):
+            arr = np.array(getattr(self, attr), dtype=float)
+            if arr.shape != shape:
+                raise ValueError(f"Robot.{attr} must have shape {shape}, got {arr.shape}")
+            arr.setflags(write=False)
+            object.__setattr__(self, attr, arr)
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, path={str(self.path) if self.path else None!r})"
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _type_name(v: Any) -> str:
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, list):
+        return "a list"
+    if isinstance(v, dict):
+        return "a table"
+    return type(v).__name__
+
+
+def check_number(value: Any, what: str, src: TomlSource, filename: str, path, index=()) -> float:
+    """``value`` as a finite float, or an :class:`InputError` at its position."""
+    if not _is_number(value):
+        raise src.error(f"{what} must be a number, got {_type_name(value)}", filename, src.value(path, index))
+    f = float(value)
+    if not math.isfinite(f):
+        raise src.error(f"{what} must be a finite number, got {value}", filename, src.value(path, index))
+    return f
+
+
+def _points(data: dict, key: str, src: TomlSource, filename: str) -> np.ndarray:
+    letter = POINT_NAMES[key]
+    value = data[key]
+    if not isinstance(value, list):
+        raise src.error(
+            f"'{key}' must be a list of 6 points [x, y, z], got {_type_name(value)}",
+            filename,
+            src.value((key,)),
+        )
+    if len(value) != 6:
+        raise src.error(
+            f"'{key}' has {len(value)} point{'s' if len(value) != 1 else ''}, expected 6 ({letter}1..{letter}6)",
+            filename,
+            src.value((key,)),
+        )
+    out = np.empty((6, 3))
+    for i, p in enumerate(value):
+        name = f"{letter}{i + 1}"
+        if not isinstance(p, list):
+            raise src.error(
+                f"point {name} of '{key}' must be a list [x, y, z], got {_type_name(p)}",
+                filename,
+                src.value((key,), (i,)),
+            )
+        if len(p) != 3:
+            raise src.error(
+                f"point {name} of '{key}' has {len(p)} coordinate{'s' if len(p) != 1 else ''}, expected 3 [x, y, z]",
+                filename,
+                src.value((key,), (i,)),
+            )
+        for j, c in enumerate(p):
+            out[i, j] = check_number(c, f"coordinate {'xyz'[j]} of point {name}", src, filename, (key,), (i, j))
+    return out
+
+
+def _limits(data: dict, key: str, src: TomlSource, filename: str) -> tuple[np.ndarray, bool]:
+    """(6 limits, given as a list?)."""
+    value = data[key]
+    if isinstance(value, list):
+        if len(value) != 6:
+            raise src.error(
+                f"'{key}' must be one number or a list of 6 (one per leg), got a list of {len(value)}",
+                filename,
+                src.value((key,)),
+            )
+        vals = [check_number(v, f"'{key}' of leg {i + 1}", src, filename, (key,), (i,)) for i, v in enumerate(value)]
+        arr, is_list = np.array(vals), True
+    else:
+        arr, is_list = np.full(6, check_number(value, f"'{key}'", src, filename, (key,))), False
+    for i in range(6):
+        if arr[i] < 0:
+            what = f"'{key}' of leg {i + 1}" if is_list else f"'{key}'"
+            raise src.error(
+                f"{what} must be >= 0 (a leg length), got {arr[i]:g}",
+                filename,
+                src.value((key,), (i,) if is_list else ()),
+            )
+    return arr, is_list
+
+
+def parse_robot(data: dict, src: TomlSource, filename: str, path: Path | None = None) -> Robot:
+    """Validate parsed TOML ``data`` of a robot file and build the :class:`Robot`."""
+    tables = {}
+    for key, value in data.items():
+        if key in ROBOT_KEYS:
+            continue
+        if isinstance(value, dict):
+            tables[key] = value
+            continue
+        raise src.error(
+            f"unknown key '{key}' in robot file{did_you_mean(key, ROBOT_KEYS)}",
+            filename,
+            src.key((key,)),
+        )
+    for key in ROBOT_KEYS_REQUIRED:
+        if key not in data:
+            raise src.error(
+                f"missing required key '{key}' (a robot file needs {', '.join(ROBOT_KEYS_REQUIRED)})",
+                filename,
+                src.table(()),
+            )
+    name = data.get("name", Path(filename).stem if filename else "robot")
+    if not isinstance(name, str):
+        raise src.error(f"'name' must be a string, got {_type_name(name)}", filename, src.value(("name",)))
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise src.error(
+            f"'description' must be a string, got {_type_name(description)}", filename, src.value(("description",))
+        )
+    base = _points(data, "base", src, filename)
+    platform = _points(data, "platform", src, filename)
+    lo, lo_list = _limits(data, "leg_min", src, filename)
+    hi, hi_list = _limits(data, "leg_max", src, filename)
+    for i in range(6):
+        if lo[i] >= hi[i]:
+            if lo_list or hi_list:
+                msg = f"leg {i + 1}: leg_min ({lo[i]:g}) must be smaller than leg_max ({hi[i]:g})"
+            else:
+                msg = f"leg_min ({lo[i]:g}) must be smaller than leg_max ({hi[i]:g})"
+            raise src.error(msg, filename, src.value(("leg_min",), (i,) if lo_list else ()))
+    return Robot(
+        name=name,
+        base=base,
+        platform=platform,
+        leg_min=lo,
+        leg_max=hi,
+        tables=tables,
+        path=path,
+        description=description,
+    )
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Read a robot TOML file (SPEC §4.3); bad input raises :class:`InputError`."""
+    path = Path(path)
+    data, _text, src = read_toml(path, "robot file")
+    return parse_robot(data, src, str(path), path)

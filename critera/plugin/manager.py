@@ -1,0 +1,215 @@
+"""Plugin loading and the registries the core reads.
+
+``load_plugins()`` is explicit and idempotent: it registers the built-in plugins
+(:data:`critera.builtin.DEFAULT_PLUGINS`) and the installed packages of the
+entry-point group ``critera``, filtered by the ``CRITERA_PLUGINS`` allow-list:
+
+* unset: every installed plugin is loaded;
+* empty string (or ``none``): no external plugin is loaded (built-ins only);
+* ``name1,name2``: only those entry-point names are loaded.
+
+A plugin that raises, or registers something malformed, produces a
+:class:`PluginError` naming the plugin, never a traceback deep in the solver.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any, Callable
+
+import pluggy
+
+from critera.errors import CriteraError
+from critera.plugin import hookspecs
+from critera.plugin.specs import (
+    Constraint,
+    DSLFunction,
+    IntervalBackend,
+    Loader,
+    Quantity,
+)
+
+ENTRY_POINT_GROUP = "critera"
+ENV_ALLOW_LIST = "CRITERA_PLUGINS"
+
+# hook name -> (record type, registry attribute)
+HOOKS: dict[str, tuple[type, str]] = {
+    "register_quantities": (Quantity, "quantities"),
+    "register_constraints": (Constraint, "constraints"),
+    "register_functions": (DSLFunction, "functions"),
+    "register_backends": (IntervalBackend, "backends"),
+    "register_loaders": (Loader, "loaders"),
+}
+
+
+class PluginError(CriteraError):
+    """A plugin failed to load or registered malformed data (exit code 2)."""
+
+    exit_code = 2
+
+    def __init__(self, plugin: str, message: str):
+        self.plugin = plugin
+        super().__init__(f"plugin '{plugin}': {message}")
+
+
+@dataclass
+class PluginInfo:
+    name: str
+    version: str
+    hooks: list[str]
+    builtin: bool
+
+
+@dataclass
+class Registry:
+    """What all loaded plugins registered, keyed by name (insertion ordered)."""
+
+    quantities: dict[str, Quantity] = field(default_factory=dict)
+    constraints: dict[str, Constraint] = field(default_factory=dict)
+    functions: dict[str, DSLFunction] = field(default_factory=dict)
+    backends: dict[str, IntervalBackend] = field(default_factory=dict)
+    loaders: dict[str, Loader] = field(default_factory=dict)
+    plugins: list[PluginInfo] = field(default_factory=list)
+    owner: dict[tuple[str, str], str] = field(default_factory=dict)
+
+    # -- views the DSL and the compiler need -------------------------------
+    def symbols(self) -> dict[str, Any]:
+        """name or alias -> sympy Symbol (real) of every registered quantity."""
+        import sympy
+
+        out: dict[str, Any] = {}
+        for q in self.quantities.values():
+            sym = sympy.Symbol(q.name, real=True)
+            out[q.name] = sym
+            for a in q.aliases:
+                out[a] = sym
+        return out
+
+    def function_table(self) -> dict[str, DSLFunction]:
+        """name or alias -> DSLFunction."""
+        out: dict[str, DSLFunction] = {}
+        for f in self.functions.values():
+            out[f.name] = f
+            for a in f.aliases:
+                out[a] = f
+        return out
+
+    def backend(self, name: str = "numpy"):
+        try:
+            return self.backends[name].module
+        except KeyError:
+            known = ", ".join(sorted(self.backends)) or "none"
+            raise CriteraError(f"unknown interval backend '{name}' (known: {known})") from None
+
+    def loaders_for(self, kind: str) -> list[Loader]:
+        return [ld for ld in self.loaders.values() if ld.kind == kind]
+
+
+_registry: Registry | None = None
+_loaded_key: tuple | None = None
+
+
+def _allow_list() -> set[str] | None:
+    raw = os.environ.get(ENV_ALLOW_LIST)
+    if raw is None:
+        return None
+    raw = raw.strip()
+    if raw.lower() in ("", "none", "-"):
+        return set()
+    return {p.strip() for p in raw.split(",") if p.strip()}
+
+
+def _external_plugins() -> list[tuple[str, str, Callable[[], Any]]]:
+    """(name, version, loader) for each allowed entry point of group ``critera``."""
+    allowed = _allow_list()
+    out = []
+    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        if allowed is not None and ep.name not in allowed:
+            continue
+        version = ep.dist.version if ep.dist is not None else "?"
+        out.append((ep.name, version, ep.load))
+    return out
+
+
+def _make_register(registry: Registry, plugin: str, hook_name: str):
+    record_type, attr = HOOKS[hook_name]
+    table: dict = getattr(registry, attr)
+
+    def register(record):
+        if not isinstance(record, record_type):
+            raise PluginError(
+                plugin,
+                f"{hook_name} registered a {type(record).__name__}, expected {record_type.__name__}",
+            )
+        rec_name = getattr(record, "name", None)
+        if not isinstance(rec_name, str) or not rec_name:
+            raise PluginError(plugin, f"{hook_name} registered a {record_type.__name__} without a name")
+        table[rec_name] = record
+        registry.owner[(attr, rec_name)] = plugin
+
+    return register
+
+
+def _plugin_manager() -> tuple[pluggy.PluginManager, dict[str, tuple[str, bool]]]:
+    """A plugin manager with the built-ins and the allowed external plugins registered."""
+    from critera import __version__
+    from critera.builtin import DEFAULT_PLUGINS
+
+    pm = pluggy.PluginManager("critera")
+    pm.add_hookspecs(hookspecs)
+    info: dict[str, tuple[str, bool]] = {}
+    for modname in DEFAULT_PLUGINS:
+        pm.register(importlib.import_module(modname), name=modname)
+        info[modname] = (__version__, True)
+    for name, version, load in _external_plugins():
+        try:
+            mod = load()
+        except Exception as exc:
+            raise PluginError(name, f"could not be imported: {type(exc).__name__}: {exc}") from exc
+        try:
+            pm.register(mod, name=name)
+            pm.check_pending()
+        except Exception as exc:
+            raise PluginError(name, f"is not a valid plugin: {exc}") from exc
+        info[name] = (version, False)
+    return pm, info
+
+
+def load_plugins(force: bool = False) -> Registry:
+    """Load built-in and allowed external plugins once; return the registry.
+
+    Idempotent: a second call returns the same registry unless ``force`` is
+    true or ``CRITERA_PLUGINS`` changed.  Each hook implementation is called
+    on its own, so an error names the plugin that caused it.
+    """
+    global _registry, _loaded_key
+    key = (os.environ.get(ENV_ALLOW_LIST),)
+    if _registry is not None and not force and key == _loaded_key:
+        return _registry
+
+    pm, info = _plugin_manager()
+    registry = Registry()
+    implemented: dict[str, list[str]] = {name: [] for name in info}
+    for hook_name in HOOKS:
+        # registration order: built-ins first, so a plugin may override a built-in
+        for impl in getattr(pm.hook, hook_name).get_hookimpls():
+            plugin = impl.plugin_name
+            implemented[plugin].append(hook_name)
+            try:
+                impl.function(register=_make_register(registry, plugin, hook_name))
+            except PluginError:
+                raise
+            except Exception as exc:  # a plugin's own bug: name it, no deep traceback
+                raise PluginError(plugin, f"{hook_name} raised {type(exc).__name__}: {exc}") from exc
+    for name, (version, builtin) in info.items():
+        registry.plugins.append(PluginInfo(name, version, implemented[name], builtin))
+    _registry, _loaded_key = registry, key
+    return registry
+
+
+def get_registry() -> Registry:
+    """The registry, loading the plugins on first use."""
+    return load_plugins()

@@ -1,0 +1,111 @@
+"""The records plugins register: quantities, constraints, DSL functions, backends, loaders.
+
+A plugin never touches the registries directly: it implements a ``register_*``
+hook (see :mod:`critera.plugin.hookspecs`) and calls ``register(record)`` with
+one of the dataclasses below.  The core (compiler, kinematics, solver) only ever
+reads these records from :class:`critera.plugin.manager.Registry`.
+
+Tri-state answers (constraint classification, interval comparisons) are int8
+arrays with the values of :mod:`critera.intervals.compare`:
+``TRUE = 1`` (certainly), ``FALSE = -1`` (certainly not), ``UNDECIDED = 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A name usable in criteria files (``tau1``, ``rho3``, ``det``, ``x`` …).
+
+    ``point(ctx)`` returns a float array of shape ``(n,)`` for a
+    :class:`critera.kinematics.PointContext` of ``n`` poses.  ``interval(ictx)``
+    returns an interval (of the context's backend) of shape ``(n,)`` that
+    contains the quantity for every pose of each of the ``n`` boxes of a
+    :class:`critera.kinematics.IntervalContext`.  Both may use the context's
+    cached kinematic intermediates (legs, M, τ …) so nothing is computed twice.
+    """
+
+    name: str
+    point: Callable[[Any], Any]
+    interval: Callable[[Any], Any]
+    description: str = ""
+    aliases: tuple[str, ...] = ()
+    unit: str = ""
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """A feasibility condition every pose of the answer must satisfy.
+
+    ``point(ctx)`` -> bool array ``(n,)``: satisfied at each pose.
+    ``classify(ictx)`` -> int8 array ``(n,)``: ``1`` certainly satisfied on the
+    whole box, ``-1`` certainly violated on the whole box, ``0`` undecided.
+    ``explain(ctx, i)`` -> a sentence saying why pose ``i`` violates it (which
+    legs, which limit).
+    ``enabled(problem)`` says whether the constraint applies to a problem (a
+    plugin constraint can depend on a table of the robot or problem file).
+    """
+
+    name: str
+    point: Callable[[Any], Any]
+    classify: Callable[[Any], Any]
+    explain: Callable[[Any, int], str]
+    description: str = ""
+    enabled: Callable[[Any], bool] = field(default=lambda problem: True)
+
+
+@dataclass(frozen=True)
+class DSLFunction:
+    """A function callable in criteria and MAPLE files (``abs``, ``Max``, …).
+
+    ``build(*args)`` turns the parsed sympy arguments into a sympy expression.
+    When ``build`` produces an expression whose head (``expr.func``) is not one
+    the compiler knows (Add, Mul, Pow, Abs, Max, Min, exp, log, sin, cos, tan,
+    atan), ``head`` names that head and ``point`` / ``interval`` implement it:
+    ``point(*arrays)`` on float arrays and ``interval(backend, *intervals)`` on
+    intervals, rigorously (the result must contain every point value).
+    ``max_args=None`` means variadic.
+    """
+
+    name: str
+    min_args: int
+    max_args: int | None
+    build: Callable[..., Any]
+    description: str = ""
+    aliases: tuple[str, ...] = ()
+    head: Any = None
+    point: Callable[..., Any] | None = None
+    interval: Callable[..., Any] | None = None
+
+
+@dataclass(frozen=True)
+class IntervalBackend:
+    """An interval arithmetic implementation the compiler and kinematics run on.
+
+    ``module`` exposes the operations listed in ``REQUIRED_OPS`` (see
+    :mod:`critera.intervals.backend`); all of them must be rigorous (outward
+    rounding, elementary functions widened beyond their error).
+    """
+
+    name: str
+    module: Any
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Loader:
+    """Reads one kind of user file (``kind`` is ``"robot"`` or ``"trajectory"``).
+
+    ``load(path)`` returns the model object (raising
+    :class:`critera.errors.InputError` on bad input) for files whose name ends
+    with one of ``extensions``.
+    """
+
+    name: str
+    kind: str
+    extensions: Sequence[str]
+    load: Callable[[Any], Any]
+    description: str = ""

@@ -1,0 +1,27 @@
+"""Bisection of φ-boxes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def bisect(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Split every box ``[lo, hi]`` at its midpoint; the halves cover the box exactly.
+
+    Returns the ``(lo, hi)`` arrays of the ``2n`` halves (left halves first).
+    """
+    mid = lo + 0.5 * (hi - lo)
+    return np.concatenate([lo, mid]), np.concatenate([mid, hi])
+
+
+def split_max_width(lo, hi, max_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cut each box into equal pieces no wider than ``max_width`` (covering it exactly)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    counts = np.maximum(1, np.ceil((hi - lo) / max_width).astype(int))
+    owner = np.repeat(np.arange(lo.size), counts)
+    k = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    width = (hi - lo)[owner] / counts[owner]
+    new_lo = lo[owner] + k * width
+    new_hi = np.where(k + 1 == counts[owner], hi[owner], lo[owner] + (k + 1) * width)
+    new_lo = np.where(k == 0, lo[owner], new_lo)
+    return new_lo, new_hi

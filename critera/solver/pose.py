@@ -1,0 +1,164 @@
+"""The certified pose solver (SPEC §2 pose problem): branch-and-bound over φ.
+
+The loop (:func:`branch_and_bound`) is short and sees only injected parts: a
+bounder (constraints + criterion over a batch of boxes), a bisector, the box
+buffer (:class:`Frontier`) and an upper-bound finder.  Every iteration evaluates
+all live boxes, and the candidate points, in one batch.
+
+What the answer promises (when ``status == "ok"``): every φ of ``phi_range``
+is proved feasible and ``C(φ) ≤ upper_bound`` there; ``lower_bound ≤ C(φ)``
+for every feasible φ outside the dropped undecided slivers; and
+``upper_bound − lower_bound ≤ accuracy``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from critera.intervals import compare
+from critera.solver.bisection import bisect, split_max_width
+from critera.solver.bounding import Bounder
+from critera.solver.events import PoseProgress
+from critera.solver.frontier import Frontier
+from critera.solver.result import PoseAnswer
+from critera.solver.upper import UpperBoundFinder
+
+INITIAL_MAX_WIDTH = math.pi / 32
+
+
+@dataclass
+class BBOutcome:
+    """What the loop proved; see the module docstring for the guarantee."""
+
+    status: str  # "ok", "infeasible", "not_closed"
+    upper_bound: float
+    best_range: tuple[float, float] | None
+    lower_bound: float
+    dropped_width: float
+    boxes: int
+    iterations: int
+    violated_width: np.ndarray  # width discarded as certainly violated, per constraint
+    undecided_width: np.ndarray  # width dropped as undecided, per constraint
+
+
+def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFinder,
+                     eps: float, width_min: float, T_lo: float, T_hi: float,
+                     max_iterations: int = 200, on_iteration=None) -> BBOutcome:
+    """Minimise the criterion over the feasible φ of the frontier's boxes."""
+    k = len(bounder.constraints)
+    best, best_range = math.inf, None
+    lb_settled = math.inf  # min L over boxes that left by bound or settled
+    dropped = 0.0
+    violated_w, undecided_w = np.zeros(k), np.zeros(k)
+    open_lb = math.inf
+    it = 0
+    seeds = finder.seeds(frontier.lo, frontier.hi)
+    while len(frontier) and it < max_iterations:
+        it += 1
+        lo, hi, parent_lb = frontier.pop_all()
+        cand = seeds if it == 1 else finder.candidates(lo, hi, parent_lb)
+        n = lo.size
+        b = bounder(np.concatenate([lo, cand]), np.concatenate([hi, cand]), T_lo, T_hi)
+        # -- upper bounds: certified-feasible boxes and candidate points -------
+        feas = b.status == compare.TRUE
+        if feas.any():
+            j = int(np.argmin(np.where(feas, b.U, np.inf)))
+            if b.U[j] < best:
+                best = float(b.U[j])
+                all_lo, all_hi = np.concatenate([lo, cand]), np.concatenate([hi, cand])
+                best_range = (float(all_lo[j]), float(all_hi[j]))
+        st, L, U = b.status[:n], b.L[:n], b.U[:n]
+        w = hi - lo
+        # -- discard what is proved infeasible ---------------------------------
+        infeasible = st == compare.FALSE
+        np.add.at(violated_w, b.violated[:n][infeasible], w[infeasible])
+        alive = ~infeasible
+        # -- discard by bound, settle closed brackets --------------------------
+        by_bound = alive & (L > best - eps)
+        settled = alive & ~by_bound & (st == compare.TRUE) & (U - L <= eps)
+        done = by_bound | settled
+        if done.any():
+            lb_settled = min(lb_settled, float(L[done].min()))
+        rest = alive & ~done
+        # -- undecided slivers: drop and account --------------------------------
+        thin = rest & (w < width_min)
+        thin_undecided = thin & (st == compare.UNDECIDED)
+        if thin_undecided.any():
+            dropped += float(w[thin_undecided].sum())
+            undecided_w += (b.undecided[:n][thin_undecided] * w[thin_undecided, None]).sum(axis=0)
+        thin_feasible = thin & (st == compare.TRUE)
+        if thin_feasible.any():  # bracket will not close: keep its bound honestly
+            open_lb = min(open_lb, float(L[thin_feasible].min()))
+        keep = rest & ~thin
+        frontier.push(*bisect(lo[keep], hi[keep]), np.concatenate([L[keep], L[keep]]))
+        if on_iteration is not None:
+            on_iteration(it, len(frontier), bounder.evaluated, best, min(lb_settled, open_lb))
+    if len(frontier):  # iteration limit: what is left is open
+        open_lb = -math.inf
+    lower = min(lb_settled, open_lb)
+    if best_range is None:
+        status = "infeasible"
+    elif open_lb < best - eps or best - lower > eps:
+        status = "not_closed"
+    else:
+        status = "ok"
+    return BBOutcome(status, best, best_range, lower, dropped, bounder.evaluated, it,
+                     violated_w, undecided_w)
+
+
+def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = None,
+               progress=None) -> tuple[str, PoseAnswer | None, str | None]:
+    """Solve the pose problem of ``funcs.problem``; return (status, answer, reason).
+
+    ``status`` is ``"ok"``, ``"infeasible"`` (no φ proved feasible; ``reason``
+    names the constraint that emptied the set) or ``"not_closed"``.
+    """
+    from critera.solver.initial import workspace_ranges
+
+    problem = funcs.problem
+    t0 = time.perf_counter()
+    width_min = problem.width_min if width_min is None else width_min
+    lo, hi, leg_reason = workspace_ranges(funcs)
+    if lo.size == 0:
+        return "infeasible", None, leg_reason
+    lo, hi = split_max_width(lo, hi, INITIAL_MAX_WIDTH)
+    bounder = Bounder(funcs)
+    finder = UpperBoundFinder(seed)
+    T0 = 0.0
+
+    def on_iteration(it, live, evaluated, ub, lb):
+        if progress is not None:
+            progress(PoseProgress(it, live, evaluated, ub, lb, time.perf_counter() - t0))
+
+    out = branch_and_bound(Frontier(lo, hi), bounder, finder, accuracy, width_min, T0, T0,
+                           on_iteration=on_iteration)
+    if out.status == "infeasible":
+        names = [c.name for c in bounder.constraints]
+        if out.violated_width.size and out.violated_width.max() > 0:
+            j = int(np.argmax(out.violated_width))
+            reason = (f"{names[j]}: no φ satisfies it on the workspace φ-range "
+                      f"({math.degrees(float(np.sum(hi - lo))):.4g}° tested)")
+            if names[j] == "singularity":
+                reason = (f"singularity: |det M| < det_min {problem.det_min:g} for every φ "
+                          f"with the legs within limits")
+        else:
+            j = int(np.argmax(out.undecided_width)) if out.undecided_width.size else 0
+            reason = (f"no φ could be proved feasible; {names[j] if names else 'constraints'} "
+                      f"stayed undecided down to width_min {width_min:g} rad")
+        return "infeasible", PoseAnswer(None, None, None, None, None, out.boxes, out.dropped_width,
+                                        out.iterations), reason
+    phi_lo, phi_hi = out.best_range
+    phi = 0.5 * (phi_lo + phi_hi)
+    ctx = funcs.point_context(phi)
+    value = float(funcs.criterion_point(ctx)[0])
+    answer = PoseAnswer(phi, (phi_lo, phi_hi), value, out.lower_bound, out.upper_bound, out.boxes,
+                        out.dropped_width, out.iterations)
+    reason = None
+    if out.status == "not_closed":
+        reason = (f"the bracket [{out.lower_bound:.6g}, {out.upper_bound:.6g}] did not close to "
+                  f"accuracy {accuracy:g} above width_min {width_min:g} rad")
+    return out.status, answer, reason

@@ -1,0 +1,105 @@
+"""Results of the solvers and their JSON form (SPEC §5)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+def _num(x):
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+@dataclass
+class PoseAnswer:
+    """The certified answer at one pose.
+
+    Every φ of ``phi_range`` is feasible and its criterion ≤ ``upper_bound``;
+    ``lower_bound`` ≤ the criterion of every feasible φ (outside the dropped
+    undecided slivers, of total width ``dropped_width`` rad).  ``value`` is the
+    (uncertified, point-arithmetic) criterion at ``phi``.
+    """
+
+    phi: float | None
+    phi_range: tuple[float, float] | None
+    value: float | None
+    lower_bound: float | None
+    upper_bound: float | None
+    boxes: int
+    dropped_width: float = 0.0
+    iterations: int = 0
+
+    def to_json(self) -> dict:
+        return {
+            "phi": _num(self.phi),
+            "phi_range": None if self.phi_range is None else [float(v) for v in self.phi_range],
+            "value": _num(self.value),
+            "lower_bound": _num(self.lower_bound),
+            "upper_bound": _num(self.upper_bound),
+            "boxes": int(self.boxes),
+            "dropped_width": float(self.dropped_width),
+        }
+
+
+@dataclass
+class Comparison:
+    """A reference law against the optimal one (sampled, not certified)."""
+
+    law: str
+    feasible: bool
+    min_diff: float | None
+    max_diff: float | None
+    A_o: float | None
+    A_f: float | None
+    gain_percent: float | None
+    samples: int = 1
+
+    def to_json(self) -> dict:
+        return {"law": self.law, "feasible": bool(self.feasible), "min_diff": _num(self.min_diff),
+                "max_diff": _num(self.max_diff), "A_o": _num(self.A_o), "A_f": _num(self.A_f),
+                "gain_percent": _num(self.gain_percent), "sampled": True,
+                "samples": int(self.samples)}
+
+
+@dataclass
+class Result:
+    """What ``critera solve`` reports; ``to_json()`` is the SPEC §5 contract."""
+
+    kind: str
+    status: str  # "ok", "partial", "infeasible"
+    criterion: str
+    accuracy: float
+    elapsed_s: float
+    pose: PoseAnswer | None = None
+    steps: list | None = None
+    comparisons: list[Comparison] = field(default_factory=list)
+    reason: str | None = None
+    det_min: float | None = None
+    seed: int | None = None
+    backend: str = "numpy"
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.status == "ok" else 1
+
+    def to_json(self) -> dict:
+        from critera import __version__
+
+        return {
+            "critera_version": __version__,
+            "kind": self.kind,
+            "status": self.status,
+            "criterion": self.criterion,
+            "accuracy": float(self.accuracy),
+            "elapsed_s": float(self.elapsed_s),
+            "pose": None if self.pose is None else self.pose.to_json(),
+            "steps": None if self.steps is None else [s.to_json() for s in self.steps],
+            "comparisons": [c.to_json() for c in self.comparisons],
+            "reason": self.reason,
+            "det_min": self.det_min,
+            "seed": self.seed,
+            "backend": self.backend,
+        }
