@@ -52,14 +52,14 @@ def check(files):
     from critera.api import check_file
     from critera.report.tables import print_check
 
-    con, err = _console(), _console(stderr=True)
+    con = _console()
     failed = False
     for path in files:
         try:
             summary = check_file(path)
         except CriteraError as exc:
             failed = True
-            err.print(str(exc), markup=False, highlight=False)
+            click.echo(str(exc), err=True)
             continue
         print_check(con, path, summary)
     if failed:

@@ -270,7 +270,13 @@ def _hints(
             hints.append(f"is a {which} missing at the end of line {prev.line}?")
         elif prev.line == found_line:
             hints.append("write '*' to multiply")
-    elif base == "COMMA" and prev_base == "NUMBER" and "STAR" in expected:
+    elif (
+        base == "COMMA"
+        and prev_base == "NUMBER"
+        and 0 < found_pos < len(text) - 1
+        and text[found_pos - 1].isdigit()
+        and text[found_pos + 1].isdigit()
+    ):
         hints.append("decimal numbers are written with '.'")
     return f" ({'; '.join(hints)})" if hints else ""
 

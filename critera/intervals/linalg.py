@@ -8,9 +8,8 @@ Guarantee (the one every docstring below refers to as *rigorous*): for every
 real matrix/vector whose entries lie in the input intervals, the exact real
 result of the operation lies in the returned intervals, whatever the rounding
 of the floating-point computation.  This relies only on IEEE-754 binary64
-arithmetic with round-to-nearest for ``+ - * / sqrt`` (correctly rounded), on
-``np.nextafter``, and on the classical a-priori error bound of a floating-point
-dot product of length ``m`` computed in *any* summation order, with or without
+arithmetic with round-to-nearest for ``+ - * / sqrt`` (correctly rounded),
+and on the classical a-priori error bound of a floating-point dot product of length ``m`` computed in *any* summation order, with or without
 FMA (as BLAS does)::
 
     |fl(x . y) - x . y|  <=  gamma_m |x| . |y|  +  m * eta,
@@ -19,10 +18,10 @@ FMA (as BLAS does)::
 (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §3.1 and
 §2.4 for underflow; Rump, *Verification methods*, Acta Numerica 2010, §3).  No
 switching of the rounding mode is needed: every bound is computed in
-round-to-nearest and pushed one ulp outward with ``np.nextafter`` (``_up`` /
-``_down`` below), which is an upper/lower bound of the exact result of that one
-correctly rounded operation (also in the subnormal range and on overflow).
-The underflow term is over-estimated by using the smallest *normal* number
+round-to-nearest and pushed at least one ulp outward (``_up`` / ``_down``
+below, the local rounding helpers), which gives an upper/lower bound of the
+exact result of that one correctly rounded operation (also in the subnormal
+range and on overflow).  The underflow term is over-estimated by using the smallest *normal* number
 instead of ``eta``.
 
 NaN never leaks out: any entry that comes out NaN (from infinite inputs,
@@ -56,16 +55,30 @@ _INF = np.inf
 # written elsewhere and these kernels deliberately do not depend on it).
 # ---------------------------------------------------------------------------
 
-def _down(x):
-    """Next float toward -inf: a lower bound of the exact result of the one
-    correctly rounded (round-to-nearest) operation that produced ``x``."""
-    return np.nextafter(x, -_INF)
+_MAX = np.finfo(np.float64).max
+_ULP_FACTOR = 2.0 ** -52
 
 
 def _up(x):
-    """Next float toward +inf: an upper bound of the exact result of the one
-    correctly rounded (round-to-nearest) operation that produced ``x``."""
-    return np.nextafter(x, _INF)
+    """Upper bound of the exact result of the one correctly rounded
+    (round-to-nearest) operation that produced ``x``.
+
+    ``x + (|x| 2**-52 + tiny)``: for normal ``x`` in ``[2**e, 2**(e+1))`` the
+    increment is at least the gap ``2**(e-52)`` above ``|x|`` (the scaling by
+    a power of two is exact, or rounds to a multiple of ``2**-1074`` that is
+    still at least that gap), for subnormal ``x`` the ``tiny`` term exceeds the
+    gap; ``x + gap`` is a float, so the rounded sum is ``>= x + gap``, which
+    is above the exact result (within half a gap of ``x``).  ``-inf`` (an
+    overflow) becomes ``-max``; NaN stays NaN.  Five cheap passes instead of
+    ``np.nextafter`` (which is several times slower); at most two ulps wide.
+    """
+    return np.maximum(x + (np.abs(x) * _ULP_FACTOR + _TINY), -_MAX)
+
+
+def _down(x):
+    """Lower bound of the exact result of the one correctly rounded operation
+    that produced ``x`` (mirror image of :func:`_up`)."""
+    return np.minimum(x - (np.abs(x) * _ULP_FACTOR + _TINY), _MAX)
 
 
 def _sanitize(lo, hi):
@@ -111,15 +124,21 @@ def _radius_bound(terms, F0, m):
     For a non-negative dot product ``S <= fl(S) + gamma_m S + m eta``, hence
     ``S <= (fl(S) + m eta) / (1 - gamma_m)``; summing ``k = len(terms)`` such
     bounds plus ``gamma_m S_0`` and the underflow term of the centre product
-    gives at most ``(sum F_j + gamma_m F_0) / (1 - gamma_m) + (k + 3) m eta``.
-    Every operation below is rounded upward.
+    gives at most ``(sum F_j + g F_0) f + (k + 3) m eta`` with ``g >= gamma_m``,
+    ``f >= 1 / (1 - gamma_m)``.  The ``k + 1`` roundings of evaluating
+    ``(sum F_j + g F_0) f`` in floating point (non-negative operands: each
+    exact result is at most ``(1 + u)`` times the rounded one, plus ``eta``
+    for an underflowing product) are absorbed by using ``f2 = f (1+u)**(k+2)``
+    (rounded up) and adding ``(k + 3) eta``; the final addition of the
+    absolute term is rounded up.  The absolute terms use ``tiny >> eta``.
     """
+    k = len(terms)
     g, f = _gamma_up(m)
-    acc = _up(g * F0)
+    f2 = float(_up(f * (1.0 + 2.0 * (k + 3) * _U)))    # >= f (1+u)**(k+2)
+    acc = g * F0
     for F in terms:
-        acc = _up(acc + F)
-    acc = _up(acc * f)
-    return _up(acc + (len(terms) + 3) * m * _TINY)
+        acc = acc + F
+    return _up(acc * f2 + 2 * (k + 3) * (m + 1) * _TINY)
 
 
 def _center_interval(C, rad):
@@ -142,11 +161,12 @@ def matmul_point_interval(Y, A_lo, A_hi):
     Y = np.asarray(Y, dtype=np.float64)
     A_lo, A_hi = _as_pair(A_lo, A_hi)
     m = Y.shape[-1]
-    Ac, Ar = _mid_rad(A_lo, A_hi)
-    aY = np.abs(Y)
-    C = Y @ Ac
-    rad = _radius_bound([aY @ Ar], aY @ np.abs(Ac), m)
-    return _center_interval(C, rad)
+    with np.errstate(invalid="ignore", over="ignore"):
+        Ac, Ar = _mid_rad(A_lo, A_hi)
+        aY = np.abs(Y)
+        C = Y @ Ac
+        rad = _radius_bound([aY @ Ar], aY @ np.abs(Ac), m)
+        return _center_interval(C, rad)
 
 
 def matmul_interval_point(A_lo, A_hi, X):
@@ -172,13 +192,14 @@ def matmul_interval_interval(A_lo, A_hi, B_lo, B_hi):
     A_lo, A_hi = _as_pair(A_lo, A_hi)
     B_lo, B_hi = _as_pair(B_lo, B_hi)
     m = A_lo.shape[-1]
-    Ac, Ar = _mid_rad(A_lo, A_hi)
-    Bc, Br = _mid_rad(B_lo, B_hi)
-    aAc = np.abs(Ac)
-    aBc = np.abs(Bc)
-    C = Ac @ Bc
-    rad = _radius_bound([aAc @ Br, Ar @ _up(aBc + Br)], aAc @ aBc, m)
-    return _center_interval(C, rad)
+    with np.errstate(invalid="ignore", over="ignore"):
+        Ac, Ar = _mid_rad(A_lo, A_hi)
+        Bc, Br = _mid_rad(B_lo, B_hi)
+        aAc = np.abs(Ac)
+        aBc = np.abs(Bc)
+        C = Ac @ Bc
+        rad = _radius_bound([aAc @ Br, Ar @ _up(aBc + Br)], aAc @ aBc, m)
+        return _center_interval(C, rad)
 
 
 def matvec_point_interval(Y, a_lo, a_hi):
@@ -309,12 +330,28 @@ def _lu_batched(M):
             pk = A[:, k, k]
             pk = np.where((pk == 0.0) | ~np.isfinite(pk), 1.0, pk)
             A[:, k + 1:, k] /= pk[:, None]
-            A[:, k + 1:, k + 1:] -= A[:, k + 1:, k, None] * A[:, None, k, k + 1:]
+            A[:, k + 1:, k + 1:] -= A[:, k + 1:, k:k + 1] @ A[:, k:k + 1, k + 1:]
     eye = np.eye(m)
     L = np.tril(A, -1) + eye
     U = np.triu(A)
     return (perm.reshape(shape[:-1]), sign.reshape(shape[:-2]),
             L.reshape(shape), U.reshape(shape))
+
+
+def _inv_upper(U):
+    """Approximate inverse of batched upper triangular matrices (N, m, m)
+    by back substitution, vectorised over the batch (faster than batched
+    LAPACK for 6x6).  Zero diagonals give non-finite entries."""
+    N, m, _ = U.shape
+    X = np.zeros_like(U)
+    with np.errstate(all="ignore"):
+        for i in range(m - 1, -1, -1):
+            xi = 1.0 / U[:, i, i]
+            X[:, i, i] = xi
+            if i < m - 1:
+                X[:, i, i + 1:] = -xi[:, None] * np.einsum(
+                    "nk,nkj->nj", U[:, i, i + 1:], X[:, i + 1:, i + 1:])
+    return X
 
 
 # ---------------------------------------------------------------------------
@@ -406,16 +443,21 @@ def solve_interval_system(A_lo, A_hi, b_lo, b_hi, iterations=3):
 
 def hadamard_bound(A_lo, A_hi):
     """Rigorous upper bound of ``|det A|`` over the interval matrix:
-    Hadamard's inequality ``|det A| <= prod_i ‖A_i‖_2`` with the row norms
-    bounded by those of the magnitudes, every operation rounded up."""
+    Hadamard's inequality ``|det A| <= prod_i ‖A_i‖_2``, applied to the rows
+    and to the columns (``det A = det A^T``), the smaller of the two; the norms
+    are those of the magnitudes, every operation rounded up."""
     A_lo, A_hi = _as_pair(A_lo, A_hi)
     mag = np.maximum(np.abs(A_lo), np.abs(A_hi))
     with np.errstate(all="ignore"):
-        rn = _up(np.sqrt(_sum_up(_up(mag * mag), axis=-1)))
-        h = rn[..., 0]
-        for i in range(1, rn.shape[-1]):
-            h = _up(h * rn[..., i])
-    return np.where(np.isnan(h), _INF, h)
+        sq = _up(mag * mag)
+        best = None
+        for axis in (-1, -2):
+            rn = _up(np.sqrt(_sum_up(sq, axis=axis)))
+            h = rn[..., 0]
+            for i in range(1, rn.shape[-1]):
+                h = _up(h * rn[..., i])
+            best = h if best is None else np.minimum(best, h)
+    return np.where(np.isnan(best), _INF, best)
 
 
 def _ige_det(lo, hi, pivot):
@@ -542,9 +584,9 @@ def det_enclosure(A_lo, A_hi):
         small = ~(np.abs(d) > scale[:, None] * 2.0 ** -40) | ~np.isfinite(d)
         d_new = np.where(small, np.where(d < 0, -1.0, 1.0) * scale[:, None] * 2.0 ** -40, d)
         U = np.triu(np.where(np.isfinite(U), U, 0.0), 1) + d_new[:, :, None] * eye
-        XL = np.linalg.inv(L)
+        XL = np.swapaxes(_inv_upper(np.swapaxes(L, -1, -2)), -1, -2)
         XL = np.tril(XL, -1) + eye                 # exactly unit lower: det = 1
-        XU = np.triu(np.linalg.inv(U))             # exactly upper triangular
+        XU = np.triu(_inv_upper(U))                # exactly upper triangular
         dg = np.diagonal(XU, axis1=-2, axis2=-1)
         xu_ok = np.all(np.isfinite(XU), axis=(-2, -1)) & np.all(dg != 0.0, axis=-1)
         XL = np.where(xu_ok[:, None, None], XL, eye)

@@ -57,27 +57,31 @@ def _f(x):
 
 def down(x):
     """Largest float strictly below ``x`` (-inf stays -inf, +inf becomes MAX, nan stays)."""
-    return np.nextafter(_f(x), _NEG_INF)
+    with np.errstate(all="ignore"):
+        return np.nextafter(_f(x), _NEG_INF)
 
 
 def up(x):
     """Smallest float strictly above ``x`` (+inf stays +inf, -inf becomes -MAX, nan stays)."""
-    return np.nextafter(_f(x), _POS_INF)
+    with np.errstate(all="ignore"):
+        return np.nextafter(_f(x), _POS_INF)
 
 
 def down_n(x, k: int):
     """``down`` applied ``k`` times (``k`` ulps toward -inf)."""
     x = _f(x)
-    for _ in range(int(k)):
-        x = np.nextafter(x, _NEG_INF)
+    with np.errstate(all="ignore"):
+        for _ in range(int(k)):
+            x = np.nextafter(x, _NEG_INF)
     return x
 
 
 def up_n(x, k: int):
     """``up`` applied ``k`` times (``k`` ulps toward +inf)."""
     x = _f(x)
-    for _ in range(int(k)):
-        x = np.nextafter(x, _POS_INF)
+    with np.errstate(all="ignore"):
+        for _ in range(int(k)):
+            x = np.nextafter(x, _POS_INF)
     return x
 
 

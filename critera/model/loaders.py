@@ -52,7 +52,8 @@ WRENCH_KEYS = WRENCH_NAMES + ("file",)
 COMPARE_KEYS = ("phi_deg", "phi", "label")
 
 # names a trajectory file assigns -> canonical pose names
-TRAJECTORY_ALIASES = {"p": "psi", "t": "theta", "psi": "psi", "theta": "theta", "x": "x", "y": "y", "z": "z"}
+# canonical names of a parsed trajectory file -> pose names
+TRAJECTORY_NAMES = {"x": "x", "y": "y", "z": "z", "p": "psi", "t": "theta"}
 
 
 # -- the DSL and the registry -------------------------------------------------
@@ -95,12 +96,9 @@ def load_criterion(path: str | Path) -> Criterion:
     )
 
 
-def _parse_maple(text: str, filename: str, symbols: dict, required=(), allowed=None, aliases=None):
+def _parse_maple(text: str, filename: str, symbols: dict, **kwargs):
     from critera.dsl import parse_maple
 
-    kwargs: dict[str, Any] = {"required": tuple(required), "allowed": allowed}
-    if aliases is not None:
-        kwargs["aliases"] = aliases
     return parse_maple(text, filename, symbols, _functions(), **kwargs)
 
 
@@ -118,16 +116,17 @@ def load_trajectory_file(path: str | Path) -> Trajectory:
         _symbols(("T",)),
         required=("x", "y", "z", "p", "t"),
         aliases={"psi": "p", "theta": "t"},
+        kind="trajectory file",
     )
     exprs: dict[str, sympy.Expr] = {}
     for name, expr in parsed.assignments.items():
-        canon = TRAJECTORY_ALIASES.get(name)
+        canon = TRAJECTORY_NAMES.get(name)
         if canon is not None:
             exprs[canon] = expr
     missing = [n for n in POSE_NAMES if n not in exprs]
     if missing:  # the DSL reports these itself; this guards a differing DSL
         raise InputError(f"trajectory file does not define {', '.join(missing)}", filename, text=text)
-    return Trajectory(exprs=exprs, filename=filename)
+    return Trajectory(exprs={n: exprs[n] for n in POSE_NAMES}, filename=filename)
 
 
 def load_wrench_file(path: str | Path) -> Wrench:
@@ -141,6 +140,8 @@ def load_wrench_file(path: str | Path) -> Wrench:
         text,
         filename,
         _symbols(("T",) + POSE_NAMES + ("phi",)),
+        allowed=WRENCH_NAMES,
+        kind="wrench file",
     )
     exprs = {n: sympy.Integer(0) for n in WRENCH_NAMES}
     for name, expr in parsed.assignments.items():
@@ -446,11 +447,15 @@ def _compare_expression(ctx: _Ctx, table: tuple, text: str) -> sympy.Expr:
     col = (col or 1) + quote
     if not text.strip():
         raise ctx.err("'phi' is empty: write an expression in T, p, t (radians)", (line, col))
-    try:
-        expr = parse_expression(text, ctx.filename, _symbols(("T", "psi", "theta")), _functions(), line=line, column=col)
-    except InputError as exc:
-        # re-anchor on the TOML file's own text, so the source line shown is the TOML line
-        raise InputError(exc.message, ctx.filename, exc.line, exc.column, text=ctx.text) from None
+    expr = parse_expression(
+        text,
+        ctx.filename,
+        _symbols(("T", "psi", "theta")),
+        _functions(),
+        line=line,
+        column=col,
+        file_text=ctx.text,
+    )
     return sympy.sympify(expr)
 
 

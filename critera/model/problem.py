@@ -17,7 +17,7 @@ from typing import Any
 import sympy
 
 from critera.errors import InputError
-from critera.model.robot import Robot
+from critera.model.robot import Robot, _type_name
 
 POSE_NAMES = ("x", "y", "z", "psi", "theta")
 WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
@@ -177,12 +177,13 @@ def setting_error(name: str, value: Any) -> str | None:
     """Why ``value`` is not a valid value for setting ``name``, or None if it is."""
     if name == "seed":
         if isinstance(value, bool) or not isinstance(value, int):
-            return f"'seed' must be an integer, got {value!r}"
+            got = format_number(value) if isinstance(value, float) else _type_name(value)
+            return f"'seed' must be an integer, got {got}"
         if value < 0:
             return f"'seed' must be >= 0, got {value}"
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return f"'{name}' must be a number, got {value!r}"
+        return f"'{name}' must be a number, got {_type_name(value)}"
     if not math.isfinite(value):
         return f"'{name}' must be a finite number, got {value}"
     if name in ("accuracy", "det_min", "width_min", "dt", "dt_min") and value <= 0:

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from critera.errors import InputError, did_you_mean
+from critera.errors import did_you_mean
 from critera.model.tomlsource import TomlSource, read_toml
 
 ROBOT_KEYS_REQUIRED = ("leg_min", "leg_max", "base", "platform")

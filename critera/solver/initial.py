@@ -1,0 +1,45 @@
+"""Initial φ-ranges of a pose: the closed-form workspace arcs (SPEC §1).
+
+``ρ_i² = U_i cos φ + V_i sin φ + W_i``; the arcs where every leg is within its
+limits are computed from rigorous enclosures of U, V, W and widened outward,
+so no feasible φ is lost.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from critera.solver.arcs import workspace_arcs
+
+
+def workspace_ranges(funcs, T: float = 0.0):
+    """``(lo, hi, reason)``: the disjoint φ-intervals (radians, in [−π, π] widened
+    by an ulp) that contain every φ keeping all legs within limits at time T;
+    ``reason`` names the leg that emptied the set, or is None."""
+    B = funcs.backend
+    phi = B.interval(np.zeros(1), np.zeros(1))
+    Ti = B.interval(np.full(1, float(T)), np.full(1, float(T)))
+    ictx = funcs.interval_context(phi, Ti)
+    U, V, W = ictx.rho2_coeffs
+    r = funcs.problem.robot
+
+    def flat(iv):
+        return (np.broadcast_to(iv.lo, (1, 6))[0].astype(float),
+                np.broadcast_to(iv.hi, (1, 6))[0].astype(float))
+
+    res = workspace_arcs(*flat(U), *flat(V), *flat(W), r.leg_min, r.leg_max)
+    arcs = np.asarray(res.arcs, float).reshape(-1, 2)
+    if arcs.shape[0] == 0:
+        reason = "workspace: no φ keeps every leg within [leg_min, leg_max]"
+        if res.emptied_by is not None:
+            i = int(res.emptied_by)
+            legs_empty = [k + 1 for k, s in enumerate(res.legs) if np.asarray(s).size == 0]
+            if legs_empty:
+                reason = (f"workspace: leg {', '.join(map(str, legs_empty))} cannot reach "
+                          f"[{r.leg_min[legs_empty[0] - 1]:g}, {r.leg_max[legs_empty[0] - 1]:g}] "
+                          f"for any φ")
+            else:
+                reason = (f"workspace: the φ-ranges of legs 1..{i + 1} where each leg is within "
+                          f"its limits do not intersect (leg {i + 1} empties the set)")
+        return np.empty(0), np.empty(0), reason
+    return arcs[:, 0].copy(), arcs[:, 1].copy(), None

@@ -1,0 +1,542 @@
+"""Tests of the rigorous batched interval linear algebra kernels.
+
+Containment is checked against exact references (``fractions.Fraction`` for
+small products and solutions, mpmath at 50 digits for 6x6 solutions and
+determinants); numpy solutions are used as many cheap samples, with an
+allowance for numpy's own rounding error (stated where used).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from hypothesis.extra import numpy as hnp
+
+from critera.intervals.linalg import (
+    det_enclosure,
+    hadamard_bound,
+    matmul_interval_interval,
+    matmul_interval_point,
+    matmul_point_interval,
+    matvec_interval_point,
+    matvec_point_interval,
+    solve_interval_system,
+)
+
+mpmath.mp.dps = 50
+U = 2.0 ** -53
+
+
+# ----------------------------------------------------------------------------
+# helpers
+# ----------------------------------------------------------------------------
+
+def random_matrices(rng, n, m=6, cond=10.0, scale=1.0):
+    """Batch of n m×m matrices with 2-norm condition number ``cond``."""
+    Q1, _ = np.linalg.qr(rng.standard_normal((n, m, m)))
+    Q2, _ = np.linalg.qr(rng.standard_normal((n, m, m)))
+    s = np.logspace(0.0, -np.log10(cond), m)
+    return scale * (Q1 * s[None, None, :]) @ Q2
+
+
+def boxes(A, rel):
+    """Interval box of relative radius ``rel`` around every entry (plus a
+    small absolute part so that zeros get a radius too)."""
+    r = rel * (np.abs(A) + 1e-3 * np.max(np.abs(A), axis=(-2, -1), keepdims=True))
+    return A - r, A + r
+
+
+def vec_boxes(b, rel):
+    r = rel * (np.abs(b) + 1e-3 * np.max(np.abs(b), axis=-1, keepdims=True))
+    return b - r, b + r
+
+
+def sample_in_box(rng, lo, hi, k, vertex_fraction=0.5):
+    """k samples per box (leading axis k): a mix of vertices and uniform
+    interior points.  Shape (k,) + lo.shape."""
+    shape = (k,) + lo.shape
+    t = rng.random(shape)
+    nv = int(k * vertex_fraction)
+    t[:nv] = rng.integers(0, 2, size=(nv,) + lo.shape)
+    return lo + t * (hi - lo)
+
+
+def mp_solve(A, b):
+    x = mpmath.lu_solve(mpmath.matrix(A.tolist()), mpmath.matrix(b.tolist()))
+    return [x[i] for i in range(len(b))]
+
+
+def mp_det(A):
+    """Exact determinant of a float matrix (Gaussian elimination over Q)."""
+    m = A.shape[0]
+    M = [[Fraction(float(A[i, j])) for j in range(m)] for i in range(m)]
+    det = Fraction(1)
+    for k in range(m):
+        p = next((i for i in range(k, m) if M[i][k] != 0), None)
+        if p is None:
+            return Fraction(0)
+        if p != k:
+            M[k], M[p] = M[p], M[k]
+            det = -det
+        det *= M[k][k]
+        for i in range(k + 1, m):
+            f = M[i][k] / M[k][k]
+            if f:
+                for j in range(k + 1, m):
+                    M[i][j] -= f * M[k][j]
+    return det
+
+
+def frac_matmul(Y, A):
+    k, m = Y.shape
+    p = A.shape[1]
+    return [[sum(Fraction(float(Y[i, j])) * Fraction(float(A[j, l])) for j in range(m))
+             for l in range(p)] for i in range(k)]
+
+
+def frac_solve(A, b):
+    """Exact solution of a small point system, Gaussian elimination in Q."""
+    m = len(b)
+    M = [[Fraction(float(A[i, j])) for j in range(m)] + [Fraction(float(b[i]))]
+         for i in range(m)]
+    for k in range(m):
+        p = next(i for i in range(k, m) if M[i][k] != 0)
+        M[k], M[p] = M[p], M[k]
+        for i in range(k + 1, m):
+            f = M[i][k] / M[k][k]
+            for j in range(k, m + 1):
+                M[i][j] -= f * M[k][j]
+    x = [Fraction(0)] * m
+    for i in reversed(range(m)):
+        x[i] = (M[i][m] - sum(M[i][j] * x[j] for j in range(i + 1, m))) / M[i][i]
+    return x
+
+
+def inside(lo, x, hi):
+    """Exact comparison of a float interval with an exact value (mpf or
+    Fraction)."""
+    lo, hi = float(lo), float(hi)
+    if np.isnan(lo) or np.isnan(hi):
+        return False
+    if isinstance(x, Fraction):
+        return ((lo == -np.inf or Fraction(lo) <= x)
+                and (hi == np.inf or x <= Fraction(hi)))
+    return mpmath.mpf(float(lo)) <= x <= mpmath.mpf(float(hi))
+
+
+# ----------------------------------------------------------------------------
+# products
+# ----------------------------------------------------------------------------
+
+def test_matmul_cancellation_needs_rounding_term():
+    # fl(Y A) = 0 while the exact product is 1: the gamma term must cover it.
+    Y = np.array([[[1e16, 1.0, -1e16]]])
+    A = np.ones((1, 3, 1))
+    lo, hi = matmul_point_interval(Y, A, A)
+    assert lo[0, 0, 0] <= 1.0 <= hi[0, 0, 0]
+    lo, hi = matmul_interval_point(Y, Y, A)
+    assert lo[0, 0, 0] <= 1.0 <= hi[0, 0, 0]
+    lo, hi = matmul_interval_interval(Y, Y, A, A)
+    assert lo[0, 0, 0] <= 1.0 <= hi[0, 0, 0]
+
+
+finite_floats = st.floats(min_value=-1e100, max_value=1e100,
+                          allow_nan=False, allow_infinity=False,
+                          allow_subnormal=True)
+
+
+@settings(max_examples=60, deadline=None)
+@given(Y=hnp.arrays(np.float64, (2, 3), elements=finite_floats),
+       A=hnp.arrays(np.float64, (3, 2), elements=finite_floats),
+       R=hnp.arrays(np.float64, (3, 2),
+                    elements=st.floats(0, 1e50, allow_nan=False, allow_subnormal=True)),
+       t=st.floats(0.0, 1.0))
+def test_matmul_point_interval_exact_containment(Y, A, R, t):
+    lo_in = A - R
+    hi_in = A + R
+    # a point of the (rounded) box, exactly
+    P = lo_in + t * (hi_in - lo_in)
+    P = np.clip(P, lo_in, hi_in)
+    lo, hi = matmul_point_interval(Y[None], lo_in[None], hi_in[None])
+    exact = frac_matmul(Y, P)
+    for i in range(2):
+        for j in range(2):
+            assert inside(lo[0, i, j], exact[i][j], hi[0, i, j])
+    # interval x interval with a point left factor
+    lo2, hi2 = matmul_interval_interval(Y[None], Y[None], lo_in[None], hi_in[None])
+    for i in range(2):
+        for j in range(2):
+            assert inside(lo2[0, i, j], exact[i][j], hi2[0, i, j])
+
+
+def test_products_random_batches_contain_samples():
+    rng = np.random.default_rng(1)
+    n = 40
+    Y = rng.standard_normal((n, 6, 6)) * 10.0 ** rng.integers(-3, 4, (n, 1, 1))
+    A = rng.standard_normal((n, 6, 6))
+    A_lo, A_hi = boxes(A, 1e-3)
+    B = rng.standard_normal((n, 6, 6))
+    B_lo, B_hi = boxes(B, 1e-2)
+    lo1, hi1 = matmul_point_interval(Y, A_lo, A_hi)
+    lo2, hi2 = matmul_interval_point(A_lo, A_hi, Y)
+    lo3, hi3 = matmul_interval_interval(A_lo, A_hi, B_lo, B_hi)
+    x = rng.standard_normal((n, 6))
+    lo4, hi4 = matvec_point_interval(Y, A_lo[:, :, 0], A_hi[:, :, 0])
+    lo5, hi5 = matvec_interval_point(A_lo, A_hi, x)
+    for s in range(3):
+        As = sample_in_box(rng, A_lo, A_hi, 1)[0]
+        Bs = sample_in_box(rng, B_lo, B_hi, 1)[0]
+        for k in range(0, n, 8):
+            e1 = frac_matmul(Y[k], As[k])
+            e2 = frac_matmul(As[k], Y[k])
+            e3 = frac_matmul(As[k], Bs[k])
+            e4 = frac_matmul(Y[k], As[k][:, :1])
+            e5 = frac_matmul(As[k], x[k][:, None])
+            for i in range(6):
+                assert inside(lo4[k, i], e4[i][0], hi4[k, i])
+                assert inside(lo5[k, i], e5[i][0], hi5[k, i])
+                for j in range(6):
+                    assert inside(lo1[k, i, j], e1[i][j], hi1[k, i, j])
+                    assert inside(lo2[k, i, j], e2[i][j], hi2[k, i, j])
+                    assert inside(lo3[k, i, j], e3[i][j], hi3[k, i, j])
+
+
+def test_products_nan_free_on_infinite_input():
+    A_lo = np.full((2, 3, 3), -np.inf)
+    A_hi = np.full((2, 3, 3), np.inf)
+    lo, hi = matmul_point_interval(np.ones((2, 3, 3)), A_lo, A_hi)
+    assert not np.any(np.isnan(lo)) and not np.any(np.isnan(hi))
+    assert np.all(lo == -np.inf) and np.all(hi == np.inf)
+
+
+# ----------------------------------------------------------------------------
+# linear systems
+# ----------------------------------------------------------------------------
+
+def _check_numpy_samples(rng, A_lo, A_hi, b_lo, b_hi, x_lo, x_hi, ok, cond, k=20):
+    """Sampled systems solved by numpy must lie in the enclosure, up to
+    numpy's own error (allowance 64 u cond |x|, a generous multiple of the
+    backward-stable LU error bound for 6x6)."""
+    As = sample_in_box(rng, A_lo, A_hi, k)
+    bs = sample_in_box(rng, b_lo, b_hi, k)
+    xs = np.linalg.solve(As, bs[..., None])[..., 0]
+    tol = 64 * U * cond * np.max(np.abs(xs), axis=-1, keepdims=True)
+    good = ok[None, :, None]
+    assert np.all(~good | ((xs >= x_lo - tol) & (xs <= x_hi + tol)))
+
+
+@pytest.mark.parametrize("rel", [0.0, 1e-14, 1e-10, 1e-6, 1e-3, 3e-2])
+def test_solve_well_conditioned_contains_samples(rel):
+    rng = np.random.default_rng(int(rel * 1e15) % 1000 + 7)
+    n = 150
+    A = random_matrices(rng, n, cond=10.0, scale=50.0)
+    b = rng.standard_normal((n, 6)) * 100.0
+    A_lo, A_hi = boxes(A, rel)
+    b_lo, b_hi = vec_boxes(b, rel)
+    x_lo, x_hi, ok = solve_interval_system(A_lo, A_hi, b_lo, b_hi)
+    assert ok.shape == (n,) and x_lo.shape == (n, 6)
+    if rel <= 1e-3:
+        assert ok.all()
+    assert ok.any()
+    _check_numpy_samples(rng, A_lo, A_hi, b_lo, b_hi, x_lo, x_hi, ok, cond=10.0)
+    # exact references (mpmath, 50 digits) for a few systems: no tolerance
+    As = sample_in_box(rng, A_lo, A_hi, 2)
+    bs = sample_in_box(rng, b_lo, b_hi, 2)
+    for s in range(2):
+        for j in range(0, n, 15):
+            if not ok[j]:
+                continue
+            x = mp_solve(As[s, j], bs[s, j])
+            assert all(inside(x_lo[j, i], x[i], x_hi[j, i]) for i in range(6))
+
+
+@pytest.mark.parametrize("cond,rel", [(1e4, 1e-9), (1e6, 1e-12), (1e9, 1e-15), (1e11, 0.0)])
+def test_solve_ill_conditioned_contains_exact(cond, rel):
+    rng = np.random.default_rng(int(np.log10(cond)))
+    n = 60
+    A = random_matrices(rng, n, cond=cond, scale=10.0)
+    b = rng.standard_normal((n, 6))
+    A_lo, A_hi = boxes(A, rel)
+    b_lo, b_hi = vec_boxes(b, rel)
+    x_lo, x_hi, ok = solve_interval_system(A_lo, A_hi, b_lo, b_hi)
+    assert ok.mean() > 0.9          # cond * (rel + u) well below 1
+    As = sample_in_box(rng, A_lo, A_hi, 2)
+    bs = sample_in_box(rng, b_lo, b_hi, 2)
+    for s in range(2):
+        for j in range(0, n, 6):
+            if ok[j]:
+                x = mp_solve(As[s, j], bs[s, j])
+                assert all(inside(x_lo[j, i], x[i], x_hi[j, i]) for i in range(6))
+
+
+def test_solve_thin_boxes_are_tight():
+    """Width <= 1.3 x the width of the solution hull (first-order extreme
+    vertices, computed per component) + rounding allowance."""
+    rng = np.random.default_rng(3)
+    n = 100
+    for cond in (10.0, 1e3):
+        A = random_matrices(rng, n, cond=cond, scale=20.0)
+        b = rng.standard_normal((n, 6)) * 10.0
+        A_lo, A_hi = boxes(A, 1e-8)
+        b_lo, b_hi = vec_boxes(b, 1e-8)
+        x_lo, x_hi, ok = solve_interval_system(A_lo, A_hi, b_lo, b_hi)
+        assert ok.all()
+        Ac = 0.5 * (A_lo + A_hi)
+        Ar = 0.5 * (A_hi - A_lo)
+        bc = 0.5 * (b_lo + b_hi)
+        br = 0.5 * (b_hi - b_lo)
+        Y = np.linalg.inv(Ac)
+        xc = np.linalg.solve(Ac, bc[..., None])[..., 0]
+        hull_w = np.zeros((n, 6))
+        for i in range(6):
+            sY = np.sign(Y[:, i, :])                          # (n, m)
+            sA = -sY[:, :, None] * np.sign(xc)[:, None, :]    # dA_jk sign
+            vals = []
+            for sgn in (1.0, -1.0):
+                Av = Ac + sgn * sA * Ar
+                bv = bc + sgn * sY * br
+                vals.append(np.linalg.solve(Av, bv[..., None])[..., 0][:, i])
+            hull_w[:, i] = np.abs(vals[0] - vals[1])
+        width = x_hi - x_lo
+        allowance = 200 * U * cond * np.max(np.abs(xc), axis=-1, keepdims=True)
+        assert np.all(width <= 1.3 * hull_w + allowance)
+        # and the enclosure contains the extreme vertices' solutions
+        assert np.all(width >= hull_w * (1 - 1e-6))
+
+
+def test_solve_point_system_is_nearly_exact():
+    rng = np.random.default_rng(4)
+    A = random_matrices(rng, 50, cond=100.0)
+    b = rng.standard_normal((50, 6))
+    x_lo, x_hi, ok = solve_interval_system(A, A, b, b)
+    assert ok.all()
+    x = np.linalg.solve(A, b[..., None])[..., 0]
+    assert np.all(x_hi - x_lo <= 1e-12 * np.max(np.abs(x), axis=-1, keepdims=True))
+    for j in range(0, 50, 10):
+        xm = mp_solve(A[j], b[j])
+        assert all(inside(x_lo[j, i], xm[i], x_hi[j, i]) for i in range(6))
+
+
+def test_solve_singular_midpoints_not_ok_no_crash():
+    rng = np.random.default_rng(5)
+    A = random_matrices(rng, 6, cond=10.0)
+    A[1, 5] = A[1, 4]                    # exactly singular midpoint (two equal rows)
+    A[3] = np.ones((6, 6))               # rank one
+    A[4, :, 2] = 0.0                     # zero column
+    b = rng.standard_normal((6, 6))
+    with np.errstate(all="raise"):
+        x_lo, x_hi, ok = solve_interval_system(A, A, b, b)
+    assert ok.tolist() == [True, False, True, False, False, True]
+    assert np.all(x_lo[~ok] == -np.inf) and np.all(x_hi[~ok] == np.inf)
+    # wide box around a regular midpoint that contains singular matrices
+    A_lo, A_hi = boxes(A[:1], 2.0)
+    _, _, ok2 = solve_interval_system(A_lo, A_hi, b[:1], b[:1])
+    assert not ok2[0]
+    # nearly singular midpoint (cond ~ 1e17): not contractive
+    Q = random_matrices(rng, 1, cond=1e17)
+    _, _, ok3 = solve_interval_system(Q, Q, b[:1], b[:1])
+    assert not ok3[0]
+    # non-finite input
+    B_lo = A[:2].copy()
+    B_lo[0, 0, 0] = -np.inf
+    B_hi = A[:2].copy()
+    B_hi[1, 2, 3] = np.nan
+    _, _, ok4 = solve_interval_system(B_lo, B_hi, b[:2], b[:2])
+    assert not ok4.any()
+
+
+@settings(max_examples=40, deadline=None)
+@given(A=hnp.arrays(np.float64, (3, 3), elements=st.floats(-1e3, 1e3, allow_subnormal=False)),
+       b=hnp.arrays(np.float64, (3,), elements=st.floats(-1e6, 1e6, allow_subnormal=False)),
+       shift=st.floats(0.0, 3e3))
+def test_solve_exact_rational_reference(A, b, shift):
+    A = A + shift * np.eye(3)
+    x_lo, x_hi, ok = solve_interval_system(A[None], A[None], b[None], b[None])
+    if ok[0]:
+        x = frac_solve(A, b)
+        assert all(inside(x_lo[0, i], x[i], x_hi[0, i]) for i in range(3))
+
+
+def test_solve_leading_batch_dims_and_unbatched():
+    rng = np.random.default_rng(6)
+    A = random_matrices(rng, 12, cond=5.0).reshape(3, 4, 6, 6)
+    b = rng.standard_normal((3, 4, 6))
+    x_lo, x_hi, ok = solve_interval_system(A, A, b, b)
+    assert x_lo.shape == (3, 4, 6) and ok.shape == (3, 4)
+    x1_lo, x1_hi, ok1 = solve_interval_system(A[1, 2], A[1, 2], b[1, 2], b[1, 2])
+    assert ok1.shape == () and bool(ok1)
+    np.testing.assert_array_equal(x1_lo, x_lo[1, 2])
+
+
+# ----------------------------------------------------------------------------
+# the SPEC §6 robot: M^T sigma = W over crude phi-boxes
+# ----------------------------------------------------------------------------
+
+BASE = np.array([[-9, 9, 0], [9, 9, 0], [12, -3, 0], [3, -13, 0], [-3, -13, 0], [-12, -3, 0]], float)
+PLAT = np.array([[-3, 7, 0], [3, 7, 0], [7, -1, 0], [4, -6, 0], [-4, -6, 0], [-7, -1, 0]], float)
+
+
+def rot(psi, theta, phi):
+    def rz(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    c, s = np.cos(theta), np.sin(theta)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return rz(psi) @ rx @ rz(phi)
+
+
+def semi_jacobian(C, psi, theta, phi):
+    R = rot(psi, theta, phi)
+    CB = PLAT @ R.T
+    AB = C + CB - BASE
+    return np.hstack([AB, np.cross(CB, AB)]), np.linalg.norm(AB, axis=1)
+
+
+def test_spec_check_values_via_verified_solve():
+    Wr = np.array([100.0, 0, 900.0, 0, 0, 0])
+    C = np.array([0.0, 0.0, 56.0])
+    for phi, expected in ((0.0, 908.07), (np.radians(30.0), 1131.69)):
+        M, rho = semi_jacobian(C, 0.0, 0.0, phi)
+        s_lo, s_hi, ok = solve_interval_system(M.T, M.T, Wr, Wr)
+        assert ok
+        tau_lo, tau_hi = rho * s_lo, rho * s_hi
+        crit = np.max(np.maximum(np.abs(tau_lo), np.abs(tau_hi)))
+        assert abs(crit - expected) < 0.01
+        assert np.max(tau_hi - tau_lo) < 1e-9
+
+
+def test_spec_robot_phi_boxes_contain_sampled_solutions():
+    rng = np.random.default_rng(8)
+    Wr = np.array([100.0, 0, 900.0, 0, 0, 0])
+    C = np.array([0.5, -0.3, 56.0])
+    centers = rng.uniform(-0.6, 0.6, 40)
+    w = 1e-4
+    mats = []
+    for c in centers:
+        Ms = np.array([semi_jacobian(C, 0.1, 0.05, p)[0].T for p in np.linspace(c - w, c + w, 9)])
+        mats.append(Ms)
+    mats = np.array(mats)                      # (40, 9, 6, 6)
+    span = mats.max(axis=1) - mats.min(axis=1)
+    A_lo = mats.min(axis=1) - 0.1 * span       # crude (not rigorous) phi-box hull
+    A_hi = mats.max(axis=1) + 0.1 * span
+    x_lo, x_hi, ok = solve_interval_system(A_lo, A_hi, Wr, Wr)
+    assert ok.all()
+    xs = np.linalg.solve(mats, np.broadcast_to(Wr, (40, 9, 6))[..., None])[..., 0]
+    tol = 1e-9 * np.max(np.abs(xs))
+    assert np.all((xs >= x_lo[:, None] - tol) & (xs <= x_hi[:, None] + tol))
+    dl, dh = det_enclosure(A_lo, A_hi)
+    d = np.linalg.det(mats)
+    assert np.all((d >= dl[:, None] - 1e-9 * np.abs(d)) & (d <= dh[:, None] + 1e-9 * np.abs(d)))
+
+
+# ----------------------------------------------------------------------------
+# determinants
+# ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("cond,rel", [(10.0, 0.0), (10.0, 1e-10), (10.0, 1e-4), (10.0, 0.05),
+                                      (1e6, 1e-12), (1e6, 1e-7), (1e12, 0.0)])
+def test_det_contains_exact_determinants(cond, rel):
+    rng = np.random.default_rng(int(np.log10(cond)) * 100 + int(-np.log10(rel + 1e-300)) % 97)
+    n = 60
+    A = random_matrices(rng, n, cond=cond, scale=7.0)
+    A_lo, A_hi = boxes(A, rel)
+    lo, hi = det_enclosure(A_lo, A_hi)
+    assert lo.shape == (n,) and np.all(lo <= hi)
+    As = sample_in_box(rng, A_lo, A_hi, 3)
+    for s in range(3):
+        for j in range(0, n, 6):
+            d = mp_det(As[s, j])
+            assert inside(lo[j], d, hi[j])
+    # numpy determinants of many samples (allowance: numpy's error)
+    As = sample_in_box(rng, A_lo, A_hi, 20)
+    d = np.linalg.det(As)
+    tol = 64 * U * cond * np.abs(d) + 1e-300
+    assert np.all((d >= lo - tol) & (d <= hi + tol))
+
+
+def test_det_point_matrix_is_nearly_exact_and_signed():
+    rng = np.random.default_rng(11)
+    A = random_matrices(rng, 200, cond=100.0, scale=30.0)
+    lo, hi = det_enclosure(A, A)
+    d = np.linalg.det(A)
+    assert np.all(hi - lo <= 1e-11 * np.abs(d))
+    assert np.all(np.sign(lo) == np.sign(d)) and np.all(np.sign(hi) == np.sign(d))
+
+
+def test_det_shrinks_with_box_and_certifies_sign():
+    rng = np.random.default_rng(12)
+    A = random_matrices(rng, 100, cond=20.0, scale=10.0)
+    d = np.linalg.det(A)
+    widths = []
+    for rel in (1e-2, 1e-4, 1e-6, 1e-8, 1e-10):
+        lo, hi = det_enclosure(*boxes(A, rel))
+        assert np.all((lo <= d) & (d <= hi))
+        widths.append(hi - lo)
+        if rel <= 1e-4:                   # |det| far from 0 relative to the box
+            assert np.all((lo > 0) == (d > 0)) and np.all((hi < 0) == (d < 0))
+            assert np.all((lo > 0) | (hi < 0))
+    widths = np.array(widths)
+    assert np.all(widths[1:] < widths[:-1])
+    # linear shrinking: width / rel roughly constant once the box is thin
+    ratio = widths[2:] / np.array([1e-6, 1e-8, 1e-10])[:, None]
+    assert np.all(ratio.max(axis=0) <= 1.5 * ratio.min(axis=0))
+    # and close to the first-order width 2 sum |adj A| rad A
+    Ar = 0.5 * np.subtract(*boxes(A, 1e-8)[::-1])
+    first = 2 * np.abs(d) * np.sum(np.abs(np.swapaxes(np.linalg.inv(A), -1, -2)) * Ar, axis=(-2, -1))
+    assert np.all(widths[3] <= 8.0 * first)
+
+
+def test_det_singular_and_near_singular_never_claims_sign():
+    rng = np.random.default_rng(13)
+    A = random_matrices(rng, 30, cond=10.0)
+    A[:10, 5] = A[:10, 4] * 0.5 + A[:10, 3]      # rank 5, exactly? (float) nearly
+    A[10:20] = np.ones((6, 6))                    # rank one, exactly
+    A[20:30, :, 0] = 0.0                          # zero column, exactly singular
+    for rel in (0.0, 1e-12, 1e-6, 1e-2):
+        A_lo, A_hi = boxes(A, rel)
+        lo, hi = det_enclosure(A_lo, A_hi)
+        assert np.all(lo <= hi)
+        for j in range(0, 30, 3):
+            for s in range(2):
+                As = sample_in_box(rng, A_lo[j], A_hi[j], 1)[0]
+                assert inside(lo[j], mp_det(As), hi[j])
+        assert np.all((lo[10:] <= 0.0) & (hi[10:] >= 0.0))   # exactly singular centres
+    # boxes around singular matrices give enclosures that shrink with the box
+    w = [np.max(np.subtract(*det_enclosure(*boxes(A[10:], rel))[::-1])) for rel in (1e-4, 1e-8)]
+    assert w[1] < 1e-3 * w[0]
+
+
+def test_det_wide_boxes_stay_rigorous():
+    rng = np.random.default_rng(14)
+    A = rng.standard_normal((40, 6, 6))
+    A_lo, A_hi = A - 0.5, A + 0.5
+    lo, hi = det_enclosure(A_lo, A_hi)
+    H = hadamard_bound(A_lo, A_hi)
+    assert np.all((-H <= lo) & (hi <= H))
+    As = sample_in_box(rng, A_lo, A_hi, 50)
+    d = np.linalg.det(As)
+    assert np.all((d >= lo - 1e-12 * np.abs(d)) & (d <= hi + 1e-12 * np.abs(d)))
+    for j in range(0, 40, 8):
+        assert inside(lo[j], mp_det(As[0, j]), hi[j])
+    # infinite / NaN entries: the whole line, no NaN
+    B_lo = A_lo[:2].copy()
+    B_lo[0, 1, 1] = -np.inf
+    B_hi = A_hi[:2].copy()
+    B_hi[1, 0, 0] = np.nan
+    lo, hi = det_enclosure(B_lo, B_hi)
+    assert not np.any(np.isnan(lo)) and not np.any(np.isnan(hi))
+    assert np.all(lo == -np.inf) and np.all(hi == np.inf)
+
+
+def test_det_spec_robot_matches_mpmath():
+    C = np.array([0.0, 0.0, 56.0])
+    for phi in (0.0, 0.3, -0.7):
+        M, _ = semi_jacobian(C, 0.0, np.radians(5.0), phi)
+        lo, hi = det_enclosure(M, M)
+        d = mp_det(M)
+        assert inside(lo, d, hi)
+        assert float(hi - lo) <= 1e-12 * abs(float(d))
