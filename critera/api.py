@@ -23,6 +23,12 @@ from critera.model.robot import load_robot
 __all__ = ["load_problem", "evaluate", "solve", "check_file", "ProblemFunctions", "PointEvaluation"]
 
 
+def criterion_text(source: str) -> str:
+    """The criteria file's text without comments, on one line (for reports)."""
+    lines = [line.split("#", 1)[0].strip() for line in source.splitlines()]
+    return " ".join(line for line in lines if line)
+
+
 def evaluate(problem, phi: float, T: float | None = None) -> PointEvaluation:
     """Point evaluation of ``problem`` at rotation ``phi`` (radians) and time ``T``."""
     return ProblemFunctions(problem).evaluate(phi, T)
@@ -96,7 +102,7 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
     return Result(
         kind="pose",
         status="ok" if status == "ok" else ("infeasible" if status == "infeasible" else "partial"),
-        criterion=problem.criterion.text.strip(),
+        criterion=criterion_text(problem.criterion.text),
         accuracy=problem.accuracy,
         elapsed_s=time.perf_counter() - t0,
         pose=answer,

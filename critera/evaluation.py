@@ -69,6 +69,7 @@ class ProblemFunctions:
             self.path = None
         self.wrench = [compile_expression(problem.wrench.exprs[k], funcs) for k in WRENCH_NAMES]
         self.constraints = [c for c in self.registry.constraints.values() if c.enabled(problem)]
+        self._pose_forms = None
 
     # -- points ---------------------------------------------------------------
     def partial_pose_point(self, T) -> dict:
@@ -127,14 +128,18 @@ class ProblemFunctions:
         n = phi.shape[0]
         if self.path is None:
             pp = self.problem.pose
-            pose = {k: B.interval(np.full(n, float(getattr(pp, k))), np.full(n, float(getattr(pp, k))))
+            pose = {k: B.interval(np.full(1, float(getattr(pp, k))), np.full(1, float(getattr(pp, k))))
                     for k in PATH_NAMES}
         else:
             pose = {k: _bcast(B, self.path[k].interval({"T": T}, B), n) for k in PATH_NAMES}
         pose["phi"] = phi
         env = dict(pose, T=T)
         W = [_bcast(B, w.interval(env, B), n) for w in self.wrench]
-        return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min, self.problem)
+        ictx = IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
+                               self.problem, forms=self._pose_forms)
+        if self.path is None and self._pose_forms is None:
+            self._pose_forms = ictx.forms  # a fixed partial pose: the same for every box
+        return ictx
 
     def criterion_interval(self, ictx: IntervalContext):
         out = self.criterion.interval(_QuantityEnv(self.registry, ictx, "interval"), self.backend)

@@ -127,8 +127,9 @@ class IntervalContext:
     """
 
     def __init__(self, robot, pose: Mapping[str, Any], wrench, T, backend, det_min: float = 0.0,
-                 problem=None):
+                 problem=None, forms=None):
         self.robot = robot
+        self._forms = forms
         self.B = backend
         self.pose = dict(pose)
         self.T = T
@@ -163,23 +164,6 @@ class IntervalContext:
         D = tuple(self._col(self.pose[name]) - A[:, k] for k, name in enumerate(("x", "y", "z")))
         return a, b, c, D
 
-    def _trig(self, alpha, beta, gamma):
-        """Enclosure of ``alpha cos φ + beta sin φ + gamma`` over the φ boxes, (n, 6)."""
-        B = self.B
-        zero = B.constant(0)
-        if alpha is None and beta is None:
-            out = B.interval(np.zeros((self.n, 6)), np.zeros((self.n, 6)))
-        else:
-            out = B.acos_bsin(zero if alpha is None else alpha, zero if beta is None else beta,
-                              self._col(self.pose["phi"]))
-        return out if gamma is None else out + gamma
-
-    @cached_property
-    def CB(self):
-        """``CB_i`` components: 3 intervals (n, 6)."""
-        a, b, c, _ = self._coeffs
-        return tuple(self._trig(a[k], b[k], c[k]) for k in range(3))
-
     @cached_property
     def rho2_coeffs(self):
         """``(U, V, W)`` with ``ρ_i² = U cos φ + V sin φ + W``: intervals (m, 6), m = 1 or n."""
@@ -194,34 +178,52 @@ class IntervalContext:
         return U, V, W
 
     @cached_property
+    def forms(self):
+        """Coefficients ``(α, β, γ)`` of the 42 trigonometric forms ``α cos φ + β sin φ + γ``:
+        intervals of shape (m, 7, 6).  Index 0..5 of axis 1 are the six columns of M
+        (``AB_i = cos φ a + sin φ b + (c + D)``, then
+        ``CB_i × AB_i = CB_i × D_i = cos φ (a×D) + sin φ (b×D) + c×D``); index 6 is
+        ``ρ_i²``; axis 2 is the leg.
+
+        They depend only on the partial pose: a fixed pose computes them once and
+        shares them between contexts (``forms=``).
+        """
+        if self._forms is not None:
+            return self._forms
+        a, b, c, D = self._coeffs
+        ab_g = [D[k] if c[k] is None else c[k] + D[k] for k in range(3)]
+        axD, bxD, cxD = _cross(a, D), _cross(b, D), _cross(c, D)
+        U, V, W = self.rho2_coeffs
+        alphas = list(a) + list(axD) + [U]
+        betas = list(b) + list(bxD) + [V]
+        gammas = ab_g + list(cxD) + [W]
+        m = max(_rows(x) for x in alphas + betas + gammas if x is not None)
+        return tuple(_stack(self.B, xs, m) for xs in (alphas, betas, gammas))
+
+    @cached_property
+    def _trig_all(self):
+        """All 42 forms over the φ boxes, (n, 7, 6), through the ``r·cos(φ − β)`` form."""
+        alpha, beta, gamma = self.forms
+        phi = self.pose["phi"].reshape((-1, 1, 1))
+        return self.B.acos_bsin(alpha, beta, phi) + gamma
+
+    @cached_property
     def rho2(self):
-        """``ρ_i²`` as an interval (n, 6), via ``U cos φ + V sin φ + W``."""
-        return self._trig(*self.rho2_coeffs)
+        """``ρ_i²`` as an interval (n, 6)."""
+        return self._trig_all[:, 6, :]
 
     @cached_property
     def rho(self):
+        """Leg lengths, (n, 6)."""
         return self.B.sqrt(self.rho2)
 
     @cached_property
-    def M_columns(self):
-        """The six columns of M as intervals (n, 6) (row = leg).
-
-        Row i: ``AB_i = cos φ a + sin φ b + (c + D)`` and
-        ``CB_i × AB_i = CB_i × D_i = cos φ (a×D) + sin φ (b×D) + c×D``.
-        """
-        a, b, c, D = self._coeffs
-        ab = [self._trig(a[k], b[k], D[k] if c[k] is None else c[k] + D[k]) for k in range(3)]
-        axD, bxD, cxD = _cross(a, D), _cross(b, D), _cross(c, D)
-        mom = [self._trig(axD[k], bxD[k], cxD[k]) for k in range(3)]
-        return ab + mom
-
-    @cached_property
     def M_arrays(self):
-        """``(lo, hi)`` arrays of M, shape ``(n, 6, 6)``."""
-        cols = self.M_columns
-        lo = np.stack([np.broadcast_to(c.lo, (self.n, 6)) for c in cols], axis=-1)
-        hi = np.stack([np.broadcast_to(c.hi, (self.n, 6)) for c in cols], axis=-1)
-        return lo, hi
+        """``(lo, hi)`` arrays of M, shape ``(n, 6, 6)`` (row = leg)."""
+        t = self._trig_all
+        lo = np.broadcast_to(t.lo, (self.n, 7, 6))[:, :6, :].transpose(0, 2, 1)
+        hi = np.broadcast_to(t.hi, (self.n, 7, 6))[:, :6, :].transpose(0, 2, 1)
+        return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
     @cached_property
     def det(self):
@@ -255,6 +257,21 @@ class IntervalContext:
     def tau(self):
         """Enclosures of the leg forces ``τ_i = ρ_i σ_i``, (n, 6)."""
         return self.rho * self.sigma
+
+
+def _rows(iv) -> int:
+    return int(np.shape(iv.lo)[0]) if np.ndim(iv.lo) else 1
+
+
+def _stack(B, xs, m):
+    """Stack 7 intervals of shape (m or 1, 6) (None = 0) into one interval (m, 7, 6)."""
+    lo = np.zeros((m, 7, 6))
+    hi = np.zeros((m, 7, 6))
+    for k, x in enumerate(xs):
+        if x is not None:
+            lo[:, k, :] = np.broadcast_to(x.lo, (m, 6))
+            hi[:, k, :] = np.broadcast_to(x.hi, (m, 6))
+    return B.interval(lo, hi)
 
 
 def _lin(u, cu, v, cv):

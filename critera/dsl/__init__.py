@@ -22,6 +22,7 @@ input text.  The input is never executed (see :mod:`critera.dsl.transformer`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping
 
@@ -85,6 +86,21 @@ class ParsedMaple:
     source: str = ""
 
 
+def _guarded(func):
+    """Turn a RecursionError from deep inside sympy into an InputError."""
+
+    @functools.wraps(func)
+    def wrapper(text, filename, *args, **kwargs):
+        try:
+            return func(text, filename, *args, **kwargs)
+        except RecursionError:
+            raise InputError(
+                "the input is nested too deeply to be handled", filename
+            ) from None
+
+    return wrapper
+
+
 def _functions(functions) -> dict:
     return function_table(functions)
 
@@ -97,6 +113,7 @@ def _symbols_used(exprs: Iterable[Any], symbols: Mapping[str, sympy.Symbol]) -> 
     return sorted(used)
 
 
+@_guarded
 def parse_criterion(
     text: str,
     filename: str,
@@ -122,6 +139,7 @@ def _quoted_list(names: list[str]) -> str:
     return q[0] if len(q) == 1 else ", ".join(q[:-1]) + " and " + q[-1]
 
 
+@_guarded
 def parse_maple(
     text: str,
     filename: str,
@@ -178,6 +196,7 @@ def parse_maple(
     )
 
 
+@_guarded
 def parse_expression(
     text: str,
     filename: str,

@@ -21,8 +21,9 @@ from critera.plugin.specs import DSLFunction
 
 #: Largest |exponent| accepted when the exponent is a rational number.
 MAX_EXPONENT = 10_000
-#: Largest size (bits of numerator plus denominator) of an exact number.
-MAX_NUMBER_BITS = 100_000
+#: Largest size (bits of numerator plus denominator) of an exact number; this
+#: keeps every integer printable (Python refuses str() of ints over 4300 digits).
+MAX_NUMBER_BITS = 14_000
 
 
 class DSLValueError(ValueError):
@@ -75,10 +76,33 @@ def _sqrt(x):
     return checked_pow(x, sympy.Rational(1, 2))
 
 
+def _minmax(cls, pick):
+    """Max/Min without sympy's pairwise argument pruning.
+
+    sympy's evaluating ``Max`` compares every pair of arguments through the
+    assumptions system, which takes seconds for a few dozen symbolic
+    arguments.  Here nested calls are flattened, duplicates dropped and the
+    rational arguments folded into one; the result is an unevaluated
+    ``Max``/``Min`` (or the single remaining argument).
+    """
+
+    def build(*args):
+        flat = []
+        for a in args:
+            flat.extend(a.args if isinstance(a, cls) else (a,))
+        rationals = [a for a in flat if a.is_Rational]
+        others = [a for a in flat if not a.is_Rational]
+        if rationals:
+            others.append(pick(rationals))
+        return cls(*others, evaluate=False)
+
+    return build
+
+
 BUILTIN_FUNCTIONS: list[DSLFunction] = [
-    DSLFunction("Max", 1, None, lambda *a: sympy.Max(*a),
+    DSLFunction("Max", 1, None, _minmax(sympy.Max, max),
                 "the largest of its arguments", aliases=("max",)),
-    DSLFunction("Min", 1, None, lambda *a: sympy.Min(*a),
+    DSLFunction("Min", 1, None, _minmax(sympy.Min, min),
                 "the smallest of its arguments", aliases=("min",)),
     DSLFunction("abs", 1, 1, sympy.Abs, "absolute value"),
     DSLFunction("sqrt", 1, 1, _sqrt, "square root"),

@@ -203,6 +203,17 @@ def _tokens_before(parser: Lark, text: str, pos: int) -> list[Token]:
     return out
 
 
+def _accepts_after(parser: Lark, tokens: list[Token]) -> set[str] | None:
+    """The terminals the parser accepts after ``tokens`` (None if they do not parse)."""
+    try:
+        ip = parser.parse_interactive("")
+        for tok in tokens:
+            ip.feed_token(tok)
+        return set(ip.accepts())
+    except LarkError:
+        return None
+
+
 def _unclosed_lpar(tokens: list[Token]) -> Token | None:
     stack: list[Token] = []
     for tok in tokens:
@@ -247,9 +258,9 @@ def _hints(
     hints: list[str] = []
     prev_base = _base_name(prev.type) if prev is not None else None
     operand_end = prev_base in ("NUMBER", "NAME", "RPAR")
-    if base == "$END":
+    if base in ("$END", "COLON", "SEMI", "ASSIGN") and "RPAR" in expected:
         lpar = _unclosed_lpar(tokens)
-        if lpar is not None and "RPAR" in expected:
+        if lpar is not None:
             hints.append(f"the '(' at line {lpar.line}, column {lpar.column} is never closed")
     elif base == "RPAR" and _count_lpar_balance(tokens) <= 0:
         hints.append("there is no '(' to close")
@@ -294,17 +305,24 @@ def parse_tree(text: str, filename: str, kind: str, what: str = "file") -> Tree:
     except UnexpectedCharacters as e:
         line, column = _pos(e, text)
         ch = text[e.pos_in_stream] if 0 <= e.pos_in_stream < len(text) else ""
-        expected = set(e.allowed or ())
+        # The contextual lexer's `allowed` is the lookahead set of a (possibly
+        # merged) LALR state; replaying the tokens before the error gives the
+        # exact set of what may come next.
+        expected = _accepts_after(parser, _tokens_before(parser, text, e.pos_in_stream))
+        if expected is None:
+            expected = set(e.allowed or ())
         msg = f"unexpected character {_quote_char(ch)}"
         exp = describe_expected(expected, eof_expected)
         if exp:
             msg += f": expected {exp}"
         if ch == "=":
             msg += " (definitions and assignments are written ':='; there is no '=' operator)"
-        elif ch in "[{":
+        elif ch and ch in "[]{}":
             msg += " (use '(' and ')' to group)"
-        elif ch in "]}":
-            msg += " (use '(' and ')' to group)"
+        elif ch == ":" and kind == "criteria":
+            msg += " (definitions in a criteria file end with ';')"
+        elif ch == '"' or ch == "'":
+            msg += " (there are no strings in expressions)"
         raise InputError(msg, filename, line, column, text=text) from None
     except UnexpectedToken as e:
         tok = e.token
@@ -338,6 +356,8 @@ def parse_tree(text: str, filename: str, kind: str, what: str = "file") -> Tree:
     except UnexpectedInput as e:  # any other lark input error
         line, column = _pos(e, text)
         raise InputError("syntax error", filename, line, column, text=text) from None
+    except LarkError:
+        raise InputError("syntax error", filename, text=text) from None
     except RecursionError:
         raise InputError(f"the {what} is nested too deeply", filename) from None
 

@@ -39,7 +39,7 @@ from critera.plugin.specs import DSLFunction
 #: Deepest nesting accepted (parentheses, calls, signs, powers, operators).
 MAX_DEPTH = 200
 #: Largest expression accepted, counted as a tree once definitions are substituted.
-MAX_EXPR_NODES = 1_000_000
+MAX_EXPR_NODES = 100_000
 #: Longest number literal accepted (characters) and largest |decimal exponent|.
 MAX_NUMBER_CHARS = 1000
 MAX_NUMBER_EXPONENT = 1000
@@ -147,7 +147,13 @@ class ExprBuilder:
                 stack.pop()
                 if _rule(node) != "arguments":
                     depth -= 1
-                value = self._reduce(node, vals)
+                try:
+                    value = self._reduce(node, vals)
+                except (InputError, RecursionError):
+                    raise
+                except Exception:  # sympy failing on odd input: still the user's input
+                    line, col = _meta_pos(node)
+                    raise ns.error("this expression cannot be computed", line, col) from None
                 if not stack:
                     return value
                 stack[-1][2].append(value)
@@ -245,8 +251,16 @@ class ExprBuilder:
         except (InputError, RecursionError):
             raise
         except Exception as e:  # a plugin's build, or sympy refusing the arguments
-            raise ns.error(f"{name}() cannot be applied here: {e}", name_tok.line,
-                           name_tok.column) from None
+            detail = ""
+            if isinstance(e, (ValueError, TypeError)):
+                try:
+                    detail = str(e)
+                except Exception:
+                    detail = ""
+            msg = f"{name}() cannot be applied to these arguments"
+            if detail and len(detail) < 200:
+                msg += f" ({detail})"
+            raise ns.error(msg, name_tok.line, name_tok.column) from None
         if not isinstance(result, sympy.Basic):
             raise ns.error(f"{name}() did not build an expression", name_tok.line,
                            name_tok.column)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .interval import Interval, add, as_interval, div, mul, neg, sub, _empty_mask, _finish, _two_sum
-from .rounding import MAX, down, up, widen_hi, widen_lo
+from .rounding import down, up, widen_hi, widen_lo
 
 __all__ = [
     "sqr",
@@ -303,10 +303,16 @@ def _quarter(x):
         finite = np.isfinite(x) & (np.abs(x) <= _REDUCE_MAX)
         xs = np.where(finite, x, 0.0)
         k = np.rint(xs * _TWO_OVER_PI)
-        p, e = _two_prod(k, _H)
-        s, t = _two_sum(xs, -p)
-        tail = sub(sub(Interval._make(t, t), Interval._make(e, e)), mul(Interval._make(k, k), _L_IV))
-        D = add(Interval._make(s, s), tail)
+        p, e = _two_prod(k, _H)  # k*H = p + e exactly
+        s, t = _two_sum(xs, -p)  # x - p = s + t exactly
+        # x - k pi/2 = s + (t - e) - k (pi/2 - H), the last factor enclosed by _L_IV > 0
+        d = t - e
+        d_lo, d_hi = down(d), up(d)
+        kl_lo = down(np.where(k >= 0, k * _L_IV.lo, k * _L_IV.hi))
+        kl_hi = up(np.where(k >= 0, k * _L_IV.hi, k * _L_IV.lo))
+        tail_lo = down(d_lo - kl_hi)
+        tail_hi = up(d_hi - kl_lo)
+        D = Interval._make(down(s + tail_lo), up(s + tail_hi))
         ok = finite & (D.lo >= -1.5) & (D.hi <= 1.5)
     return k, D, ok
 
@@ -417,7 +423,7 @@ def acos_bsin(a, b, phi) -> Interval:
         sign = np.where(den < 0, -1.0, 1.0)
         # r = hypot(a_m, b_m), exact when one of them is 0
         r = np.hypot(am, bm)
-        exact_r = (num == 0) | np.isinf(r)
+        exact_r = num == 0  # then r = |den| exactly (mid() is always finite)
         R = Interval._make(
             np.where(exact_r, r, np.maximum(widen_lo(r), 0.0)), np.where(exact_r, r, widen_hi(r))
         )

@@ -385,8 +385,9 @@ def mul(x, y) -> Interval:
             for b in (y.lo, y.hi):
                 p = a * b
                 zero = (a == 0) | (b == 0)
-                los.append(np.where(zero, 0.0, down(p)))
-                his.append(np.where(zero, 0.0, up(p)))
+                same = (a > 0) == (b > 0)  # the sign of a non-zero product is known exactly
+                los.append(np.where(zero, 0.0, np.where(same, np.maximum(down(p), 0.0), down(p))))
+                his.append(np.where(zero, 0.0, np.where(same, up(p), np.minimum(up(p), 0.0))))
         lo = np.minimum(np.minimum(los[0], los[1]), np.minimum(los[2], los[3]))
         hi = np.maximum(np.maximum(his[0], his[1]), np.maximum(his[2], his[3]))
         return _finish(lo, hi, _empty_mask(x, y))
@@ -401,12 +402,14 @@ def _q(a, b):
 
 def _qdown(a, b):
     q, exact = _q(a, b)
-    return np.where(exact, np.where(q == 0, 0.0, q), down(q))
+    d = np.where((a > 0) == (b > 0), np.maximum(down(q), 0.0), down(q))
+    return np.where(exact, np.where(q == 0, 0.0, q), d)
 
 
 def _qup(a, b):
     q, exact = _q(a, b)
-    return np.where(exact, np.where(q == 0, 0.0, q), up(q))
+    u = np.where((a > 0) == (b > 0), up(q), np.minimum(up(q), 0.0))
+    return np.where(exact, np.where(q == 0, 0.0, q), u)
 
 
 def div(x, y) -> Interval:

@@ -25,3 +25,19 @@ def split_max_width(lo, hi, max_width: float) -> tuple[np.ndarray, np.ndarray]:
     new_hi = np.where(k + 1 == counts[owner], hi[owner], lo[owner] + (k + 1) * width)
     new_lo = np.where(k == 0, lo[owner], new_lo)
     return new_lo, new_hi
+
+
+def multisect(lo: np.ndarray, hi: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Split every box into ``k`` equal pieces that cover it exactly (box-major order).
+
+    Cutting in ``k`` instead of 2 trades a few more boxes per batch for fewer
+    iterations, and the batch cost is dominated by per-iteration overhead.
+    """
+    if k == 2:
+        return bisect(lo, hi)
+    frac = np.arange(1, k) / k
+    w = (hi - lo)[:, None]
+    cuts = lo[:, None] + w * frac[None, :]
+    left = np.concatenate([lo[:, None], cuts], axis=1)
+    right = np.concatenate([cuts, hi[:, None]], axis=1)
+    return left.ravel(), right.ravel()

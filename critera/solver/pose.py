@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from critera.intervals import compare
-from critera.solver.bisection import bisect, split_max_width
+from critera.solver.bisection import multisect, split_max_width
 from critera.solver.bounding import Bounder
 from critera.solver.events import PoseProgress
 from critera.solver.frontier import Frontier
@@ -47,7 +47,7 @@ class BBOutcome:
 
 def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFinder,
                      eps: float, width_min: float, T_lo: float, T_hi: float,
-                     max_iterations: int = 200, on_iteration=None) -> BBOutcome:
+                     max_iterations: int = 200, on_iteration=None, sections: int = 8) -> BBOutcome:
     """Minimise the criterion over the feasible φ of the frontier's boxes."""
     k = len(bounder.constraints)
     best, best_range = math.inf, None
@@ -94,7 +94,7 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
         if thin_feasible.any():  # bracket will not close: keep its bound honestly
             open_lb = min(open_lb, float(L[thin_feasible].min()))
         keep = rest & ~thin
-        frontier.push(*bisect(lo[keep], hi[keep]), np.concatenate([L[keep], L[keep]]))
+        frontier.push(*multisect(lo[keep], hi[keep], sections), np.repeat(L[keep], sections))
         if on_iteration is not None:
             on_iteration(it, len(frontier), bounder.evaluated, best, min(lb_settled, open_lb))
     if len(frontier):  # iteration limit: what is left is open

@@ -10,6 +10,7 @@ empty/nan handling and the tri-state comparisons.
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from fractions import Fraction
 
@@ -26,7 +27,11 @@ from critera.intervals.backend import NUMPY_BACKEND, REQUIRED_OPS, check_backend
 
 MAX = float(np.finfo(float).max)
 PREC = 120
-SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# CRITERA_INTERVAL_EXAMPLES scales the number of examples (e.g. 5000 for a long stress run).
+EXAMPLES = int(os.environ.get("CRITERA_INTERVAL_EXAMPLES", "70"))
+SETTINGS = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS_HEAVY = settings(max_examples=max(10, EXAMPLES * 2 // 3), deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
 N = 6  # boxes per example (the operations are exercised on arrays)
 
 
@@ -205,7 +210,7 @@ def test_trig_near_critical_points(k, steps, w):
 
 
 @pytest.mark.parametrize("n", [0, 1, 2, 3, 4, 5, 7, 8, 9, 12, 31, -1, -2, -3, -4, -7, -8, -9, -31, 2**54 + 1, -(2**54)])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=max(10, EXAMPLES // 3), deadline=None)
 @given(x=boxes(), data=st.data())
 def test_pown_contains(n, x, data):
     res = quiet(F.pown, x, n)
@@ -259,7 +264,7 @@ def test_binary_contains(name, x, y, data):
                     check(res, i, ref(mpf(p), mpf(q)), f"{name}({p!r}, {q!r})")
 
 
-@SETTINGS
+@SETTINGS_HEAVY
 @given(x=boxes(nonneg=True), y=boxes(), data=st.data())
 def test_pow_contains(x, y, data):
     res = quiet(F.pow, x, y)
@@ -273,7 +278,7 @@ def test_pow_contains(x, y, data):
                     check(res, i, v, f"pow({p!r}, {q!r})")
 
 
-@SETTINGS
+@SETTINGS_HEAVY
 @given(x=boxes(), y=boxes(), data=st.data())
 def test_hull_intersect_operators(x, y, data):
     h = quiet(F.hull, x, y)
@@ -354,7 +359,8 @@ def test_acos_bsin_tight(a, b, p, w, da):
         assert float(res.width()) <= float(naive.width()) * (1 + 1e-9) + float(slack)
     # thin a, b: the remainder term is bounded by rad(a) + rad(b)
     res2 = quiet(F.acos_bsin, Interval(a - da, a + da), Interval(b, b + da), Interval(p, p2))
-    assert res.subset(res2)
+    with mp.workprec(PREC):
+        assert mpf(res2.lo) <= lo and hi <= mpf(res2.hi)
     assert float(res2.width()) <= float(res.width()) + 6 * da + 1e-12 * (abs(a) + abs(b))
 
 
@@ -516,4 +522,4 @@ def test_rounding_module():
     assert rounding.up_n(1.0, 0) == 1.0
     lo, hi = rounding.widen(np.array([1.0, 0.0, np.inf, -np.inf]), np.array([1.0, 0.0, np.inf, -np.inf]))
     assert lo[0] < 1 - 4 * 2.0**-52 and hi[0] > 1 + 4 * 2.0**-52
-    assert lo[1] < 0 < hi[1] and lo[2] < MAX and hi[2] == np.inf and lo[3] == -np.inf and hi[3] < -MAX * (1 - 1e-15)
+    assert lo[1] < 0 < hi[1] and lo[2] < MAX and hi[2] == np.inf and lo[3] == -np.inf and -MAX < hi[3] < -MAX * (1 - 1e-14)

@@ -63,23 +63,23 @@ def _problem_with_pose(base, **pose):
 
 # Tilted tool axes, non-zero ψ, loads with moments; det_min chosen so that the
 # singularity constraint cuts the φ-range as well as the leg limits.
-OTHER_POSES = [
-    dict(x=1.0, y=-2.0, z=56.5, psi=math.radians(30), theta=math.radians(10)),
-    dict(x=-2.5, y=1.5, z=55.8, psi=math.radians(-60), theta=math.radians(15)),
-    dict(x=0.5, y=2.0, z=56.2, psi=math.radians(120), theta=math.radians(7)),
+OTHER_POSES = [  # (partial pose, det_min)
+    (dict(x=1.0, y=-2.0, z=56.5, psi=math.radians(30), theta=math.radians(10)), 4.0e10),
+    (dict(x=-2.5, y=1.5, z=55.8, psi=math.radians(-60), theta=math.radians(15)), 2.5e10),
+    (dict(x=0.5, y=2.0, z=56.2, psi=math.radians(120), theta=math.radians(7)), 1.0e9),
 ]
 
 
-@pytest.mark.parametrize("pose", OTHER_POSES)
+@pytest.mark.parametrize("pose,det_min", OTHER_POSES)
 @pytest.mark.parametrize("eps", [10.0, 0.01])
-def test_tilted_poses_with_moments(pose_problem, pose, eps):
+def test_tilted_poses_with_moments(pose_problem, pose, det_min, eps):
     from dataclasses import replace
     import sympy
 
     wrench = {"Fx": 60, "Fy": -80, "Fz": 900, "Mx": 400, "My": -250, "Mz": 150}
     prob = _problem_with_pose(pose_problem, **pose)
     prob = replace(prob, wrench=replace(prob.wrench, exprs={k: sympy.Integer(v) for k, v in wrench.items()}),
-                   det_min=DET_MIN_TILTED, compare=[])
+                   det_min=det_min, compare=[])
     result = solve(prob, accuracy=eps)
     feas, _ = sample_check(prob.with_overrides(accuracy=eps), result)
     # both constraints really cut the circle
@@ -89,9 +89,6 @@ def test_tilted_poses_with_moments(pose_problem, pose, eps):
     legs_ok = np.all((ctx.rho >= 55) & (ctx.rho <= 59), axis=1)
     sing_ok = np.abs(ctx.det) >= prob.det_min
     assert (~legs_ok).any() and (legs_ok & ~sing_ok).any()
-
-
-DET_MIN_TILTED = 3.0e10
 
 
 def test_infeasible_pose_reports_the_constraint(pose_problem):
