@@ -70,6 +70,7 @@ class ProblemFunctions:
         self.wrench = [compile_expression(problem.wrench.exprs[k], funcs) for k in WRENCH_NAMES]
         self.constraints = [c for c in self.registry.constraints.values() if c.enabled(problem)]
         self._pose_forms = None
+        self._pose_prepared = None
 
     # -- points ---------------------------------------------------------------
     def partial_pose_point(self, T) -> dict:
@@ -136,9 +137,11 @@ class ProblemFunctions:
         env = dict(pose, T=T)
         W = [_bcast(B, w.interval(env, B), n) for w in self.wrench]
         ictx = IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
-                               self.problem, forms=self._pose_forms)
+                               self.problem, forms=self._pose_forms, prepared=self._pose_prepared)
         if self.path is None and self._pose_forms is None:
-            self._pose_forms = ictx.forms  # a fixed partial pose: the same for every box
+            # a fixed partial pose: the forms are the same for every box, compute them once
+            self._pose_forms = ictx.forms
+            self._pose_prepared = ictx.prepared_forms
         return ictx
 
     def criterion_interval(self, ictx: IntervalContext):

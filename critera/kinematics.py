@@ -127,9 +127,10 @@ class IntervalContext:
     """
 
     def __init__(self, robot, pose: Mapping[str, Any], wrench, T, backend, det_min: float = 0.0,
-                 problem=None, forms=None):
+                 problem=None, forms=None, prepared=None):
         self.robot = robot
         self._forms = forms
+        self._prepared = prepared
         self.B = backend
         self.pose = dict(pose)
         self.T = T
@@ -201,10 +202,24 @@ class IntervalContext:
         return tuple(_stack(self.B, xs, m) for xs in (alphas, betas, gammas))
 
     @cached_property
+    def prepared_forms(self):
+        """The forms rewritten once as ``r cos(φ + s) + γ'`` (backends that offer
+        ``prepare_trig_forms``), or None."""
+        if self._prepared is not None:
+            return self._prepared
+        prep = getattr(self.B, "prepare_trig_forms", None)
+        if prep is None:
+            return None
+        return prep(*self.forms)
+
+    @cached_property
     def _trig_all(self):
         """All 42 forms over the φ boxes, (n, 7, 6), through the ``r·cos(φ − β)`` form."""
-        alpha, beta, gamma = self.forms
         phi = self.pose["phi"].reshape((-1, 1, 1))
+        prepared = self.prepared_forms
+        if prepared is not None:
+            return self.B.interval(*prepared.over(phi.lo, phi.hi))
+        alpha, beta, gamma = self.forms
         return self.B.acos_bsin(alpha, beta, phi) + gamma
 
     @cached_property

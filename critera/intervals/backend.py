@@ -18,6 +18,7 @@ from types import SimpleNamespace
 
 from . import functions as F
 from .interval import Interval
+from .trigforms import prepare as _prepare
 
 __all__ = ["REQUIRED_OPS", "NUMPY_BACKEND", "check_backend"]
 
@@ -60,6 +61,7 @@ NUMPY_BACKEND = SimpleNamespace(
     # extras, not required of other backends
     recip=F.recip,
     cos_sin_bounds=F.cos_sin_bounds,
+    prepare_trig_forms=lambda a, b, g: _prepare(a.lo, a.hi, b.lo, b.hi, g.lo, g.hi),
 )
 
 

@@ -132,3 +132,30 @@ def check_environment() -> bool:
         gradual = bool(sub != 0.0) and bool(sub * np.float64(4.0) == np.float64(2.2250738585072014e-308))
         tiny_ok = bool(np.float64(TINY) > 0.0) and bool(np.float64(TINY) * 0.5 == 0.0)
     return bool(nearest and gradual and tiny_ok)
+
+
+# -- cheap outward rounding for hot kernels ------------------------------------
+_NUDGE = 2.0**-52
+
+
+def nudge_down(x):
+    """A lower bound of the exact result of one correctly rounded operation ``x``.
+
+    ``x − (|x|·2⁻⁵² + 2⁻¹⁰⁷⁴)`` is at least one ulp below ``x`` (more than the
+    half ulp of round-to-nearest), and costs about a fifth of ``np.nextafter``.
+    +inf becomes MAX; −inf and nan are preserved.
+    """
+    with np.errstate(all="ignore"):
+        y = x - (np.abs(x) * _NUDGE + TINY)
+        return np.where(y != y, np.where(x == _POS_INF, MAX, x), y)
+
+
+def nudge_up(x):
+    """An upper bound of the exact result of one correctly rounded operation ``x``
+    (see :func:`nudge_down`).  −inf becomes −MAX; +inf and nan are preserved."""
+    with np.errstate(all="ignore"):
+        y = x + (np.abs(x) * _NUDGE + TINY)
+        return np.where(y != y, np.where(x == _NEG_INF, -MAX, x), y)
+
+
+__all__ += ["nudge_down", "nudge_up"]

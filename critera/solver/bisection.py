@@ -33,8 +33,6 @@ def multisect(lo: np.ndarray, hi: np.ndarray, k: int) -> tuple[np.ndarray, np.nd
     Cutting in ``k`` instead of 2 trades a few more boxes per batch for fewer
     iterations, and the batch cost is dominated by per-iteration overhead.
     """
-    if k == 2:
-        return bisect(lo, hi)
     frac = np.arange(1, k) / k
     w = (hi - lo)[:, None]
     cuts = lo[:, None] + w * frac[None, :]

@@ -14,13 +14,17 @@ class BoxBounds:
     """Per box: ``status`` (1 certainly feasible, -1 certainly infeasible, 0
     undecided), the criterion enclosure ``[L, U]`` (−inf/+inf where unknown),
     ``violated`` (index of a constraint proved violated on the box, or −1) and
-    ``undecided`` (bool (n, k): which constraints are still undecided)."""
+    ``cls`` (int8 (n, k): the state of each constraint on each box)."""
 
     status: np.ndarray
     L: np.ndarray
     U: np.ndarray
     violated: np.ndarray
-    undecided: np.ndarray
+    cls: np.ndarray
+
+    @property
+    def undecided(self) -> np.ndarray:
+        return self.cls == compare.UNDECIDED
 
 
 class Bounder:
@@ -37,18 +41,32 @@ class Bounder:
         self.constraints = funcs.constraints
         self.evaluated = 0
 
-    def __call__(self, phi_lo, phi_hi, T_lo, T_hi) -> BoxBounds:
+    def __call__(self, phi_lo, phi_hi, T_lo, T_hi, known=None) -> BoxBounds:
+        """Bound the boxes ``[phi_lo, phi_hi] × [T_lo, T_hi]``.
+
+        ``known`` (int8 (n, k), optional) holds constraint states already proved
+        on a parent box: a constraint proved (``1``) on a box holds on its
+        sub-boxes, so only the undecided ones (``0``) are evaluated again.
+        """
         B = self.B
         n = phi_lo.shape[0]
+        k = len(self.constraints)
         self.evaluated += n
-        phi = B.interval(phi_lo, phi_hi)
-        T = B.interval(np.broadcast_to(T_lo, (n,)).astype(float), np.broadcast_to(T_hi, (n,)).astype(float))
-        ictx = self.funcs.interval_context(phi, T)
-        cls = np.stack([np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
-                        for c in self.constraints], axis=1) if self.constraints else np.ones((n, 0), np.int8)
-        status = cls.min(axis=1) if cls.shape[1] else np.ones(n, np.int8)
-        violated = np.where(status == compare.FALSE, np.argmin(cls, axis=1), -1)
+        T_lo = np.broadcast_to(np.asarray(T_lo, float), (n,))
+        T_hi = np.broadcast_to(np.asarray(T_hi, float), (n,))
+        ictx = self.funcs.interval_context(B.interval(phi_lo, phi_hi), B.interval(T_lo.copy(), T_hi.copy()))
+        cls = np.zeros((n, k), np.int8) if known is None else known.copy()
+        for j, c in enumerate(self.constraints):
+            todo = np.flatnonzero(cls[:, j] == compare.UNDECIDED)
+            if todo.size == n:
+                cls[:, j] = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
+            elif todo.size:
+                sub = self.funcs.interval_context(B.interval(phi_lo[todo], phi_hi[todo]),
+                                                  B.interval(T_lo[todo], T_hi[todo]))
+                cls[todo, j] = np.broadcast_to(np.asarray(c.classify(sub), np.int8), (todo.size,))
+        status = cls.min(axis=1) if k else np.ones(n, np.int8)
+        violated = np.where(status == compare.FALSE, np.argmin(cls, axis=1) if k else -1, -1)
         C = self.funcs.criterion_interval(ictx)
         L = np.where(np.isnan(C.lo), -np.inf, C.lo)
         U = np.where(np.isnan(C.hi), np.inf, C.hi)
-        return BoxBounds(status, L, U, violated, cls == compare.UNDECIDED)
+        return BoxBounds(status, L, U, violated, cls)

@@ -59,10 +59,11 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
     seeds = finder.seeds(frontier.lo, frontier.hi)
     while len(frontier) and it < max_iterations:
         it += 1
-        lo, hi, parent_lb = frontier.pop_all()
+        lo, hi, parent_lb, known = frontier.pop_all()
         cand = seeds if it == 1 else finder.candidates(lo, hi, parent_lb)
         n = lo.size
-        b = bounder(np.concatenate([lo, cand]), np.concatenate([hi, cand]), T_lo, T_hi)
+        known = np.concatenate([known, np.zeros((cand.size, k), np.int8)])
+        b = bounder(np.concatenate([lo, cand]), np.concatenate([hi, cand]), T_lo, T_hi, known)
         # -- upper bounds: certified-feasible boxes and candidate points -------
         feas = b.status == compare.TRUE
         if feas.any():
@@ -94,7 +95,8 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
         if thin_feasible.any():  # bracket will not close: keep its bound honestly
             open_lb = min(open_lb, float(L[thin_feasible].min()))
         keep = rest & ~thin
-        frontier.push(*multisect(lo[keep], hi[keep], sections), np.repeat(L[keep], sections))
+        frontier.push(*multisect(lo[keep], hi[keep], sections), np.repeat(L[keep], sections),
+                      np.repeat(b.cls[:n][keep], sections, axis=0))
         if on_iteration is not None:
             on_iteration(it, len(frontier), bounder.evaluated, best, min(lb_settled, open_lb))
     if len(frontier):  # iteration limit: what is left is open
@@ -134,7 +136,8 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
         if progress is not None:
             progress(PoseProgress(it, live, evaluated, ub, lb, time.perf_counter() - t0))
 
-    out = branch_and_bound(Frontier(lo, hi), bounder, finder, accuracy, width_min, T0, T0,
+    out = branch_and_bound(Frontier(lo, hi, len(bounder.constraints)), bounder, finder, accuracy,
+                           width_min, T0, T0,
                            on_iteration=on_iteration)
     if out.status == "infeasible":
         names = [c.name for c in bounder.constraints]

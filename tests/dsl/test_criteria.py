@@ -362,5 +362,23 @@ def test_random_expressions_match_sympy(pair):
         assert _bad(expected) or "division by zero" in err.message, (text, err)
         return
     assert got == expected, text
-    # printed by sympy (in the DSL's spelling) and parsed again: the same expression
-    assert parse_criterion(dsl_str(got), "again.crit", _SYMBOLS).expr == got
+    # printed by sympy (in the DSL's spelling) and parsed again: the same value
+    # (sympy's printing is not always structurally faithful: 1000*(a + 1) prints
+    # as such but is rebuilt as 1000*a + 1000)
+    again = parse_criterion(dsl_str(got), "again.crit", _SYMBOLS).expr
+    assert same_value(again, got), (dsl_str(got), again, got)
+
+
+def same_value(a, b) -> bool:
+    if a == b or sympy.expand(a) == sympy.expand(b):
+        return True
+    import random
+
+    rng = random.Random(0)
+    syms = sorted(a.free_symbols | b.free_symbols, key=str)
+    for _ in range(3):
+        point = {s: sympy.Rational(rng.randint(1, 97), rng.randint(1, 13)) for s in syms}
+        va, vb = complex(a.subs(point).evalf(30)), complex(b.subs(point).evalf(30))
+        if abs(va - vb) > 1e-9 * max(1.0, abs(va)):
+            return False
+    return True

@@ -188,7 +188,8 @@ def test_trig_moderate_arguments(x, data):
 
 
 @SETTINGS
-@given(k=st.integers(-2000, 2000), steps=st.integers(-3, 3), w=st.integers(0, 3))
+@given(k=st.one_of(st.integers(-2000, 2000), st.integers(-(2**46), 2**46)), steps=st.integers(-3, 3),
+       w=st.integers(0, 3))
 def test_trig_near_critical_points(k, steps, w):
     """Boxes that start or end a few ulps from k*pi/2: extrema and poles must not be lost."""
     with mp.workprec(200):

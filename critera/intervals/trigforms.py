@@ -1,0 +1,102 @@
+"""Fast enclosures of many forms ``α cos φ + β sin φ + γ`` over many φ-intervals.
+
+The kinematics of a hexapod needs 42 such forms per box (the 36 entries of M
+and the 6 squared leg lengths).  Their coefficients depend on the partial pose
+only, so :func:`prepare` turns them once into ``r·cos(φ + s) + γ'`` with
+enclosures of ``r ≥ 0``, of the shift ``s`` and of ``γ'`` (γ plus the bound of
+the coefficients' own width); :meth:`PreparedForms.over` then bounds all forms
+over a batch of φ-intervals with a handful of array operations.
+
+Guarantee: for every α ∈ [α], β ∈ [β], γ ∈ [γ] and φ in the box, the value
+``α cos φ + β sin φ + γ`` lies in the returned interval (libm's cos, atan2 and
+hypot are widened by :data:`critera.intervals.rounding.ELEM_REL` beyond their
+error; every other operation is rounded outward).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from critera.intervals.rounding import nudge_down, nudge_up, widen_hi, widen_lo
+
+_PI = np.pi  # float nearest π (below it)
+
+
+@dataclass
+class PreparedForms:
+    r_lo: np.ndarray
+    r_hi: np.ndarray
+    s_lo: np.ndarray
+    s_hi: np.ndarray
+    g_lo: np.ndarray
+    g_hi: np.ndarray
+
+    def over(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of every form over every φ-interval (φ arrays broadcast against the forms)."""
+        with np.errstate(all="ignore"):
+            x_lo = nudge_down(phi_lo + self.s_lo)
+            x_hi = nudge_up(phi_hi + self.s_hi)
+            c_lo, c_hi = cos_range(x_lo, x_hi)
+            # r ≥ 0: r·c over r ∈ [r_lo, r_hi], c ∈ [c_lo, c_hi]
+            p_lo = np.where(c_lo >= 0, self.r_lo * c_lo, self.r_hi * c_lo)
+            p_hi = np.where(c_hi >= 0, self.r_hi * c_hi, self.r_lo * c_hi)
+            lo = nudge_down(nudge_down(p_lo) + self.g_lo)
+            hi = nudge_up(nudge_up(p_hi) + self.g_hi)
+        return lo, hi
+
+
+def cos_range(x_lo: np.ndarray, x_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Enclosure of ``cos`` over ``[x_lo, x_hi]`` (finite, moderate arguments, |x| < 2**40).
+
+    The extrema ``cos(jπ) = ±1`` are included whenever ``jπ`` may lie in the
+    interval: the test uses a margin that covers the rounding of ``j·π``, so a
+    borderline extremum is included (over-approximation), never missed.
+    """
+    with np.errstate(all="ignore"):
+        wide = ~(x_hi - x_lo < 6.0)  # also catches nan
+        ca, cb = np.cos(x_lo), np.cos(x_hi)
+        lo = widen_lo(np.minimum(ca, cb))
+        hi = widen_hi(np.maximum(ca, cb))
+        j0 = np.floor(x_lo / _PI) - 1.0
+        margin = 1e-15 * (np.abs(x_lo) + np.abs(x_hi) + 8.0)
+        has_max = np.zeros(np.shape(lo), dtype=bool)
+        has_min = np.zeros(np.shape(lo), dtype=bool)
+        for d in range(4):  # the multiples of π that may fall in the interval
+            j = j0 + d
+            jp = j * _PI  # |jπ − fl(j·π_f)| ≤ |j|·(π − π_f) + ulp ≪ margin
+            inside = (jp >= x_lo - margin) & (jp <= x_hi + margin)
+            even = np.fmod(np.abs(j), 2.0) == 0.0
+            has_max |= inside & even
+            has_min |= inside & ~even
+        hi = np.where(has_max | wide, 1.0, np.minimum(hi, 1.0))
+        lo = np.where(has_min | wide, -1.0, np.maximum(lo, -1.0))
+    return lo, hi
+
+
+def prepare(a_lo, a_hi, b_lo, b_hi, g_lo, g_hi) -> PreparedForms:
+    """Rewrite ``α cos φ + β sin φ + γ`` (interval coefficients) as ``r cos(φ + s) + γ'``.
+
+    With the midpoints ``a, b`` of α, β: ``a cos φ + b sin φ = r cos(φ − atan2(b, a))``,
+    ``r = hypot(a, b)``; the rest ``(α − a) cos φ + (β − b) sin φ`` is bounded by
+    ``rad α + rad β`` and moved into γ'.
+    """
+    with np.errstate(all="ignore"):
+        a_lo, a_hi, b_lo, b_hi, g_lo, g_hi = np.broadcast_arrays(
+            *(np.asarray(v, dtype=float) for v in (a_lo, a_hi, b_lo, b_hi, g_lo, g_hi)))
+        a = 0.5 * a_lo + 0.5 * a_hi
+        b = 0.5 * b_lo + 0.5 * b_hi
+        ra = nudge_up(np.maximum(a - a_lo, a_hi - a))
+        rb = nudge_up(np.maximum(b - b_lo, b_hi - b))
+        err = nudge_up(ra + rb)
+        r = np.hypot(a, b)
+        zero = r == 0
+        r_lo = np.where(zero, 0.0, np.maximum(widen_lo(r), 0.0))
+        r_hi = np.where(zero, 0.0, widen_hi(r))
+        beta = np.arctan2(b, a)
+        s_lo = np.where(zero, 0.0, widen_lo(-beta))
+        s_hi = np.where(zero, 0.0, widen_hi(-beta))
+        G_lo = nudge_down(g_lo - err)
+        G_hi = nudge_up(g_hi + err)
+    return PreparedForms(r_lo, r_hi, s_lo, s_hi, G_lo, G_hi)
