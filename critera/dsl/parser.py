@@ -85,12 +85,12 @@ def _open_grammar(grammar: str, start: str) -> Lark:
     options = dict(parser="lalr", propagate_positions=True, start=start)
     try:
         resources.files(GRAMMAR_PACKAGE)
-    except ModuleNotFoundError:
+        return Lark.open_from_package(GRAMMAR_PACKAGE, grammar, **options)
+    except (ImportError, OSError):
         # Running from a source checkout that is not installed: the package
         # `critera.grammars` only exists once pyproject's package-dir mapping
         # applies, so read the files from the top-level grammars/ folder.
         return Lark.open(str(_GRAMMAR_DIR / grammar), **options)
-    return Lark.open_from_package(GRAMMAR_PACKAGE, grammar, **options)
 
 
 @functools.lru_cache(maxsize=None)
