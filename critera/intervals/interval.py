@@ -18,7 +18,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .rounding import MAX, down, up
+from .rounding import MAX, down, nudge_down, nudge_up, up
 
 __all__ = ["Interval", "add", "sub", "mul", "div", "neg", "as_interval"]
 
@@ -376,20 +376,24 @@ def sub(x, y) -> Interval:
 
 def mul(x, y) -> Interval:
     """``X * Y`` (IEEE 1788: ``0 * [entire] = [0, 0]``): min/max of the four endpoint
-    products, each rounded outward; a product with a zero factor is exactly 0."""
+    products, moved outward (``nudge``: at least one ulp).
+
+    A float product is nan only for ``0 * ±inf`` (non-empty operands), whose
+    interval value is 0; ``fmin``/``fmax`` skip those, and 0 is then still in
+    the hull (the other products cover it), except when all four are nan
+    (``[0, 0] * [entire]``), where the result is exactly ``[0, 0]``.
+    """
     x, y = as_interval(x), as_interval(y)
-    los = []
-    his = []
     with np.errstate(all="ignore"):
-        for a in (x.lo, x.hi):
-            for b in (y.lo, y.hi):
-                p = a * b
-                zero = (a == 0) | (b == 0)
-                same = (a > 0) == (b > 0)  # the sign of a non-zero product is known exactly
-                los.append(np.where(zero, 0.0, np.where(same, np.maximum(down(p), 0.0), down(p))))
-                his.append(np.where(zero, 0.0, np.where(same, up(p), np.minimum(up(p), 0.0))))
-        lo = np.minimum(np.minimum(los[0], los[1]), np.minimum(los[2], los[3]))
-        hi = np.maximum(np.maximum(his[0], his[1]), np.maximum(his[2], his[3]))
+        p1, p2, p3, p4 = x.lo * y.lo, x.lo * y.hi, x.hi * y.lo, x.hi * y.hi
+        lo = np.fmin(np.fmin(p1, p2), np.fmin(p3, p4))
+        hi = np.fmax(np.fmax(p1, p2), np.fmax(p3, p4))
+        lo = np.where(lo != lo, 0.0, nudge_down(lo))
+        hi = np.where(hi != hi, 0.0, nudge_up(hi))
+        # the sign of the product is known exactly from the operands' signs
+        xp, xn, yp, yn = x.lo >= 0, x.hi <= 0, y.lo >= 0, y.hi <= 0
+        lo = np.where((xp & yp) | (xn & yn), np.maximum(lo, 0.0), lo)
+        hi = np.where((xp & yn) | (xn & yp), np.minimum(hi, 0.0), hi)
         return _finish(lo, hi, _empty_mask(x, y))
 
 

@@ -226,9 +226,7 @@ def test_grammars_load_from_a_package(tmp_path, monkeypatch):
 
     from lark import Lark
 
-    import critera.dsl.parser as parser_mod
-
-    src = Path(parser_mod.__file__).resolve().parents[2] / "grammars"
+    src = Path(__file__).resolve().parents[2] / "grammars"  # the repository's grammars/
     pkg = tmp_path / "grammars_pkg_for_test"
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
@@ -246,9 +244,7 @@ def test_grammar_files_are_listed_as_package_data():
     import tomllib
     from pathlib import Path
 
-    import critera.dsl.parser as parser_mod
-
-    root = Path(parser_mod.__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[2]  # the repository
     names = {p.name for p in (root / "grammars").glob("*.lark")}
     assert {"criteria.lark", "maple.lark", "expr.lark"} <= names
     pyproject = tomllib.loads((root / "pyproject.toml").read_text())
