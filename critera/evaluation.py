@@ -69,8 +69,15 @@ class ProblemFunctions:
             self.path = None
         self.wrench = [compile_expression(problem.wrench.exprs[k], funcs) for k in WRENCH_NAMES]
         self.constraints = [c for c in self.registry.constraints.values() if c.enabled(problem)]
-        self._pose_forms = None
-        self._pose_prepared = None
+        self._pose_cache: dict = {}
+        # the mean-value form of τ assumes a wrench that does not depend on φ
+        self._mean_value = not any(sym.name == "phi" for e in problem.wrench.exprs.values()
+                                   for sym in e.free_symbols)
+        self._constant_wrench = None
+        if problem.wrench.is_constant:
+            B = self.backend
+            self._constant_wrench = [(float(np.asarray(w.lo)), float(np.asarray(w.hi)))
+                                     for w in (c.interval({}, B) for c in self.wrench)]
 
     # -- points ---------------------------------------------------------------
     def partial_pose_point(self, T) -> dict:
@@ -134,15 +141,17 @@ class ProblemFunctions:
         else:
             pose = {k: _bcast(B, self.path[k].interval({"T": T}, B), n) for k in PATH_NAMES}
         pose["phi"] = phi
-        env = dict(pose, T=T)
-        W = [_bcast(B, w.interval(env, B), n) for w in self.wrench]
-        ictx = IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
-                               self.problem, forms=self._pose_forms, prepared=self._pose_prepared)
-        if self.path is None and self._pose_forms is None:
-            # a fixed partial pose: the forms are the same for every box, compute them once
-            self._pose_forms = ictx.forms
-            self._pose_prepared = ictx.prepared_forms
-        return ictx
+        if self._constant_wrench is not None:
+            W = [B.interval(np.broadcast_to(lo, (n,)), np.broadcast_to(hi, (n,)))
+                 for lo, hi in self._constant_wrench]
+        else:
+            env = dict(pose, T=T)
+            W = [_bcast(B, w.interval(env, B), n) for w in self.wrench]
+        # a fixed partial pose: the forms and det M(φ) are the same for every box and
+        # are computed once (the shared cache); a trajectory's depend on the T-cells
+        shared = self._pose_cache if self.path is None else None
+        return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
+                               self.problem, shared=shared, mean_value=self._mean_value)
 
     def criterion_interval(self, ictx: IntervalContext):
         out = self.criterion.interval(_QuantityEnv(self.registry, ictx, "interval"), self.backend)

@@ -127,10 +127,12 @@ class IntervalContext:
     """
 
     def __init__(self, robot, pose: Mapping[str, Any], wrench, T, backend, det_min: float = 0.0,
-                 problem=None, forms=None, prepared=None):
+                 problem=None, shared: dict | None = None, mean_value: bool = True):
         self.robot = robot
-        self._forms = forms
-        self._prepared = prepared
+        # what depends on the partial pose only (forms, prepared forms, det M(φ)),
+        # shared between the contexts of a fixed pose
+        self.shared = {} if shared is None else shared
+        self.mean_value = mean_value
         self.B = backend
         self.pose = dict(pose)
         self.T = T
@@ -189,8 +191,8 @@ class IntervalContext:
         They depend only on the partial pose: a fixed pose computes them once and
         shares them between contexts (``forms=``).
         """
-        if self._forms is not None:
-            return self._forms
+        if "forms" in self.shared:
+            return self.shared["forms"]
         a, b, c, D = self._coeffs
         ab_g = [D[k] if c[k] is None else c[k] + D[k] for k in range(3)]
         axD, bxD, cxD = _cross(a, D), _cross(b, D), _cross(c, D)
@@ -199,18 +201,36 @@ class IntervalContext:
         betas = list(b) + list(bxD) + [V]
         gammas = ab_g + list(cxD) + [W]
         m = max(_rows(x) for x in alphas + betas + gammas if x is not None)
-        return tuple(_stack(self.B, xs, m) for xs in (alphas, betas, gammas))
+        forms = tuple(_stack(self.B, xs, m) for xs in (alphas, betas, gammas))
+        if m == 1:
+            self.shared["forms"] = forms
+        return forms
+
+    def _prepared(self, key: str, derivative: bool):
+        if key in self.shared:
+            return self.shared[key]
+        prep = getattr(self.B, "prepare_trig_forms", None)
+        if prep is None:
+            return None
+        alpha, beta, gamma = self.forms
+        if derivative:  # d/dφ (α cos φ + β sin φ + γ) = β cos φ + (−α) sin φ
+            out = prep(beta, -alpha, gamma * 0.0)
+        else:
+            out = prep(alpha, beta, gamma)
+        if _rows(alpha) == 1:
+            self.shared[key] = out
+        return out
 
     @cached_property
     def prepared_forms(self):
         """The forms rewritten once as ``r cos(φ + s) + γ'`` (backends that offer
         ``prepare_trig_forms``), or None."""
-        if self._prepared is not None:
-            return self._prepared
-        prep = getattr(self.B, "prepare_trig_forms", None)
-        if prep is None:
-            return None
-        return prep(*self.forms)
+        return self._prepared("prepared", derivative=False)
+
+    @cached_property
+    def prepared_derivatives(self):
+        """Their derivatives in φ, prepared the same way (or None)."""
+        return self._prepared("prepared_d", derivative=True)
 
     @cached_property
     def _trig_all(self):
@@ -242,20 +262,56 @@ class IntervalContext:
 
     @cached_property
     def det(self):
-        """Rigorous enclosure of det M over each box, shape (n,)."""
+        """Rigorous enclosure of det M over each box, shape (n,).
+
+        With a fixed partial pose det M is a trigonometric polynomial of degree
+        ≤ 6 in φ; when its coefficients are known (:meth:`det_polynomial`) the
+        bound is one evaluation of that polynomial; otherwise interval
+        elimination on the box's matrix (``det_enclosure``).
+        """
+        det_poly = self.shared.get("det_poly")
+        if det_poly is None and "det_poly" not in self.shared and _rows(self.forms[0]) == 1:
+            det_poly = self.shared["det_poly"] = self.det_polynomial()
+        if det_poly is not None:
+            phi = self.pose["phi"]
+            return self.B.interval(*det_poly.over(phi.lo, phi.hi))
         from critera.intervals.linalg import det_enclosure
 
         lo, hi = det_enclosure(*self.M_arrays)
         return self.B.interval(lo, hi)
 
-    @cached_property
-    def _sigma(self):
-        from critera.intervals.linalg import solve_interval_system
+    def det_polynomial(self):
+        """det M as a :class:`~critera.intervals.trigforms.TrigPolynomial` in φ, for a fixed
+        partial pose (None when the backend has no prepared forms or the pose varies)."""
+        prepared = self.prepared_forms
+        if prepared is None or _rows(self.forms[0]) != 1:
+            return None
+        from critera.intervals.linalg import det_enclosure
+        from critera.intervals.trigforms import trig_polynomial_from_samples
 
-        lo, hi = self.M_arrays
+        def sample(phi_lo, phi_hi):
+            lo, hi = prepared.over(phi_lo[:, None, None], phi_hi[:, None, None])
+            return det_enclosure(np.ascontiguousarray(lo[:, :6, :].transpose(0, 2, 1)),
+                                 np.ascontiguousarray(hi[:, :6, :].transpose(0, 2, 1)))
+
+        return trig_polynomial_from_samples(sample, 6)
+
+    def _wrench_arrays(self):
         Wlo = np.stack([np.broadcast_to(w.lo, (self.n,)) for w in self.wrench], axis=-1)
         Whi = np.stack([np.broadcast_to(w.hi, (self.n,)) for w in self.wrench], axis=-1)
-        return solve_interval_system(np.swapaxes(lo, 1, 2), np.swapaxes(hi, 1, 2), Wlo, Whi)
+        return Wlo, Whi
+
+    @cached_property
+    def _system(self):
+        """``Mᵀ`` over the boxes, preconditioned once for every solve with it."""
+        from critera.intervals.linalg import PreconditionedSystem
+
+        lo, hi = self.M_arrays
+        return PreconditionedSystem(np.swapaxes(lo, 1, 2), np.swapaxes(hi, 1, 2))
+
+    @cached_property
+    def _sigma(self):
+        return self._system.solve(*self._wrench_arrays())
 
     @cached_property
     def sigma(self):
@@ -270,8 +326,57 @@ class IntervalContext:
 
     @cached_property
     def tau(self):
-        """Enclosures of the leg forces ``τ_i = ρ_i σ_i``, (n, 6)."""
-        return self.rho * self.sigma
+        """Enclosures of the leg forces ``τ_i = ρ_i σ_i``, (n, 6).
+
+        The direct product ``[ρ]·[σ]`` is intersected with the mean-value form
+        ``τ(φ_c) + [τ'](φ − φ_c)`` (when available), which is asymptotically
+        exact for narrow boxes where the direct enclosure overestimates the
+        range by an order of magnitude.
+        """
+        naive = self.rho * self.sigma
+        mv = self._tau_mean_value()
+        return naive if mv is None else self.B.intersect(naive, mv)
+
+    def _tau_mean_value(self):
+        """``τ(φ_c) + [τ'](φ − φ_c)`` over each box, or None.
+
+        For φ in the box, each τ_i(φ) = τ_i(φ_c) + τ_i'(ξ)(φ − φ_c) for some ξ in
+        the box (mean-value theorem), with τ' = ρ'σ + ρσ', ρ' = (ρ²)'/(2ρ) and
+        σ' solving ``Mᵀσ' = −M'ᵀσ`` (the wrench does not depend on φ).  The centre
+        values come from a verified solve on the degenerate box {φ_c} (× the box's
+        other ranges); τ' is enclosed over the whole box.
+        """
+        dprep, prep = self.prepared_derivatives, self.prepared_forms
+        if not self.mean_value or dprep is None or prep is None:
+            return None
+        if not np.any(self.sigma_ok):  # no verified box: nothing to refine
+            return None
+        from critera.intervals.linalg import matvec_interval_interval
+        from critera.intervals.rounding import nudge_up
+
+        B, n = self.B, self.n
+        phi = self.pose["phi"]
+        plo, phi_hi = np.asarray(phi.lo, float), np.asarray(phi.hi, float)
+        c = 0.5 * plo + 0.5 * phi_hi  # a point of the box
+        r = nudge_up(np.maximum(c - plo, phi_hi - c))
+        # centre: forms at {φ_c}, verified solve
+        f_lo, f_hi = prep.over(c[:, None, None], c[:, None, None])
+        f_lo, f_hi = np.broadcast_to(f_lo, (n, 7, 6)), np.broadcast_to(f_hi, (n, 7, 6))
+        Mc_lo, Mc_hi = f_lo[:, :6, :], f_hi[:, :6, :]  # [column, leg] = Mᵀ
+        # the centre's matrix lies inside the box's: same preconditioner and [G]
+        sc_lo, sc_hi, _ = self._system.solve(*self._wrench_arrays(), iterations=1,
+                                             A_lo=Mc_lo, A_hi=Mc_hi)
+        tau_c = B.sqrt(B.interval(f_lo[:, 6, :], f_hi[:, 6, :])) * B.interval(sc_lo, sc_hi)
+        # derivatives over the box
+        d_lo, d_hi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
+        d_lo, d_hi = np.broadcast_to(d_lo, (n, 7, 6)), np.broadcast_to(d_hi, (n, 7, 6))
+        s = self.sigma
+        rhs_lo, rhs_hi = matvec_interval_interval(np.ascontiguousarray(d_lo[:, :6, :]),
+                                                  np.ascontiguousarray(d_hi[:, :6, :]), s.lo, s.hi)
+        ds_lo, ds_hi, _ = self._system.solve(-rhs_hi, -rhs_lo, iterations=1)
+        drho = B.interval(d_lo[:, 6, :], d_hi[:, 6, :]) / (self.rho * 2.0)
+        dtau = drho * s + self.rho * B.interval(ds_lo, ds_hi)
+        return tau_c + dtau * B.interval(-r[:, None], r[:, None])
 
 
 def _rows(iv) -> int:

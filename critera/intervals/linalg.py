@@ -384,57 +384,92 @@ def solve_interval_system(A_lo, A_hi, b_lo, b_hi, iterations=3):
     """
     A_lo, A_hi = _as_pair(A_lo, A_hi)
     b_lo, b_hi = _as_pair(b_lo, b_hi)
-    m = A_lo.shape[-1]
     batch = np.broadcast_shapes(A_lo.shape[:-2], b_lo.shape[:-1])
-    A_lo = np.broadcast_to(A_lo, batch + (m, m))
-    A_hi = np.broadcast_to(A_hi, batch + (m, m))
-    b_lo = np.broadcast_to(b_lo, batch + (m,))
-    b_hi = np.broadcast_to(b_hi, batch + (m,))
+    m = A_lo.shape[-1]
+    solver = PreconditionedSystem(np.broadcast_to(A_lo, batch + (m, m)),
+                                  np.broadcast_to(A_hi, batch + (m, m)))
+    return solver.solve(b_lo, b_hi, iterations=iterations)
 
-    with np.errstate(all="ignore"):
-        Ac, _ = _mid_rad(A_lo, A_hi)
-        bc, _ = _mid_rad(b_lo, b_hi)
-        Y, good = _approx_inverse(Ac)
-        good &= np.all(np.isfinite(bc), axis=-1)
-        bcs = np.where(np.isfinite(bc), bc, 0.0)
-        xt = (Y @ bcs[..., None])[..., 0]
-        xt = xt + (Y @ (bcs - (Ac @ xt[..., None])[..., 0])[..., None])[..., 0]
-        bad_x = ~np.all(np.isfinite(xt), axis=-1)
-        good &= ~bad_x
-        xt = np.where(bad_x[..., None], 0.0, xt)
 
-        # [G] = I - Y [A]
-        YA_lo, YA_hi = matmul_point_interval(Y, A_lo, A_hi)
-        eye = np.eye(m)
+class PreconditionedSystem:
+    """Interval matrices ``[A]`` (…, m, m) with a preconditioner ``Y ≈ inv(mid A)``,
+    for several right-hand sides and for nearby matrices.
+
+    ``solve(b_lo, b_hi)`` is :func:`solve_interval_system` for ``[A]``;
+    ``solve(b_lo, b_hi, A_lo=…, A_hi=…)`` solves with an enclosure ``[A']`` of
+    matrices that also lie in ``[A]`` (e.g. the exact matrix at the centre of a
+    box, which both the box's and the centre's enclosures contain), with the
+    same ``Y`` and ``[G] ⊇ I − Y[A]``: Krawczyk's bound holds for any ``G`` that
+    contains ``I − YA*`` for the matrix ``A*`` of interest, and its width is set
+    by the residual ``Y([b] − [A']x̃)``, tiny for a thin ``[A']``.  The caller
+    guarantees that every matrix of interest lies in both.
+    """
+
+    def __init__(self, A_lo, A_hi):
+        self.A_lo, self.A_hi = A_lo, A_hi
+        self.batch, self.m = A_lo.shape[:-2], A_lo.shape[-1]
+        with np.errstate(all="ignore"):
+            self.Ac, _ = _mid_rad(A_lo, A_hi)
+            self.Y, self.good = _approx_inverse(self.Ac)
+        self._G = None
+
+    def _contraction(self, A_lo, A_hi):
+        """``[G] ⊇ I − Y[A]`` and ``‖[G]‖∞`` rounded up."""
+        YA_lo, YA_hi = matmul_point_interval(self.Y, A_lo, A_hi)
+        eye = np.eye(self.m)
         G_lo = _down(eye - YA_hi)
         G_hi = _up(eye - YA_lo)
-        # [r] = Y ([b] - [A] x~)
-        Ax_lo, Ax_hi = matvec_interval_point(A_lo, A_hi, xt)
-        d_lo, d_hi = _isub(b_lo, b_hi, Ax_lo, Ax_hi)
-        r_lo, r_hi = matvec_point_interval(Y, d_lo, d_hi)
-
         magG = np.maximum(np.abs(G_lo), np.abs(G_hi))
-        g = np.max(_sum_up(magG, axis=-1), axis=-1)          # ‖[G]‖∞, rounded up
-        magr = np.maximum(np.abs(r_lo), np.abs(r_hi))
-        rn = np.max(magr, axis=-1)
-        ok = good & (g < 1.0) & np.isfinite(rn)
-        delta = _up(rn / _down(1.0 - g))
-        ok &= np.isfinite(delta)
-        delta = np.where(ok, delta, 0.0)
+        g = np.max(_sum_up(magG, axis=-1), axis=-1)
+        return G_lo, G_hi, g
 
-        e_hi = np.broadcast_to(delta[..., None], batch + (m,)).copy()
-        e_lo = -e_hi
-        for _ in range(iterations):
-            Ge_lo, Ge_hi = matvec_interval_interval(G_lo, G_hi, e_lo, e_hi)
-            e_lo = np.maximum(e_lo, _down(r_lo + Ge_lo))
-            e_hi = np.minimum(e_hi, _up(r_hi + Ge_hi))
+    def solve(self, b_lo, b_hi, iterations=3, A_lo=None, A_hi=None):
+        own = A_lo is None
+        if own:
+            A_lo, A_hi, Ac = self.A_lo, self.A_hi, self.Ac
+        batch, m, Y = self.batch, self.m, self.Y
+        b_lo = np.broadcast_to(b_lo, batch + (m,))
+        b_hi = np.broadcast_to(b_hi, batch + (m,))
+        with np.errstate(all="ignore"):
+            if not own:
+                Ac, _ = _mid_rad(A_lo, A_hi)
+            bc, _ = _mid_rad(b_lo, b_hi)
+            good = self.good & np.all(np.isfinite(bc), axis=-1)
+            bcs = np.where(np.isfinite(bc), bc, 0.0)
+            xt = (Y @ bcs[..., None])[..., 0]
+            xt = xt + (Y @ (bcs - (Ac @ xt[..., None])[..., 0])[..., None])[..., 0]
+            bad_x = ~np.all(np.isfinite(xt), axis=-1)
+            good &= ~bad_x
+            xt = np.where(bad_x[..., None], 0.0, xt)
 
-        x_lo = _down(xt + e_lo)
-        x_hi = _up(xt + e_hi)
-    ok &= np.all(np.isfinite(x_lo) & np.isfinite(x_hi) & (x_lo <= x_hi), axis=-1)
-    x_lo = np.where(ok[..., None], x_lo, -_INF)
-    x_hi = np.where(ok[..., None], x_hi, _INF)
-    return x_lo, x_hi, ok
+            if self._G is None:
+                self._G = self._contraction(self.A_lo, self.A_hi)
+            G_lo, G_hi, g = self._G
+            # [r] = Y ([b] - [A] x~)
+            Ax_lo, Ax_hi = matvec_interval_point(A_lo, A_hi, xt)
+            d_lo, d_hi = _isub(b_lo, b_hi, Ax_lo, Ax_hi)
+            r_lo, r_hi = matvec_point_interval(Y, d_lo, d_hi)
+
+            magr = np.maximum(np.abs(r_lo), np.abs(r_hi))
+            rn = np.max(magr, axis=-1)
+            ok = good & (g < 1.0) & np.isfinite(rn)
+            delta = _up(rn / _down(1.0 - g))
+            ok &= np.isfinite(delta)
+            delta = np.where(ok, delta, 0.0)
+
+            e_hi = np.broadcast_to(delta[..., None], batch + (m,)).copy()
+            e_lo = -e_hi
+            for _ in range(iterations):
+                Ge_lo, Ge_hi = matvec_interval_interval(G_lo, G_hi, e_lo, e_hi)
+                e_lo = np.maximum(e_lo, _down(r_lo + Ge_lo))
+                e_hi = np.minimum(e_hi, _up(r_hi + Ge_hi))
+
+            x_lo = _down(xt + e_lo)
+            x_hi = _up(xt + e_hi)
+        ok &= np.all(np.isfinite(x_lo) & np.isfinite(x_hi) & (x_lo <= x_hi), axis=-1)
+        x_lo = np.where(ok[..., None], x_lo, -_INF)
+        x_hi = np.where(ok[..., None], x_hi, _INF)
+        return x_lo, x_hi, ok
 
 
 # ---------------------------------------------------------------------------

@@ -100,3 +100,63 @@ def prepare(a_lo, a_hi, b_lo, b_hi, g_lo, g_hi) -> PreparedForms:
         G_lo = nudge_down(g_lo - err)
         G_hi = nudge_up(g_hi + err)
     return PreparedForms(r_lo, r_hi, s_lo, s_hi, G_lo, G_hi)
+
+
+@dataclass
+class TrigPolynomial:
+    """A trigonometric polynomial ``c0 + Σ_k a_k cos kφ + b_k sin kφ`` with interval
+    coefficients; :meth:`over` encloses it over φ-intervals (each harmonic through
+    the ``r cos(kφ + s)`` form, so the bound shrinks linearly with the box)."""
+
+    c0_lo: float
+    c0_hi: float
+    harmonics: PreparedForms  # shape (degree,)
+    degree: int
+
+    def over(self, phi_lo, phi_hi) -> tuple[np.ndarray, np.ndarray]:
+        phi_lo = np.asarray(phi_lo, float)[..., None]
+        phi_hi = np.asarray(phi_hi, float)[..., None]
+        k = np.arange(1, self.degree + 1, dtype=float)
+        with np.errstate(all="ignore"):
+            lo_k, hi_k = self.harmonics.over(nudge_down(k * phi_lo), nudge_up(k * phi_hi))
+            lo = np.full(lo_k.shape[:-1], self.c0_lo)
+            hi = np.full(hi_k.shape[:-1], self.c0_hi)
+            for j in range(self.degree):
+                lo = nudge_down(lo + lo_k[..., j])
+                hi = nudge_up(hi + hi_k[..., j])
+        return lo, hi
+
+
+def trig_polynomial_from_samples(sample, degree: int) -> TrigPolynomial:
+    """The trigonometric polynomial of degree ≤ ``degree`` through rigorous samples.
+
+    ``sample(phi_lo, phi_hi) -> (lo, hi)`` must enclose the polynomial's values
+    over thin φ-intervals (arrays of shape (N,)).  With ``N = 2·degree + 1``
+    equispaced nodes ``φ_j = 2πj/N`` the discrete Fourier transform gives the
+    coefficients exactly; here it is evaluated in interval arithmetic on
+    enclosures of the nodes and of ``cos/sin(2πjk/N)``, so the returned
+    coefficients contain the exact ones — provided the function sampled really
+    is such a polynomial (det M of a hexapod is, of degree ≤ 6 in φ).
+    """
+    from fractions import Fraction
+
+    from critera.intervals.functions import cos, sin
+    from critera.intervals.interval import Interval
+
+    N = 2 * degree + 1
+    nodes = Interval.pi() * Interval.constant([Fraction(2 * j, N) for j in range(N)])
+    d_lo, d_hi = sample(nodes.lo, nodes.hi)
+    D = Interval(d_lo, d_hi)
+    k = np.arange(1, degree + 1)
+    idx = (k[:, None] * np.arange(N)[None, :]) % N  # cos(2π jk/N) = cos(node[(jk) mod N])
+    C, S = cos(nodes)[idx], sin(nodes)[idx]  # (degree, N)
+    DC, DS = C * D.reshape((1, N)), S * D.reshape((1, N))
+    c0, a, b = D[0], DC[:, 0], DS[:, 0]
+    for j in range(1, N):
+        c0, a, b = c0 + D[j], a + DC[:, j], b + DS[:, j]
+    c0 = c0 * Interval.constant(Fraction(1, N))
+    a = a * Interval.constant(Fraction(2, N))
+    b = b * Interval.constant(Fraction(2, N))
+    zeros = np.zeros(degree)
+    return TrigPolynomial(float(c0.lo), float(c0.hi), prepare(a.lo, a.hi, b.lo, b.hi, zeros, zeros),
+                          degree)

@@ -57,13 +57,10 @@ class Bounder:
         ictx = self.funcs.interval_context(B.interval(phi_lo, phi_hi), B.interval(T_lo.copy(), T_hi.copy()))
         cls = np.zeros((n, k), np.int8) if known is None else known.copy()
         for j, c in enumerate(self.constraints):
-            todo = np.flatnonzero(cls[:, j] == compare.UNDECIDED)
-            if todo.size == n:
-                cls[:, j] = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
-            elif todo.size:
-                sub = self.funcs.interval_context(B.interval(phi_lo[todo], phi_hi[todo]),
-                                                  B.interval(T_lo[todo], T_hi[todo]))
-                cls[todo, j] = np.broadcast_to(np.asarray(c.classify(sub), np.int8), (todo.size,))
+            todo = cls[:, j] == compare.UNDECIDED
+            if todo.any():  # one batch over all boxes; inherited answers are kept
+                new = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
+                cls[:, j] = np.where(todo, new, cls[:, j])
         status = cls.min(axis=1) if k else np.ones(n, np.int8)
         violated = np.where(status == compare.FALSE, np.argmin(cls, axis=1) if k else -1, -1)
         C = self.funcs.criterion_interval(ictx)

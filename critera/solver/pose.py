@@ -129,7 +129,12 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
         return "infeasible", None, leg_reason
     lo, hi = split_max_width(lo, hi, INITIAL_MAX_WIDTH)
     bounder = Bounder(funcs)
-    finder = UpperBoundFinder(seed)
+
+    def point_eval(phi):
+        ctx = funcs.point_context(phi)
+        return funcs.feasible_point(ctx), funcs.criterion_point(ctx)
+
+    finder = UpperBoundFinder(point_eval, seed)
     T0 = 0.0
 
     def on_iteration(it, live, evaluated, ub, lb):

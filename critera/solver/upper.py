@@ -1,38 +1,86 @@
-"""Upper-bound finder: rigorous upper bounds at candidate points φ₀.
+"""Upper-bound finder: candidate points φ₀ for rigorous upper bounds.
 
-A candidate is evaluated as the degenerate box ``{φ₀}`` (× the step's T-range),
-so its upper bound and its feasibility are certified like any box.
+The finder only *proposes* points, using plain point arithmetic (uncertified);
+the loop evaluates each candidate as the degenerate box ``{φ₀}`` (× the step's
+T-range), so the upper bound it yields and its feasibility are certified like
+any box.  Deterministic for a given seed.
 """
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
+
+PointEval = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]  # φ -> (feasible, criterion)
 
 
 class UpperBoundFinder:
-    """Seeds and refreshes candidate points; deterministic for a given seed."""
+    """Seeds from a grid refined around its best feasible points, then box midpoints.
 
-    def __init__(self, seed: int = 0, n_seed: int = 32):
+    ``point_eval(phi)`` returns ``(feasible, criterion)`` arrays for an array of φ.
+    """
+
+    def __init__(self, point_eval: PointEval | None = None, seed: int = 0, n_seed: int = 32,
+                 grid: int = 256, keep: int = 4, rounds: int = 6, per_round: int = 16):
+        self.point_eval = point_eval
         self.rng = np.random.default_rng(seed)
-        self.n_seed = n_seed
+        self.n_seed, self.grid, self.keep = n_seed, grid, keep
+        self.rounds, self.per_round = rounds, per_round
 
-    def seeds(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """``n_seed`` random points in the union of the boxes, plus their midpoints."""
+    def _random_points(self, lo, hi, count) -> np.ndarray:
         w = hi - lo
+        total = w.sum()
         if w.size == 0:
             return np.empty(0)
-        total = w.sum()
         if total <= 0:
             return 0.5 * (lo + hi)
-        u = np.sort(self.rng.random(self.n_seed)) * total
-        k = np.minimum(np.searchsorted(np.cumsum(w), u, side="right"), w.size - 1)
-        start = np.cumsum(w) - w
-        pts = lo[k] + np.clip(u - start[k], 0.0, w[k])
-        return np.concatenate([pts, 0.5 * (lo + hi)])
+        u = np.sort(self.rng.random(count)) * total
+        cum = np.cumsum(w)
+        k = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
+        return lo[k] + np.clip(u - (cum - w)[k], 0.0, w[k])
+
+    def seeds(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Random points and a refined grid over the union of the boxes ``[lo, hi]``."""
+        pts = np.concatenate([self._random_points(lo, hi, self.n_seed), 0.5 * (lo + hi)])
+        if self.point_eval is None or lo.size == 0:
+            return pts
+        total = float(np.sum(hi - lo))
+        grid = np.concatenate([np.linspace(a, b, max(2, int(self.grid * (b - a) / total) + 2))
+                               for a, b in zip(lo, hi)]) if total > 0 else 0.5 * (lo + hi)
+        best = self._best(grid)
+        step = total / self.grid
+        offsets = np.linspace(-1.0, 1.0, self.per_round)
+        found = [best]
+        for _ in range(self.rounds):
+            if best.size == 0:
+                break
+            trial = (best[:, None] + step * offsets[None, :]).ravel()
+            trial = trial[_inside(trial, lo, hi)]
+            best = self._best(np.concatenate([best, trial]))
+            found.append(best)
+            step *= 2.0 / self.per_round
+        return np.concatenate([pts] + found)
+
+    def _best(self, phi: np.ndarray) -> np.ndarray:
+        ok, crit = self.point_eval(phi)
+        good = ok & np.isfinite(crit)
+        if not good.any():
+            return np.empty(0)
+        idx = np.flatnonzero(good)
+        order = idx[np.argsort(crit[idx], kind="stable")[: self.keep]]
+        return phi[order]
 
     def candidates(self, lo: np.ndarray, hi: np.ndarray, L: np.ndarray, limit: int = 64) -> np.ndarray:
-        """Midpoints of the most promising boxes (lowest lower bound first)."""
+        """Midpoints of the most promising boxes (lowest inherited lower bound first)."""
         if lo.size == 0:
             return np.empty(0)
         order = np.argsort(L, kind="stable")[:limit]
         return 0.5 * (lo[order] + hi[order])
+
+
+def _inside(phi, lo, hi) -> np.ndarray:
+    """Which φ lie in the union of the disjoint sorted boxes."""
+    k = np.searchsorted(lo, phi, side="right") - 1
+    k = np.clip(k, 0, lo.size - 1)
+    return (phi >= lo[k]) & (phi <= hi[k])
