@@ -142,7 +142,8 @@ class ProblemFunctions:
             pose = {k: _bcast(B, self.path[k].interval({"T": T}, B), n) for k in PATH_NAMES}
         pose["phi"] = phi
         if self._constant_wrench is not None:
-            W = [B.interval(np.broadcast_to(lo, (n,)), np.broadcast_to(hi, (n,)))
+            wrap = getattr(B, "wrap", B.interval)
+            W = [wrap(np.broadcast_to(lo, (n,)), np.broadcast_to(hi, (n,)))
                  for lo, hi in self._constant_wrench]
         else:
             env = dict(pose, T=T)

@@ -238,7 +238,7 @@ class IntervalContext:
         phi = self.pose["phi"].reshape((-1, 1, 1))
         prepared = self.prepared_forms
         if prepared is not None:
-            return self.B.interval(*prepared.over(phi.lo, phi.hi))
+            return _wrap(self.B, *prepared.over(phi.lo, phi.hi))
         alpha, beta, gamma = self.forms
         return self.B.acos_bsin(alpha, beta, phi) + gamma
 
@@ -274,11 +274,11 @@ class IntervalContext:
             det_poly = self.shared["det_poly"] = self.det_polynomial()
         if det_poly is not None:
             phi = self.pose["phi"]
-            return self.B.interval(*det_poly.over(phi.lo, phi.hi))
+            return _wrap(self.B, *det_poly.over(phi.lo, phi.hi))
         from critera.intervals.linalg import det_enclosure
 
         lo, hi = det_enclosure(*self.M_arrays)
-        return self.B.interval(lo, hi)
+        return _wrap(self.B, lo, hi)
 
     def det_polynomial(self):
         """det M as a :class:`~critera.intervals.trigforms.TrigPolynomial` in φ, for a fixed
@@ -317,7 +317,7 @@ class IntervalContext:
     def sigma(self):
         """Enclosure of the solution of ``Mᵀσ = W``, (n, 6) (entire where not verified)."""
         s_lo, s_hi, _ = self._sigma
-        return self.B.interval(s_lo, s_hi)
+        return _wrap(self.B, s_lo, s_hi)
 
     @property
     def sigma_ok(self) -> np.ndarray:
@@ -366,7 +366,7 @@ class IntervalContext:
         # the centre's matrix lies inside the box's: same preconditioner and [G]
         sc_lo, sc_hi, _ = self._system.solve(*self._wrench_arrays(), iterations=1,
                                              A_lo=Mc_lo, A_hi=Mc_hi)
-        tau_c = B.sqrt(B.interval(f_lo[:, 6, :], f_hi[:, 6, :])) * B.interval(sc_lo, sc_hi)
+        tau_c = B.sqrt(_wrap(B, f_lo[:, 6, :], f_hi[:, 6, :])) * _wrap(B, sc_lo, sc_hi)
         # derivatives over the box
         d_lo, d_hi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
         d_lo, d_hi = np.broadcast_to(d_lo, (n, 7, 6)), np.broadcast_to(d_hi, (n, 7, 6))
@@ -374,9 +374,15 @@ class IntervalContext:
         rhs_lo, rhs_hi = matvec_interval_interval(np.ascontiguousarray(d_lo[:, :6, :]),
                                                   np.ascontiguousarray(d_hi[:, :6, :]), s.lo, s.hi)
         ds_lo, ds_hi, _ = self._system.solve(-rhs_hi, -rhs_lo, iterations=1)
-        drho = B.interval(d_lo[:, 6, :], d_hi[:, 6, :]) / (self.rho * 2.0)
-        dtau = drho * s + self.rho * B.interval(ds_lo, ds_hi)
-        return tau_c + dtau * B.interval(-r[:, None], r[:, None])
+        drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) / (self.rho * 2.0)
+        dtau = drho * s + self.rho * _wrap(B, ds_lo, ds_hi)
+        return tau_c + dtau * _wrap(B, -r[:, None], r[:, None])
+
+
+def _wrap(B, lo, hi):
+    """An interval from bounds already known to be valid (lo ≤ hi, or both nan):
+    the backend's unchecked constructor when it has one."""
+    return getattr(B, "wrap", B.interval)(lo, hi)
 
 
 def _rows(iv) -> int:

@@ -18,12 +18,23 @@ def _ws_point(ctx):
 
 
 def _ws_classify(ictx):
-    B = ictx.B
     r2 = ictx.rho2  # (n, 6)
-    lo2 = B.pown(B.interval(ictx.robot.leg_min, ictx.robot.leg_min), 2)
-    hi2 = B.pown(B.interval(ictx.robot.leg_max, ictx.robot.leg_max), 2)
+    lo2, hi2 = _squared_limits(ictx)
     per_leg = compare.tri_and(compare.ge(r2, lo2), compare.le(r2, hi2))  # (n, 6)
     return per_leg.min(axis=1)
+
+
+def _squared_limits(ictx):
+    """Enclosures of leg_min² and leg_max² (cached per robot and backend)."""
+    key = (ictx.robot.leg_min.tobytes(), ictx.robot.leg_max.tobytes(), ictx.B.name)
+    if key not in _SQUARES:
+        B = ictx.B
+        _SQUARES[key] = (B.pown(B.interval(ictx.robot.leg_min, ictx.robot.leg_min), 2),
+                         B.pown(B.interval(ictx.robot.leg_max, ictx.robot.leg_max), 2))
+    return _SQUARES[key]
+
+
+_SQUARES: dict = {}
 
 
 def _ws_explain(ctx, k):

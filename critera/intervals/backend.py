@@ -61,6 +61,7 @@ NUMPY_BACKEND = SimpleNamespace(
     # extras, not required of other backends
     recip=F.recip,
     cos_sin_bounds=F.cos_sin_bounds,
+    wrap=Interval._make,  # bounds already valid: no normalisation (hot paths)
     prepare_trig_forms=lambda a, b, g: _prepare(a.lo, a.hi, b.lo, b.hi, g.lo, g.hi),
 )
 

@@ -15,6 +15,7 @@ error; every other operation is rounded outward).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,6 +128,40 @@ class TrigPolynomial:
         return lo, hi
 
 
+def _sum_last(x):
+    """Rigorous sum of an interval array over its last axis.
+
+    ``|fl(Σ xᵢ) − Σ xᵢ| ≤ γ_{N−1} Σ|xᵢ|`` (γ_k = k·u/(1 − k·u), u = 2⁻⁵³); the bound
+    used, ``(N + 1)·2⁻⁵²·fl(Σ|xᵢ|)`` plus a subnormal margin, exceeds it even with
+    the rounding of ``fl(Σ|xᵢ|)`` itself.
+    """
+    from critera.intervals.interval import Interval
+
+    N = x.lo.shape[-1]
+    with np.errstate(all="ignore"):
+        f = (N + 1) * 2.0**-52
+        lo = np.sum(x.lo, axis=-1)
+        hi = np.sum(x.hi, axis=-1)
+        lo = lo - (f * np.sum(np.abs(x.lo), axis=-1) + N * 5e-324)
+        hi = hi + (f * np.sum(np.abs(x.hi), axis=-1) + N * 5e-324)
+    return Interval(nudge_down(lo), nudge_up(hi))
+
+
+@functools.lru_cache(maxsize=8)
+def _dft_nodes(degree: int):
+    """Enclosures of the nodes ``2πj/N`` and of ``cos``/``sin(2πjk/N)`` (k = 1..degree)."""
+    from fractions import Fraction
+
+    from critera.intervals.functions import cos, sin
+    from critera.intervals.interval import Interval
+
+    N = 2 * degree + 1
+    nodes = Interval.pi() * Interval.constant([Fraction(2 * j, N) for j in range(N)])
+    k = np.arange(1, degree + 1)
+    idx = (k[:, None] * np.arange(N)[None, :]) % N  # cos(2π jk/N) = cos(node[(jk) mod N])
+    return nodes, cos(nodes)[idx], sin(nodes)[idx]
+
+
 def trig_polynomial_from_samples(sample, degree: int) -> TrigPolynomial:
     """The trigonometric polynomial of degree ≤ ``degree`` through rigorous samples.
 
@@ -140,20 +175,14 @@ def trig_polynomial_from_samples(sample, degree: int) -> TrigPolynomial:
     """
     from fractions import Fraction
 
-    from critera.intervals.functions import cos, sin
     from critera.intervals.interval import Interval
 
     N = 2 * degree + 1
-    nodes = Interval.pi() * Interval.constant([Fraction(2 * j, N) for j in range(N)])
+    nodes, C, S = _dft_nodes(degree)
     d_lo, d_hi = sample(nodes.lo, nodes.hi)
     D = Interval(d_lo, d_hi)
-    k = np.arange(1, degree + 1)
-    idx = (k[:, None] * np.arange(N)[None, :]) % N  # cos(2π jk/N) = cos(node[(jk) mod N])
-    C, S = cos(nodes)[idx], sin(nodes)[idx]  # (degree, N)
     DC, DS = C * D.reshape((1, N)), S * D.reshape((1, N))
-    c0, a, b = D[0], DC[:, 0], DS[:, 0]
-    for j in range(1, N):
-        c0, a, b = c0 + D[j], a + DC[:, j], b + DS[:, j]
+    c0, a, b = _sum_last(D.reshape((1, N)))[0], _sum_last(DC), _sum_last(DS)
     c0 = c0 * Interval.constant(Fraction(1, N))
     a = a * Interval.constant(Fraction(2, N))
     b = b * Interval.constant(Fraction(2, N))

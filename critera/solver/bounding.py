@@ -54,7 +54,8 @@ class Bounder:
         self.evaluated += n
         T_lo = np.broadcast_to(np.asarray(T_lo, float), (n,))
         T_hi = np.broadcast_to(np.asarray(T_hi, float), (n,))
-        ictx = self.funcs.interval_context(B.interval(phi_lo, phi_hi), B.interval(T_lo.copy(), T_hi.copy()))
+        wrap = getattr(B, "wrap", B.interval)
+        ictx = self.funcs.interval_context(wrap(phi_lo, phi_hi), wrap(T_lo.copy(), T_hi.copy()))
         cls = np.zeros((n, k), np.int8) if known is None else known.copy()
         for j, c in enumerate(self.constraints):
             todo = cls[:, j] == compare.UNDECIDED

@@ -28,6 +28,8 @@ from critera.solver.result import PoseAnswer
 from critera.solver.upper import UpperBoundFinder
 
 INITIAL_MAX_WIDTH = math.pi / 32
+BATCH_TARGET = 256  # boxes per batch the multisection aims at
+MAX_SECTIONS = 64
 
 
 @dataclass
@@ -95,8 +97,10 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
         if thin_feasible.any():  # bracket will not close: keep its bound honestly
             open_lb = min(open_lb, float(L[thin_feasible].min()))
         keep = rest & ~thin
-        frontier.push(*multisect(lo[keep], hi[keep], sections), np.repeat(L[keep], sections),
-                      np.repeat(b.cls[:n][keep], sections, axis=0))
+        # few survivors: cut them finer (a batch costs about the same for 16 or 256 boxes)
+        k_cut = int(np.clip(BATCH_TARGET // max(1, int(keep.sum())), sections, MAX_SECTIONS))
+        frontier.push(*multisect(lo[keep], hi[keep], k_cut), np.repeat(L[keep], k_cut),
+                      np.repeat(b.cls[:n][keep], k_cut, axis=0))
         if on_iteration is not None:
             on_iteration(it, len(frontier), bounder.evaluated, best, min(lb_settled, open_lb))
     if len(frontier):  # iteration limit: what is left is open
