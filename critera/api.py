@@ -15,8 +15,6 @@ from critera.model.loaders import (
     detect_kind,
     load_criterion,
     load_problem,
-    load_trajectory_file,
-    load_wrench_file,
 )
 from critera.model.robot import load_robot
 
@@ -37,43 +35,110 @@ def evaluate(problem, phi: float, T: float | None = None) -> PointEvaluation:
 def check_file(path) -> dict:
     """Parse and validate one user file; return a summary of what it holds.
 
+    The kind of file is told by :func:`critera.model.loaders.detect_kind`
+    (extension, then content) and, for MAPLE files, by
+    :func:`critera.model.loaders.maple_kind` (a file that assigns any of
+    ``Fx Fy Fz Mx My Mz`` is a wrench file, any other a trajectory file).  The
+    summary maps a field name to its text, in display order; ``"kind"``
+    comes first.
+
     Raises :class:`critera.errors.InputError` on bad input.
     """
+    from critera.model.loaders import maple_kind, read_trajectory_file, read_wrench_file
+
     path = Path(path)
     kind = detect_kind(path)
     if kind == "criteria":
         c = load_criterion(path)
-        return {"kind": "criteria file", "expression": str(c.expr),
-                "symbols used": ", ".join(c.symbols_used) or "none",
-                "definitions": ", ".join(c.definitions) or "none"}
+        out = {"kind": "criteria file", "criterion": str(c.expr),
+               "symbols used": _names(c.symbols_used)}
+        out["definitions"] = _definitions(c.definitions)
+        return out
     if kind == "maple":
-        try:
-            t = load_trajectory_file(path)
-            return {"kind": "trajectory file",
-                    **{k: str(v) for k, v in t.exprs.items()}}
-        except Exception as traj_error:  # maybe a wrench file
-            try:
-                w = load_wrench_file(path)
-            except Exception:
-                raise traj_error from None
-            return {"kind": "wrench file", **{k: str(v) for k, v in w.exprs.items()}}
+        if maple_kind(path) == "wrench":
+            w, parsed = read_wrench_file(path)
+            out = {"kind": "wrench file"}
+            out.update({k: str(v) for k, v in w.exprs.items()})
+            names = set(w.exprs)
+        else:
+            t, parsed = read_trajectory_file(path)
+            out = {"kind": "trajectory file"}
+            out.update({k: str(v) for k, v in t.exprs.items()})
+            names = {"x", "y", "z", "p", "t", "psi", "theta"}
+        out["symbols used"] = _names(parsed.symbols_used)
+        helpers = {k: v for k, v in parsed.assignments.items() if k not in names}
+        out["other assignments"] = _definitions(helpers)
+        return out
     if kind == "robot":
         r = load_robot(path)
-        return {"kind": "robot file", "name": r.name,
-                "leg limits": f"[{r.leg_min.min():g}, {r.leg_max.max():g}]",
-                "extra tables": ", ".join(r.tables) or "none"}
+        out = {"kind": "robot file", "name": r.name}
+        if r.description:
+            out["description"] = r.description
+        out["leg_min"] = _limits(r.leg_min)
+        out["leg_max"] = _limits(r.leg_max)
+        out["base (A1..A6)"] = _points(r.base)
+        out["platform (B1..B6)"] = _points(r.platform)
+        out["extra tables"] = ", ".join(f"[{t}]" for t in r.tables) or "none"
+        return out
     p = load_problem(path)
-    out = {"kind": f"{p.kind} problem", "robot": p.robot.name,
-           "criterion": str(p.criterion.expr), "accuracy": f"{p.accuracy:g}",
-           "det_min": f"{p.det_min:g}"}
+    out = {"kind": f"{p.kind} problem",
+           "robot": f"{p.robot.name} ({_rel(p.robot.path)})" if p.robot.path else p.robot.name,
+           "criterion": f"{p.criterion.expr} ({_rel(p.criterion.filename)})",
+           "symbols used": _names(p.criterion.symbols_used),
+           "accuracy": f"{p.accuracy:g}", "det_min": f"{p.det_min:g}", "seed": str(p.seed),
+           "width_min": f"{p.width_min:g} rad", "backend": p.backend}
     if p.pose is not None:
+        import math
+
         out["pose"] = (f"x={p.pose.x:g} y={p.pose.y:g} z={p.pose.z:g} "
-                       f"psi={p.pose.psi:g} rad theta={p.pose.theta:g} rad")
+                       f"psi={math.degrees(p.pose.psi):g}° theta={math.degrees(p.pose.theta):g}°")
     if p.trajectory is not None:
         tr = p.trajectory
-        out["trajectory"] = f"{tr.filename}, T in [{tr.T0:g}, {tr.T1:g}], dt={tr.dt:g}"
+        out["trajectory"] = (f"{_rel(tr.filename)}: T in [{tr.T0:g}, {tr.T1:g}], dt={tr.dt:g} "
+                             f"({tr.n_steps} steps), dt_min={tr.dt_min:g}")
+    w = p.wrench
+    if w.filename:
+        out["wrench"] = _rel(w.filename)
+    elif w.is_constant:
+        out["wrench"] = ", ".join(f"{n}={float(v):g}" for n, v in w.exprs.items())
+    else:
+        out["wrench"] = ", ".join(f"{n}={v}" for n, v in w.exprs.items())
     out["comparison laws"] = ", ".join(c.label for c in p.compare) or "none"
+    if p.extra:
+        out["extra tables"] = ", ".join(f"[{t}]" for t in p.extra)
     return out
+
+
+def _names(names) -> str:
+    return ", ".join(str(n) for n in names) or "none"
+
+
+def _definitions(defs: dict) -> str:
+    return "; ".join(f"{k} := {v}" for k, v in defs.items()) or "none"
+
+
+def _limits(arr) -> str:
+    vals = [float(v) for v in arr]
+    if all(v == vals[0] for v in vals):
+        return f"{vals[0]:g} (all legs)"
+    return "[" + ", ".join(f"{v:g}" for v in vals) + "]"
+
+
+def _points(arr) -> str:
+    return " ".join("(" + ", ".join(f"{float(c):g}" for c in row) + ")" for row in arr)
+
+
+def _rel(path) -> str:
+    """``path`` relative to the working directory when it lies below it."""
+    import os
+
+    if path is None:
+        return ""
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:  # another drive (Windows)
+        return str(path)
+    return rel if not rel.startswith("..") else str(path)
 
 
 def solve(problem, accuracy: float | None = None, det_min: float | None = None,

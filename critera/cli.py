@@ -1,23 +1,42 @@
 """The ``critera`` command line (click).  With :mod:`critera.report` the only code
-that imports rich.  Errors go to stderr; bad input exits with code 2, never with
-a traceback."""
+that imports rich.
+
+Exit codes: 0 success; 1 solved but the pose (or some step) is infeasible or
+failed; 2 bad input.  Bad input — in a file or on the command line — is
+reported on stderr as ``FILE:LINE:COL: message`` with the source line and a
+caret (``<command line>: --option: message`` for options, ``FILE: message``
+for a file that cannot be read at all), never with a traceback.  Usage
+errors found by click itself (a missing option, a value that is not a number)
+are printed by click, also with exit code 2.
+"""
 
 from __future__ import annotations
 
 import functools
 import math
 import sys
+from pathlib import Path
 
 import click
 
 from critera import __version__
-from critera.errors import CriteraError
+from critera.errors import CriteraError, InputError, did_you_mean
+
+#: Exit code of bad input (files or options).
+EXIT_BAD_INPUT = 2
 
 
 def _console(stderr: bool = False):
     from rich.console import Console
 
     return Console(stderr=stderr, highlight=False)
+
+
+def _report(exc: CriteraError) -> None:
+    text = str(exc)
+    if getattr(exc, "filename", None) is None:
+        text = f"error: {text}"
+    click.echo(text, err=True)
 
 
 def handle_errors(fn):
@@ -28,27 +47,56 @@ def handle_errors(fn):
         try:
             return fn(*args, **kwargs)
         except CriteraError as exc:
-            click.echo(f"error: {exc}" if not _is_located(exc) else str(exc), err=True)
-            sys.exit(getattr(exc, "exit_code", 2))
+            _report(exc)
+            sys.exit(getattr(exc, "exit_code", EXIT_BAD_INPUT))
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            sys.exit(130)
 
     return wrapper
 
 
-def _is_located(exc) -> bool:
-    return getattr(exc, "filename", None) is not None
+def option_error(option: str, message: str) -> InputError:
+    """A bad command-line value: ``<command line>: --option: message``."""
+    return InputError(f"{option}: {message}", "<command line>")
+
+
+def _finite(option: str, value: float | None) -> None:
+    if value is not None and not math.isfinite(value):
+        raise option_error(option, f"must be a finite number, got {value}")
+
+
+def _check_output(option: str, path: str | None) -> None:
+    """Refuse an output path that cannot be a file before any work is done."""
+    if path is not None and Path(path).is_dir():
+        raise option_error(option, f"'{path}' is a directory, not a file")
+
+
+def _write(option: str, path: str, write, data) -> None:
+    try:
+        write(path, data)
+    except OSError as exc:
+        raise option_error(option, f"cannot write '{path}': {exc.strerror or exc}") from None
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="critera")
 def main():
-    """Certified planning of the free rotation φ of a hexapod machine tool."""
+    """Certified planning of the free rotation φ of a hexapod machine tool.
+
+    Exit codes: 0 success, 1 solved but infeasible or failed, 2 bad input.
+    """
 
 
 @main.command()
-@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("files", nargs=-1, required=True, type=click.Path())
 @handle_errors
 def check(files):
-    """Parse and validate criteria, MAPLE, robot and problem files."""
+    """Parse and validate criteria, MAPLE, robot and problem files.
+
+    Prints what each file holds (symbols used, definitions, …) or its errors;
+    exits with 2 if any file is bad.
+    """
     from critera.api import check_file
     from critera.report.tables import print_check
 
@@ -59,17 +107,18 @@ def check(files):
             summary = check_file(path)
         except CriteraError as exc:
             failed = True
-            click.echo(str(exc), err=True)
+            _report(exc)
             continue
         print_check(con, path, summary)
     if failed:
-        sys.exit(2)
+        sys.exit(EXIT_BAD_INPUT)
 
 
 @main.command("eval")
-@click.argument("problem", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path())
 @click.option("--phi-deg", type=float, required=True, help="The rotation φ, in degrees.")
-@click.option("--T", "T", type=float, default=None, help="Time on the trajectory (trajectory problems).")
+@click.option("--T", "T", type=float, default=None,
+              help="Time on the trajectory (trajectory problems; default: its start).")
 @click.option("--det-min", type=float, default=None, help="Override the singularity threshold.")
 @handle_errors
 def eval_(problem, phi_deg, T, det_min):
@@ -77,39 +126,87 @@ def eval_(problem, phi_deg, T, det_min):
     from critera.api import evaluate, load_problem
     from critera.report.tables import print_evaluation
 
+    _finite("--phi-deg", phi_deg)
+    _finite("--T", T)
     prob = load_problem(problem)
     if det_min is not None:
         prob = prob.with_overrides(det_min=det_min)
-    if not math.isfinite(phi_deg):
-        raise CriteraError("--phi-deg must be a finite number")
+    if T is not None:
+        tr = prob.trajectory
+        if tr is None:
+            raise option_error("--T", f"{problem} is a pose problem (it has no trajectory); leave --T out")
+        if not tr.T0 <= T <= tr.T1:
+            raise option_error(
+                "--T", f"T = {T:g} is outside the time range [{tr.T0:g}, {tr.T1:g}] of the trajectory of {problem}"
+            )
     result = evaluate(prob, math.radians(phi_deg), T)
+    _check_defined(prob, result)
     print_evaluation(_console(), prob, result)
 
 
+#: The names a MAPLE file may assign for each pose coordinate.
+_PATH_NAMES = {"x": ("x",), "y": ("y",), "z": ("z",), "psi": ("p", "psi"), "theta": ("t", "theta")}
+_WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+
+
+def _check_defined(prob, ev) -> None:
+    """A tool path or a load that is not a finite number at this (T, φ) is bad input."""
+    from critera.model.loaders import assignment_error
+
+    tr = prob.trajectory
+    if tr is not None and tr.filename:
+        for k, names in _PATH_NAMES.items():
+            v = ev.pose[k]
+            if not math.isfinite(v):
+                raise assignment_error(tr.filename, names, f"{k} is not a finite number at T = {ev.T:g} (it is {v})")
+    w = prob.wrench
+    if w.filename:
+        for k, v in zip(_WRENCH_NAMES, ev.wrench):
+            if not math.isfinite(float(v)):
+                raise assignment_error(
+                    w.filename, (k,), f"{k} is not a finite number at T = {ev.T:g} and this pose (it is {v})"
+                )
+
+
+def _check_backend(name: str | None) -> None:
+    if name is None:
+        return
+    from critera.plugin.manager import get_registry
+
+    known = sorted(get_registry().backends)
+    if name not in known:
+        raise option_error(
+            "--backend",
+            f"unknown interval backend '{name}'{did_you_mean(name, known)} (known: {', '.join(known) or 'none'})",
+        )
+
+
 @main.command()
-@click.argument("problem", type=click.Path(dir_okay=False))
+@click.argument("problem", type=click.Path())
 @click.option("--accuracy", type=float, default=None, help="ε: the width of the certified bracket.")
 @click.option("--det-min", type=float, default=None, help="Singularity threshold on |det M|.")
 @click.option("--seed", type=int, default=None, help="Seed of the random candidate points.")
+@click.option("--dt", type=float, default=None, help="Step of the φ law (trajectory problems).")
 @click.option("--backend", default=None, help="Interval backend (a registered name).")
-@click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None,
+@click.option("--json", "json_out", type=click.Path(), default=None,
               help="Write the result as JSON (SPEC §5).")
 @click.option("--quiet", is_flag=True, help="No summary on the terminal.")
 @handle_errors
-def solve(problem, accuracy, det_min, seed, backend, json_out, quiet):
-    """Solve a pose problem with certified bounds."""
+def solve(problem, accuracy, det_min, seed, dt, backend, json_out, quiet):
+    """Solve a problem with certified bounds (exit 1 if infeasible or failed)."""
     from critera.api import load_problem
     from critera.api import solve as api_solve
     from critera.report.summary import print_pose_result
     from critera.report.writers import write_json
 
-    for name, value in (("--accuracy", accuracy), ("--det-min", det_min)):
-        if value is not None and not (math.isfinite(value) and value > 0):
-            raise CriteraError(f"{name} must be a positive number, got {value:g}")
+    _check_output("--json", json_out)
+    _check_backend(backend)
     prob = load_problem(problem)
-    result = api_solve(prob, accuracy=accuracy, det_min=det_min, seed=seed, backend=backend)
+    # validate every override (with the messages of the file's settings) before solving
+    prob = prob.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed, dt=dt)
+    result = api_solve(prob, backend=backend)
     if json_out:
-        write_json(json_out, result.to_json())
+        _write("--json", json_out, write_json, result.to_json())
     if not quiet:
         print_pose_result(_console(), result)
     sys.exit(result.exit_code)

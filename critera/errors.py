@@ -91,7 +91,11 @@ class InputError(CriteraError):
 
 def closest(name: str, candidates: Iterable[str]) -> str | None:
     """The candidate closest to ``name`` (for 'did you mean …?' hints), or None."""
-    matches = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    candidates = list(candidates)
+    for c in candidates:  # a difference of case only comes first
+        if c.lower() == name.lower():
+            return c
+    matches = difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
     return matches[0] if matches else None
 
 

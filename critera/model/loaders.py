@@ -7,8 +7,9 @@ trajectory and wrench files relative to it, and returns a validated
 of the TOML file point into it, problems inside a referenced file come from
 the DSL with that file's own position.
 
-``load_criterion``, ``load_trajectory_file``, ``load_wrench_file`` and
-``detect_kind`` are what ``critera check`` uses on single files.
+``load_criterion``, ``read_trajectory_file``, ``read_wrench_file``,
+``detect_kind`` and ``maple_kind`` are what ``critera check`` uses on single
+files; ``content_kind`` tells a referenced file of the wrong kind.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from typing import Any
 
 import sympy
 
-from critera.errors import InputError, did_you_mean
+from critera.errors import InputError
 from critera.model import problem as pm
 from critera.model.problem import (
     POSE_NAMES,
@@ -36,7 +37,7 @@ from critera.model.problem import (
     format_number,
     setting_error,
 )
-from critera.model.robot import Robot, _type_name, check_number, load_robot
+from critera.model.robot import Robot, _type_name, check_number, load_robot, suggest
 from critera.model.tomlsource import TomlSource, read_text, read_toml
 
 # -- the problem file's vocabulary -------------------------------------------
@@ -108,6 +109,11 @@ def load_trajectory_file(path: str | Path) -> Trajectory:
     The returned :class:`Trajectory` has the default time range and steps;
     :func:`load_problem` replaces them with the problem file's.
     """
+    return read_trajectory_file(path)[0]
+
+
+def read_trajectory_file(path: str | Path):
+    """``(Trajectory, ParsedMaple)``: the trajectory and the parsed file (for ``critera check``)."""
     filename = str(path)
     text = read_text(Path(path), "trajectory file")
     parsed = _parse_maple(
@@ -126,7 +132,7 @@ def load_trajectory_file(path: str | Path) -> Trajectory:
     missing = [n for n in POSE_NAMES if n not in exprs]
     if missing:  # the DSL reports these itself; this guards a differing DSL
         raise InputError(f"trajectory file does not define {', '.join(missing)}", filename, text=text)
-    return Trajectory(exprs={n: exprs[n] for n in POSE_NAMES}, filename=filename)
+    return Trajectory(exprs={n: exprs[n] for n in POSE_NAMES}, filename=filename), parsed
 
 
 def load_wrench_file(path: str | Path) -> Wrench:
@@ -134,6 +140,11 @@ def load_wrench_file(path: str | Path) -> Wrench:
 
     Components may depend on ``T`` and on the pose ``x y z p t f``.
     """
+    return read_wrench_file(path)[0]
+
+
+def read_wrench_file(path: str | Path):
+    """``(Wrench, ParsedMaple)``: the wrench and the parsed file (for ``critera check``)."""
     filename = str(path)
     text = read_text(Path(path), "wrench file")
     parsed = _parse_maple(
@@ -151,11 +162,11 @@ def load_wrench_file(path: str | Path) -> Wrench:
         raise InputError(
             f"wrench file defines none of {' '.join(WRENCH_NAMES)}", filename, 1 if text.strip() else None, 1, text=text
         )
-    return Wrench(exprs=exprs, filename=filename)
+    return Wrench(exprs=exprs, filename=filename), parsed
 
 
 _MAPLE_ASSIGN = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*:=", re.M)
-_TOML_ROBOT_KEY = re.compile(r"^\s*(base|platform)\s*=", re.M)
+_TOML_ROBOT_KEY = re.compile(r"^\s*(base|platform|leg_min|leg_max)\s*=", re.M)
 
 
 def maple_kind(path: str | Path) -> str:
@@ -163,6 +174,25 @@ def maple_kind(path: str | Path) -> str:
     text = read_text(Path(path), "MAPLE file")
     names = set(_MAPLE_ASSIGN.findall(_strip_comments(text)))
     return "wrench" if names & set(WRENCH_NAMES) else "trajectory"
+
+
+def assignment_error(path: str | Path, names, message: str) -> InputError:
+    """An :class:`InputError` at the first assignment of any of ``names`` in a MAPLE file.
+
+    For problems found after parsing (a coordinate that evaluates to NaN at
+    some time); without such an assignment the error names the file alone.
+    """
+    filename = str(path)
+    try:
+        text = read_text(Path(path), "MAPLE file")
+    except InputError:
+        return InputError(message, filename)
+    body = _strip_comments(text)
+    for m in _MAPLE_ASSIGN.finditer(body):
+        if m.group(1) in names:
+            line, col = text.count("\n", 0, m.start(1)) + 1, m.start(1) - (text.rfind("\n", 0, m.start(1)) + 1) + 1
+            return InputError(message, filename, line, col, text=text)
+    return InputError(message, filename)
 
 
 def _strip_comments(text: str) -> str:
@@ -173,8 +203,8 @@ def detect_kind(path: str | Path) -> str:
     """``"criteria"``, ``"maple"``, ``"robot"`` or ``"problem"``, by extension then content.
 
     ``.crit`` is a criteria file, ``.mpl``/``.maple`` a MAPLE file, ``.toml``
-    a robot file when it sets ``base`` or ``platform`` and a problem file
-    otherwise.  Other files: TOML-looking content is classified as above; text
+    a robot file when it sets ``base``, ``platform``, ``leg_min`` or ``leg_max``
+    and a problem file otherwise.  Other files: TOML-looking content is classified as above; text
     whose statements all end in ``:`` or ``;`` after ``name :=`` is MAPLE;
     anything else is a criteria file.
     """
@@ -196,6 +226,49 @@ def detect_kind(path: str | Path) -> str:
     if statements and all(":=" in s for s in statements) and body.rstrip()[-1:] in (":", ";"):
         return "maple"
     return "criteria"
+
+
+_TRAJECTORY_ASSIGNED = frozenset(TRAJECTORY_NAMES) | {"psi", "theta"}
+_PROBLEM_KEY = re.compile(r"^\s*(robot|criterion)\s*=", re.M)
+
+
+def content_kind(path: str | Path) -> str | None:
+    """What a file clearly is, from its extension and a glance at its text.
+
+    ``"criteria file"`` (``.crit``); ``"wrench file"``, ``"trajectory file"`` or
+    ``"MAPLE file"`` (``.mpl``/``.maple``: it assigns a wrench component, a pose
+    coordinate, or neither); ``"robot file"``, ``"problem file"`` or ``"TOML file"``
+    (``.toml``: it sets ``base``/``platform``/``leg_min``/``leg_max``,
+    ``robot``/``criterion``, or neither).  ``None`` for other extensions or an unreadable file.  Used to
+    report a file of the wrong kind where it is named, not deep inside it.
+    """
+    p = Path(path)
+    ext = p.suffix.lower()
+    if ext == ".crit":
+        return "criteria file"
+    if ext not in (".mpl", ".maple", ".toml"):
+        return None
+    try:
+        body = _strip_comments(read_text(p))
+    except InputError:
+        return None
+    if ext == ".toml":
+        if _TOML_ROBOT_KEY.search(body):
+            return "robot file"
+        return "problem file" if _PROBLEM_KEY.search(body) else "TOML file"
+    names = set(_MAPLE_ASSIGN.findall(body))
+    if names & set(WRENCH_NAMES):
+        return "wrench file"
+    return "trajectory file" if names & _TRAJECTORY_ASSIGNED else "MAPLE file"
+
+
+def _first_statement(text: str) -> tuple[int | None, int | None]:
+    """(line, col) of the first character that is neither blank nor in a comment."""
+    for i, line in enumerate(text.splitlines(), 1):
+        stripped = line.split("#", 1)[0]
+        if stripped.strip():
+            return i, len(stripped) - len(stripped.lstrip()) + 1
+    return (1, 1) if text.strip() else (None, None)
 
 
 # -- the problem file -------------------------------------------------------------
@@ -238,7 +311,7 @@ def _check_keys(ctx: _Ctx, data: dict, table: tuple, allowed: tuple[str, ...], r
     for key in data:
         if key not in allowed:
             raise ctx.err(
-                f"unknown key '{key}' in {_table_label(table)}{did_you_mean(key, allowed)}"
+                f"unknown key '{key}' in {_table_label(table)}{suggest(key, allowed)}"
                 f" (known keys: {', '.join(allowed)})",
                 ctx.at_key(*table, key),
             )
@@ -273,6 +346,71 @@ def _setting(ctx: _Ctx, data: dict, key: str, default=None):
     return value
 
 
+#: For each kind of referenced file, the kinds (of :func:`content_kind`) it must not be,
+#: with a hint on where such a file belongs.
+_WRONG_KINDS = {
+    "robot file": {
+        "criteria file": "a criteria file is named by 'criterion'",
+        "trajectory file": "a trajectory file goes in [trajectory] as file = \"...\"",
+        "wrench file": "a wrench file goes in [wrench] as file = \"...\"",
+        "MAPLE file": None,
+        "problem file": "a problem file is what `critera eval` and `critera solve` read, not a robot",
+    },
+    "criteria file": {
+        "robot file": "a robot file is named by 'robot'",
+        "problem file": None,
+        "TOML file": None,
+        "trajectory file": "a trajectory file goes in [trajectory] as file = \"...\"",
+        "wrench file": "a wrench file goes in [wrench] as file = \"...\"",
+        "MAPLE file": None,
+    },
+    "trajectory file": {
+        "criteria file": "a criteria file is named by 'criterion'",
+        "robot file": "a robot file is named by 'robot'",
+        "problem file": None,
+        "TOML file": None,
+        "wrench file": "a wrench file goes in [wrench] as file = \"...\"",
+    },
+    "wrench file": {
+        "criteria file": "a criteria file is named by 'criterion'",
+        "robot file": "a robot file is named by 'robot'",
+        "problem file": None,
+        "TOML file": None,
+        "trajectory file": "a trajectory file goes in [trajectory] as file = \"...\"",
+    },
+}
+
+_PLUGIN_KIND = {"robot file": "robot", "trajectory file": "trajectory"}
+
+
+def _plugin_reads(kind: str, path: Path) -> bool:
+    """True when an installed (not built-in) loader of ``kind`` claims ``path``'s extension."""
+    try:
+        loaders = _registry().loaders_for(kind)
+    except Exception:  # pragma: no cover - registry problems surface elsewhere
+        return False
+    ext = path.suffix.lower()
+    matching = [ld for ld in loaders if ext in tuple(e.lower() for e in ld.extensions)]
+    return bool(matching) and getattr(matching[-1].load, "__module__", "") != "critera.builtin.loaders"
+
+
+def _check_kind(ctx: _Ctx, table: tuple, key: str, what: str, path: Path, value: str) -> None:
+    """A referenced file of the wrong kind is reported where it is named."""
+    plugin_kind = _PLUGIN_KIND.get(what)
+    if plugin_kind is not None and _plugin_reads(plugin_kind, path):
+        return
+    found = content_kind(path)
+    wrong = _WRONG_KINDS.get(what, {})
+    if found not in wrong:
+        return
+    where = f"'{key}'" if not table else f"'{key}' of {_table_label(table)}"
+    hint = wrong[found]
+    raise ctx.err(
+        f"{where} names a {found} ('{value}'), not a {what}" + (f"; {hint}" if hint else ""),
+        ctx.at_value(*table, key),
+    )
+
+
 def _existing_file(ctx: _Ctx, table: tuple, key: str, what: str) -> Path:
     value = _string(ctx, _lookup(ctx, table), table, key)
     path = ctx.resolve(value)
@@ -286,6 +424,7 @@ def _existing_file(ctx: _Ctx, table: tuple, key: str, what: str) -> Path:
             f"{what} '{value}' not found (looked for {path}){hint}",
             ctx.at_value(*table, key),
         )
+    _check_kind(ctx, table, key, what, path, value)
     return path
 
 
@@ -477,7 +616,7 @@ def _backend(ctx: _Ctx) -> str:
         known = []
     if known and name not in known:
         raise ctx.err(
-            f"unknown interval backend '{name}'{did_you_mean(name, known)} (known: {', '.join(sorted(known))})",
+            f"unknown interval backend '{name}'{suggest(name, known)} (known: {', '.join(sorted(known))})",
             ctx.at_value("backend"),
         )
     return name
@@ -487,6 +626,12 @@ def parse_problem(data: dict, text: str, src: TomlSource, path: Path) -> Problem
     """Validate the parsed TOML of a problem file and load what it references."""
     ctx = _Ctx(path, text, src)
     ctx.data = data
+    if not data:
+        raise InputError(
+            "the problem file is empty: it needs robot, criterion, accuracy, det_min "
+            "and a [pose] or a [trajectory] table",
+            str(path), 1, 1, text=text,
+        )
     extra = {}
     for key, value in data.items():
         if key in ROOT_KEYS or key in TABLES:
@@ -494,7 +639,7 @@ def parse_problem(data: dict, text: str, src: TomlSource, path: Path) -> Problem
         is_table = isinstance(value, dict) or (
             isinstance(value, list) and value and all(isinstance(v, dict) for v in value)
         )
-        hint = did_you_mean(key, TABLES if is_table else ROOT_KEYS + TABLES)
+        hint = suggest(key, TABLES if is_table else ROOT_KEYS + TABLES)
         if is_table and not hint:
             extra[key] = value  # a plugin's table
             continue
@@ -544,7 +689,30 @@ def parse_problem(data: dict, text: str, src: TomlSource, path: Path) -> Problem
 
 
 def load_problem(path: str | Path) -> Problem:
-    """Read a problem TOML file (SPEC §4.4) and everything it references."""
+    """Read a problem TOML file (SPEC §4.4) and everything it references.
+
+    A criteria, MAPLE or robot file given in place of a problem file is
+    reported as such (not as the TOML syntax errors or unknown keys it would
+    otherwise produce).
+    """
     path = Path(path)
+    if path.suffix.lower() in (".crit", ".mpl", ".maple"):
+        text = read_text(path, "problem file")
+        found = content_kind(path) or "criteria file"
+        line, col = _first_statement(text)
+        names = "criterion" if found == "criteria file" else "[trajectory] file or [wrench] file"
+        raise InputError(
+            f"this is a {found}, not a problem file: give a problem TOML file (docs/formats.md) "
+            f"that names it with {names} = \"...\"",
+            str(path), line, col, text=text,
+        )
     data, text, src = read_toml(path, "problem file")
+    robot_keys = [k for k in ("base", "platform", "leg_min", "leg_max") if k in data]
+    if robot_keys and "robot" not in data and "criterion" not in data:
+        key = robot_keys[0]
+        raise src.error(
+            f"this is a robot file (it sets '{key}'), not a problem file: give a problem TOML file "
+            "(docs/formats.md) that names it with robot = \"...\"",
+            str(path), src.key((key,)),
+        )
     return parse_problem(data, text, src, path)

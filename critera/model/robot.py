@@ -15,6 +15,7 @@ for plugins; any other top-level *key* is an error.  Every problem is an
 
 from __future__ import annotations
 
+import datetime
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from critera.errors import did_you_mean
+from critera.errors import InputError, did_you_mean
 from critera.model.tomlsource import TomlSource, read_toml
 
 ROBOT_KEYS_REQUIRED = ("leg_min", "leg_max", "base", "platform")
@@ -63,6 +64,15 @@ class Robot:
         return f"Robot(name={self.name!r}, path={str(self.path) if self.path else None!r})"
 
 
+def suggest(name: str, candidates) -> str:
+    """' (did you mean 'X'?)' or '': a different case first (``fx`` -> ``Fx``), then a close spelling."""
+    candidates = list(candidates)
+    for c in candidates:
+        if c != name and c.lower() == name.lower():
+            return f" (did you mean '{c}'?)"
+    return did_you_mean(name, candidates)
+
+
 def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -76,6 +86,12 @@ def _type_name(v: Any) -> str:
         return "a list"
     if isinstance(v, dict):
         return "a table"
+    if isinstance(v, int):
+        return f"the integer {v}"
+    if isinstance(v, float):
+        return f"the number {v:g}"
+    if isinstance(v, (datetime.date, datetime.time)):
+        return "a date/time"
     return type(v).__name__
 
 
@@ -151,6 +167,11 @@ def _limits(data: dict, key: str, src: TomlSource, filename: str) -> tuple[np.nd
 
 def parse_robot(data: dict, src: TomlSource, filename: str, path: Path | None = None) -> Robot:
     """Validate parsed TOML ``data`` of a robot file and build the :class:`Robot`."""
+    if not data:
+        raise InputError(
+            f"the robot file is empty: it needs {', '.join(ROBOT_KEYS_REQUIRED)}",
+            filename, 1, 1, text=src.text,
+        )
     tables = {}
     for key, value in data.items():
         if key in ROBOT_KEYS:
@@ -159,7 +180,7 @@ def parse_robot(data: dict, src: TomlSource, filename: str, path: Path | None = 
             tables[key] = value
             continue
         raise src.error(
-            f"unknown key '{key}' in robot file{did_you_mean(key, ROBOT_KEYS)}",
+            f"unknown key '{key}' in robot file{suggest(key, ROBOT_KEYS)}",
             filename,
             src.key((key,)),
         )

@@ -77,7 +77,7 @@ class TomlSource:
         self.headers: dict[Key, int] = {}
         try:
             self._scan()
-        except (IndexError, ValueError):  # pragma: no cover - best effort only
+        except (IndexError, ValueError, RecursionError):  # pragma: no cover - best effort only
             pass
 
     # -- scanning -----------------------------------------------------------
@@ -324,17 +324,40 @@ def decode_error(exc: tomllib.TOMLDecodeError, filename: str, text: str) -> Inpu
 
 
 def read_text(path: Path, what: str = "file") -> str:
-    """Read a UTF-8 text file; a missing or unreadable file is an :class:`InputError`."""
+    """Read a UTF-8 text file (a leading byte-order mark is dropped).
+
+    A missing, unreadable or non-UTF-8 file is an :class:`InputError`; for
+    text that is not UTF-8 it points at the first byte that cannot be decoded.
+    """
     try:
-        return Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_bytes().decode("utf-8")
+        return text[1:] if text.startswith("\ufeff") else text
     except FileNotFoundError:
         raise InputError(f"{what} not found", str(path)) from None
     except IsADirectoryError:
         raise InputError(f"{what} is a directory, not a file", str(path)) from None
     except UnicodeDecodeError as exc:
-        raise InputError(f"{what} is not UTF-8 text ({exc.reason} at byte {exc.start})", str(path)) from None
+        raise _not_utf8(path, what, exc) from None
     except OSError as exc:
         raise InputError(f"cannot read {what}: {exc.strerror or exc}", str(path)) from None
+
+
+def _not_utf8(path: Path, what: str, exc: UnicodeDecodeError) -> InputError:
+    """FILE:LINE:COL of the first byte that is not UTF-8, the line (bad bytes shown as �) and a caret."""
+    data = exc.object if isinstance(exc.object, (bytes, bytearray)) else b""
+    start = exc.start
+    line = data.count(b"\n", 0, start) + 1
+    line_start = data.rfind(b"\n", 0, start) + 1
+    line_end = data.find(b"\n", start)
+    line_end = len(data) if line_end < 0 else line_end
+    before = data[line_start:start].decode("utf-8", errors="replace")
+    source = data[line_start:line_end].decode("utf-8", errors="replace").rstrip("\r")
+    source = "".join(c if c.isprintable() or c == "\t" else "\ufffd" for c in source)
+    byte = data[start : start + 1].hex() if start < len(data) else ""
+    msg = f"{what} is not UTF-8 text (byte 0x{byte} at offset {start} cannot be decoded: {exc.reason})"
+    if b"\x00" in data[:8192]:
+        msg = f"{what} is not a text file (it holds binary data: byte 0x{byte} at offset {start} is not UTF-8)"
+    return InputError(msg, str(path), line, len(before) + 1, source_line=source)
 
 
 def read_toml(path: Path, what: str = "TOML file") -> tuple[dict[str, Any], str, TomlSource]:
@@ -344,4 +367,37 @@ def read_toml(path: Path, what: str = "TOML file") -> tuple[dict[str, Any], str,
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise decode_error(exc, str(path), text) from None
+    except RecursionError:
+        line, col = offset_to_linecol(text, _too_deep(text))
+        raise InputError(
+            f"the TOML is nested too deeply (more than {MAX_TOML_DEPTH} levels of arrays or inline tables)",
+            str(path), line, col, text=text,
+        ) from None
     return data, text, TomlSource(text)
+
+
+#: Nesting of arrays and inline tables beyond which a TOML file is refused.
+MAX_TOML_DEPTH = 100
+
+
+def _too_deep(text: str, limit: int = MAX_TOML_DEPTH) -> int:
+    """Offset of the first bracket nested deeper than ``limit`` (strings and comments skipped), or 0."""
+    depth, i, n = 0, 0, len(text)
+    while i < n:
+        c = text[i]
+        if c in "\"'":
+            j = text.find(c, i + 1)
+            i = n if j < 0 else j + 1
+            continue
+        if c == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j + 1
+            continue
+        if c in "[{":
+            depth += 1
+            if depth > limit:
+                return i
+        elif c in "]}":
+            depth = max(0, depth - 1)
+        i += 1
+    return 0

@@ -5,29 +5,51 @@ from __future__ import annotations
 import math
 
 from rich.table import Table
+from rich.text import Text
 
 
 def print_check(con, path, summary: dict) -> None:
-    table = Table(title=f"{path}: OK", show_header=False, title_justify="left")
-    table.add_column("field", style="bold")
-    table.add_column("value")
+    """``PATH: OK (kind)`` and a table of what the file holds."""
+    summary = dict(summary)
+    kind = summary.pop("kind", None)
+    head = Text()
+    head.append(str(path), style="bold")
+    head.append(": ")
+    head.append("OK", style="green")
+    if kind:
+        head.append(f" ({kind})")
+    con.print(head)
+    table = Table(show_header=False, box=None, padding=(0, 1), pad_edge=True)
+    table.add_column("field", style="bold", no_wrap=True)
+    table.add_column("value", overflow="fold")
     for k, v in summary.items():
-        table.add_row(k, str(v))
+        table.add_row(Text(str(k)), Text(str(v)))
     con.print(table)
+
+
+def _num(v: float) -> str:
+    """Two decimals for ordinary magnitudes (908.07), six significant digits otherwise."""
+    v = float(v)
+    if not math.isfinite(v) or v == 0 or 1e-2 <= abs(v) < 1e9:
+        return f"{v:.2f}" if math.isfinite(v) else str(v)
+    return f"{v:.6g}"
 
 
 def print_evaluation(con, problem, ev) -> None:
     phi_deg = math.degrees(ev.pose["phi"])
-    head = Table(title=f"Pose at T = {ev.T:g}, φ = {phi_deg:g}°", show_header=False,
+    where = f"T = {ev.T:g}, " if problem.trajectory is not None else ""
+    head = Table(title=Text(f"Point evaluation at {where}φ = {phi_deg:g}°"), show_header=False,
                  title_justify="left")
     head.add_column("quantity", style="bold")
     head.add_column("value", justify="right")
     p = ev.pose
     head.add_row("x, y, z", f"{p['x']:g}, {p['y']:g}, {p['z']:g}")
     head.add_row("ψ, θ, φ (deg)", ", ".join(f"{math.degrees(p[k]):g}" for k in ("psi", "theta", "phi")))
-    head.add_row("wrench", ", ".join(f"{w:g}" for w in ev.wrench))
+    head.add_row("wrench Fx..Mz", ", ".join(f"{w:g}" for w in ev.wrench))
     head.add_row("det M", f"{ev.det:.6g}")
-    head.add_row("criterion", f"{ev.criterion:.2f}")
+    head.add_row("criterion", _num(ev.criterion))
+    feasible = all(ok for ok, _ in ev.constraints.values())
+    head.add_row("feasible", Text("yes", style="green") if feasible else Text("no", style="red"))
     con.print(head)
 
     legs = Table(title="Legs", title_justify="left")
@@ -38,7 +60,7 @@ def print_evaluation(con, problem, ev) -> None:
         inside = r.leg_min[i] <= ev.rho[i] <= r.leg_max[i]
         style = "" if inside else "red"
         legs.add_row(str(i + 1), f"{ev.rho[i]:.4f}", f"[{r.leg_min[i]:g}, {r.leg_max[i]:g}]",
-                     f"{ev.tau[i]:.2f}", style=style)
+                     _num(ev.tau[i]), style=style)
     con.print(legs)
 
     cons = Table(title="Constraints", title_justify="left")
@@ -46,7 +68,8 @@ def print_evaluation(con, problem, ev) -> None:
     cons.add_column("holds")
     cons.add_column("why not")
     for name, (ok, why) in ev.constraints.items():
-        cons.add_row(name, "[green]yes[/]" if ok else "[red]no[/]", why)
+        cons.add_row(Text(str(name)), Text("yes", style="green") if ok else Text("no", style="red"),
+                     Text(str(why)))
     con.print(cons)
 
 
@@ -57,6 +80,6 @@ def print_plugins(con, registry) -> None:
     table.add_column("kind")
     table.add_column("hooks")
     for p in registry.plugins:
-        table.add_row(p.name, p.version, "built-in" if p.builtin else "installed",
-                      ", ".join(h.removeprefix("register_") for h in p.hooks))
+        table.add_row(Text(str(p.name)), Text(str(p.version)), "built-in" if p.builtin else "installed",
+                      Text(", ".join(h.removeprefix("register_") for h in p.hooks)))
     con.print(table)
