@@ -296,6 +296,7 @@ class IntervalContext:
 
         return trig_polynomial_from_samples(sample, 6)
 
+    @cached_property
     def _wrench_arrays(self):
         Wlo = np.stack([np.broadcast_to(w.lo, (self.n,)) for w in self.wrench], axis=-1)
         Whi = np.stack([np.broadcast_to(w.hi, (self.n,)) for w in self.wrench], axis=-1)
@@ -306,12 +307,15 @@ class IntervalContext:
         """``Mᵀ`` over the boxes, preconditioned once for every solve with it."""
         from critera.intervals.linalg import PreconditionedSystem
 
-        lo, hi = self.M_arrays
-        return PreconditionedSystem(np.swapaxes(lo, 1, 2), np.swapaxes(hi, 1, 2))
+        # rows 0..5 of the stacked forms are the columns of M: [column, leg] is Mᵀ
+        t = self._trig_all
+        lo = np.broadcast_to(t.lo, (self.n, 7, 6))[:, :6, :]
+        hi = np.broadcast_to(t.hi, (self.n, 7, 6))[:, :6, :]
+        return PreconditionedSystem(lo, hi)
 
     @cached_property
     def _sigma(self):
-        return self._system.solve(*self._wrench_arrays())
+        return self._system.solve(*self._wrench_arrays)
 
     @cached_property
     def sigma(self):
@@ -364,7 +368,7 @@ class IntervalContext:
         f_lo, f_hi = np.broadcast_to(f_lo, (n, 7, 6)), np.broadcast_to(f_hi, (n, 7, 6))
         Mc_lo, Mc_hi = f_lo[:, :6, :], f_hi[:, :6, :]  # [column, leg] = Mᵀ
         # the centre's matrix lies inside the box's: same preconditioner and [G]
-        sc_lo, sc_hi, _ = self._system.solve(*self._wrench_arrays(), iterations=1,
+        sc_lo, sc_hi, _ = self._system.solve(*self._wrench_arrays, iterations=1,
                                              A_lo=Mc_lo, A_hi=Mc_hi)
         tau_c = B.sqrt(_wrap(B, f_lo[:, 6, :], f_hi[:, 6, :])) * _wrap(B, sc_lo, sc_hi)
         # derivatives over the box

@@ -56,7 +56,10 @@ def cos_range(x_lo: np.ndarray, x_hi: np.ndarray) -> tuple[np.ndarray, np.ndarra
     borderline extremum is included (over-approximation), never missed.
     """
     with np.errstate(all="ignore"):
-        wide = ~(x_hi - x_lo < 6.0)  # also catches nan
+        width = x_hi - x_lo
+        if np.all(width <= THIN):  # also False for nan
+            return _cos_range_thin(x_lo, x_hi, width)
+        wide = ~(width < 6.0)  # also catches nan
         ca, cb = np.cos(x_lo), np.cos(x_hi)
         lo = widen_lo(np.minimum(ca, cb))
         hi = widen_hi(np.maximum(ca, cb))
@@ -74,6 +77,22 @@ def cos_range(x_lo: np.ndarray, x_hi: np.ndarray) -> tuple[np.ndarray, np.ndarra
         hi = np.where(has_max | wide, 1.0, np.minimum(hi, 1.0))
         lo = np.where(has_min | wide, -1.0, np.maximum(lo, -1.0))
     return lo, hi
+
+
+THIN = 1e-7
+
+
+def _cos_range_thin(x_lo, x_hi, width):
+    """``cos`` over intervals of width ``w ≤ THIN``: the endpoint values ± ``w²/2``.
+
+    On ``[a, b]`` either cos is monotone (the extremes are at the ends) or an
+    extremum ξ lies inside, and then ``|cos a − cos ξ| ≤ (ξ − a)²/2 ≤ w²/2``.
+    """
+    ca, cb = np.cos(x_lo), np.cos(x_hi)
+    slack = nudge_up(width * width)  # ≥ w²/2 with room for the rounding of w
+    lo = nudge_down(widen_lo(np.minimum(ca, cb)) - slack)
+    hi = nudge_up(widen_hi(np.maximum(ca, cb)) + slack)
+    return np.maximum(lo, -1.0), np.minimum(hi, 1.0)
 
 
 def prepare(a_lo, a_hi, b_lo, b_hi, g_lo, g_hi) -> PreparedForms:

@@ -16,7 +16,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra import numpy as hnp
 
+from critera.intervals import linalg as linalg_module
 from critera.intervals.linalg import (
+    PreconditionedSystem,
     det_enclosure,
     hadamard_bound,
     matmul_interval_interval,
@@ -370,6 +372,134 @@ def test_solve_leading_batch_dims_and_unbatched():
     x1_lo, x1_hi, ok1 = solve_interval_system(A[1, 2], A[1, 2], b[1, 2], b[1, 2])
     assert ok1.shape == () and bool(ok1)
     np.testing.assert_array_equal(x1_lo, x_lo[1, 2])
+
+
+# ----------------------------------------------------------------------------
+# PreconditionedSystem: several right-hand sides, thin sub-matrices
+# ----------------------------------------------------------------------------
+
+def _check_exact(x_lo, x_hi, ok, As, bs, rows):
+    """Exact (rational) solutions of the sampled systems lie in the enclosure."""
+    for j in rows:
+        if ok[j]:
+            x = frac_solve(As[j], bs[j])
+            assert all(inside(x_lo[j, i], x[i], x_hi[j, i]) for i in range(len(x)))
+
+
+@pytest.mark.parametrize("cond,rel", [(10.0, 1e-10), (10.0, 1e-4), (1e4, 1e-9), (1e3, 0.0)])
+def test_preconditioned_thin_submatrix_contains_exact(cond, rel):
+    """Thin sub-matrices [A'] inside [A] (a point, and a box of relative
+    radius 1e-15 around it), solved with the preconditioner and the
+    contraction bound of [A]: exact solutions for sampled A* in [A'] and b in
+    [b] lie in the enclosure, which is much tighter than the one over [A]."""
+    rng = np.random.default_rng(int(np.log10(cond)) * 10 + int(-np.log10(rel + 1e-300)) % 7)
+    n = 40
+    A = random_matrices(rng, n, cond=cond, scale=30.0)
+    A_lo, A_hi = boxes(A, rel)
+    b = rng.standard_normal((n, 6)) * 50.0
+    b_lo, b_hi = vec_boxes(b, 1e-12)
+    system = PreconditionedSystem(A_lo, A_hi)
+    full_lo, full_hi, full_ok = system.solve(b_lo, b_hi)
+    assert full_ok.all()
+    Ap = sample_in_box(rng, A_lo, A_hi, 1, vertex_fraction=0.0)[0]
+    Ap = np.clip(Ap, A_lo, A_hi)
+    thin_lo = np.maximum(Ap - 1e-15 * np.abs(Ap), A_lo)
+    thin_hi = np.minimum(Ap + 1e-15 * np.abs(Ap), A_hi)
+    for sub_lo, sub_hi in ((Ap, Ap), (thin_lo, thin_hi)):
+        for iterations in (1, 3):
+            x_lo, x_hi, ok = system.solve(b_lo, b_hi, iterations=iterations,
+                                          A_lo=sub_lo, A_hi=sub_hi)
+            assert ok.all() and np.all(x_lo <= x_hi)
+            for s in range(2):
+                As = np.clip(sample_in_box(rng, sub_lo, sub_hi, 1)[0], sub_lo, sub_hi)
+                bs = np.clip(sample_in_box(rng, b_lo, b_hi, 1)[0], b_lo, b_hi)
+                _check_exact(x_lo, x_hi, ok, As, bs, range(0, n, 5))
+            if rel >= 1e-10:
+                # the width is set by [A'] (and b), not by [A]
+                assert np.all(x_hi - x_lo <= 1e-2 * (full_hi - full_lo))
+
+
+def test_preconditioned_several_right_hand_sides():
+    """One system, several right-hand sides (point, interval, broadcast, the
+    previous enclosure as the next right-hand side): each enclosure is the
+    one of solve_interval_system and contains the exact solutions."""
+    rng = np.random.default_rng(21)
+    n = 30
+    A = random_matrices(rng, n, cond=100.0, scale=10.0)
+    A_lo, A_hi = boxes(A, 1e-7)
+    system = PreconditionedSystem(A_lo, A_hi)
+    rhs = [(b, b) for b in [rng.standard_normal((n, 6)) for _ in range(2)]]
+    rhs.append(vec_boxes(rng.standard_normal((n, 6)) * 1e3, 1e-3))
+    w = rng.standard_normal(6)
+    rhs.append((w, w))                                  # broadcast over the batch
+    for b_lo, b_hi in rhs:
+        for iterations in (0, 1, 3):
+            x_lo, x_hi, ok = system.solve(b_lo, b_hi, iterations=iterations)
+            assert x_lo.shape == (n, 6) and ok.all()
+            ref = solve_interval_system(A_lo, A_hi, b_lo, b_hi, iterations=iterations)
+            np.testing.assert_array_equal(x_lo, ref[0])
+            np.testing.assert_array_equal(x_hi, ref[1])
+            bl = np.broadcast_to(b_lo, (n, 6))
+            bh = np.broadcast_to(b_hi, (n, 6))
+            As = np.clip(sample_in_box(rng, A_lo, A_hi, 1)[0], A_lo, A_hi)
+            bs = np.clip(sample_in_box(rng, bl, bh, 1)[0], bl, bh)
+            _check_exact(x_lo, x_hi, ok, As, bs, range(0, n, 7))
+    # the enclosure of the solution as the next right-hand side (as the
+    # mean-value form of the pose solver does), and more iterations tighten
+    x_lo, x_hi, _ = system.solve(*rhs[0])
+    y_lo, y_hi, ok = system.solve(x_lo, x_hi, iterations=1)
+    assert ok.all()
+    z_lo, z_hi, _ = system.solve(x_lo, x_hi, iterations=3)
+    assert np.all(z_hi - z_lo <= (y_hi - y_lo) * (1 + 1e-12))
+    As = np.clip(sample_in_box(rng, A_lo, A_hi, 1)[0], A_lo, A_hi)
+    bs = np.clip(sample_in_box(rng, x_lo, x_hi, 1)[0], x_lo, x_hi)
+    _check_exact(y_lo, y_hi, ok, As, bs, range(0, n, 7))
+
+
+@pytest.mark.parametrize("scale", [1e-150, 1e-20, 1e20, 1e150])
+def test_preconditioned_extreme_scales_exact(scale):
+    """Point systems far from unit scale (rounding terms dominate)."""
+    rng = np.random.default_rng(int(np.log10(scale)) % 97)
+    n = 12
+    A = random_matrices(rng, n, cond=1e3, scale=scale)
+    b = rng.standard_normal((n, 6)) * scale
+    b[:, 0] = 0.0
+    system = PreconditionedSystem(A, A)
+    for iterations in (1, 3):
+        x_lo, x_hi, ok = system.solve(b, b, iterations=iterations)
+        assert ok.all()
+        _check_exact(x_lo, x_hi, ok, A, b, range(n))
+        x_lo, x_hi, ok = system.solve(b, b, iterations=iterations, A_lo=A, A_hi=A)
+        _check_exact(x_lo, x_hi, ok, A, b, range(n))
+
+
+def test_preconditioned_large_batch_gauss_jordan_path():
+    """Large batches use the batched Gauss-Jordan preconditioner (checked,
+    with a LAPACK fallback for the poor ones): same guarantees, and the same
+    tightness as the LAPACK path on the same systems."""
+    rng = np.random.default_rng(22)
+    n = max(linalg_module._GJ_MIN, 300)
+    A = random_matrices(rng, n, cond=1e2, scale=10.0)
+    A[::50] = random_matrices(rng, len(A[::50]), cond=1e8, scale=10.0)   # poor ones
+    A[7] = np.ones((6, 6))                                                # singular
+    A_lo, A_hi = boxes(A, 1e-11)
+    b = rng.standard_normal((n, 6))
+    big = PreconditionedSystem(A_lo, A_hi)
+    x_lo, x_hi, ok = big.solve(b, b)
+    assert not ok[7] and ok.sum() >= n - 1
+    assert np.all(x_lo[7] == -np.inf) and np.all(x_hi[7] == np.inf)
+    parts = [PreconditionedSystem(A_lo[i:i + 100], A_hi[i:i + 100]).solve(b[i:i + 100], b[i:i + 100])
+             for i in range(0, n, 100)]
+    p_lo = np.concatenate([p[0] for p in parts])
+    p_hi = np.concatenate([p[1] for p in parts])
+    p_ok = np.concatenate([p[2] for p in parts])
+    assert np.array_equal(ok, p_ok)
+    w, pw = (x_hi - x_lo)[ok], (p_hi - p_lo)[ok]
+    assert np.all(w <= 1.01 * pw) and np.all(pw <= 1.01 * w)
+    As = np.clip(sample_in_box(rng, A_lo, A_hi, 1)[0], A_lo, A_hi)
+    _check_exact(x_lo, x_hi, ok, As, b, range(0, n, 23))
+    y_lo, y_hi, oky = big.solve(b, b, iterations=1, A_lo=As, A_hi=As)
+    _check_exact(y_lo, y_hi, oky, As, b, range(0, n, 23))
 
 
 # ----------------------------------------------------------------------------
