@@ -20,7 +20,8 @@ def workspace_ranges(funcs, T: float = 0.0):
     phi = B.interval(np.zeros(1), np.zeros(1))
     Ti = B.interval(np.full(1, float(T)), np.full(1, float(T)))
     ictx = funcs.interval_context(phi, Ti)
-    U, V, W = ictx.rho2_coeffs
+    # row 6 of the stacked forms is ρ² = U cos φ + V sin φ + W (shared with the solver)
+    U, V, W = (f[:, 6, :] for f in ictx.forms)
     r = funcs.problem.robot
 
     def flat(iv):

@@ -28,7 +28,7 @@ from critera.solver.result import PoseAnswer
 from critera.solver.upper import UpperBoundFinder
 
 INITIAL_MAX_WIDTH = math.pi / 32
-BATCH_TARGET = 256  # boxes per batch the multisection aims at
+BATCH_TARGET = 64  # boxes per batch the multisection aims at
 MAX_SECTIONS = 64
 
 

@@ -21,12 +21,14 @@ class UpperBoundFinder:
     ``point_eval(phi)`` returns ``(feasible, criterion)`` arrays for an array of φ.
     """
 
-    def __init__(self, point_eval: PointEval | None = None, seed: int = 0, n_seed: int = 32,
-                 grid: int = 256, keep: int = 4, rounds: int = 6, per_round: int = 16):
+    def __init__(self, point_eval: PointEval | None = None, seed: int = 0, n_seed: int = 8,
+                 grid: int = 256, keep: int = 4, rounds: int = 6, per_round: int = 16,
+                 per_iteration: int = 8):
         self.point_eval = point_eval
         self.rng = np.random.default_rng(seed)
         self.n_seed, self.grid, self.keep = n_seed, grid, keep
         self.rounds, self.per_round = rounds, per_round
+        self.per_iteration = per_iteration
 
     def _random_points(self, lo, hi, count) -> np.ndarray:
         w = hi - lo
@@ -41,10 +43,11 @@ class UpperBoundFinder:
         return lo[k] + np.clip(u - (cum - w)[k], 0.0, w[k])
 
     def seeds(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """Random points and a refined grid over the union of the boxes ``[lo, hi]``."""
-        pts = np.concatenate([self._random_points(lo, hi, self.n_seed), 0.5 * (lo + hi)])
+        """Random points and a refined grid over the union of the boxes ``[lo, hi]``
+        (the boxes' midpoints instead of the grid when there is no point evaluator)."""
+        pts = self._random_points(lo, hi, self.n_seed)
         if self.point_eval is None or lo.size == 0:
-            return pts
+            return np.concatenate([pts, 0.5 * (lo + hi)])
         total = float(np.sum(hi - lo))
         grid = np.concatenate([np.linspace(a, b, max(2, int(self.grid * (b - a) / total) + 2))
                                for a, b in zip(lo, hi)]) if total > 0 else 0.5 * (lo + hi)
@@ -71,11 +74,11 @@ class UpperBoundFinder:
         order = idx[np.argsort(crit[idx], kind="stable")[: self.keep]]
         return phi[order]
 
-    def candidates(self, lo: np.ndarray, hi: np.ndarray, L: np.ndarray, limit: int = 64) -> np.ndarray:
+    def candidates(self, lo: np.ndarray, hi: np.ndarray, L: np.ndarray) -> np.ndarray:
         """Midpoints of the most promising boxes (lowest inherited lower bound first)."""
         if lo.size == 0:
             return np.empty(0)
-        order = np.argsort(L, kind="stable")[:limit]
+        order = np.argsort(L, kind="stable")[: self.per_iteration]
         return 0.5 * (lo[order] + hi[order])
 
 
