@@ -162,7 +162,7 @@ class IntervalContext:
         bx, by, bz = (self.robot.platform[:, k].astype(float) for k in range(3))
         a = tuple(_lin(q1[k], bx, q2[k], by) for k in range(3))
         b = tuple(_lin(q2[k], bx, q1[k], -by) for k in range(3))
-        c = tuple(_lin(q3[k], bz, None, by) for k in range(3))
+        c = tuple(_lin(q3[k], bz, None, 0.0) for k in range(3))
         A = self.robot.base.astype(float)
         D = tuple(self._col(self.pose[name]) - A[:, k] for k, name in enumerate(("x", "y", "z")))
         return a, b, c, D

@@ -102,3 +102,31 @@ def test_varying_partial_pose_boxes_contain_samples():
     assert ok.any()
     tl, th = np.asarray(ic.tau.lo), np.asarray(ic.tau.hi)
     assert np.all(tau >= tl[:, None]) and np.all(tau <= th[:, None])
+
+
+def test_platform_and_base_points_off_their_planes():
+    """Joint centres with non-zero z (the c-vector path of the forms)."""
+    global ROBOT
+    saved = ROBOT
+    plat = PLATFORM.copy()
+    plat[:, 2] = [0.5, -0.3, 0.2, 0.0, -0.4, 0.1]
+    base = BASE.copy()
+    base[:, 2] = [0.0, 0.3, -0.2, 0.1, 0.0, -0.1]
+    ROBOT = Robot(name="offplane", base=base, platform=plat, leg_min=np.full(6, 55.0),
+                  leg_max=np.full(6, 59.0), tables={}, path=None)
+    try:
+        pose = dict(x=0.7, y=-0.4, z=56.1, psi=0.3, theta=math.radians(9))
+        lo = {k: np.array([v]) for k, v in pose.items()}
+        phi_lo = np.linspace(-3.0, 3.0, 25)
+        phi_hi = phi_lo + 1e-3
+        ic = _contexts(lo, lo, phi_lo, phi_hi, shared={})
+        t = np.linspace(0, 1, 17)
+        phis = phi_lo[:, None] + (phi_hi - phi_lo)[:, None] * t[None, :]
+        pc = PointContext(ROBOT, dict(pose, phi=phis.ravel()), WRENCH)
+        n, k = phi_lo.size, t.size
+        rho, tau, det = pc.rho.reshape(n, k, 6), pc.tau.reshape(n, k, 6), pc.det.reshape(n, k)
+        assert np.all(rho >= np.asarray(ic.rho.lo)[:, None]) and np.all(rho <= np.asarray(ic.rho.hi)[:, None])
+        assert np.all(det >= ic.det.lo[:, None]) and np.all(det <= ic.det.hi[:, None])
+        assert np.all(tau >= np.asarray(ic.tau.lo)[:, None]) and np.all(tau <= np.asarray(ic.tau.hi)[:, None])
+    finally:
+        ROBOT = saved
