@@ -90,8 +90,10 @@ def _cos_range_thin(x_lo, x_hi, width):
     """
     ca, cb = np.cos(x_lo), np.cos(x_hi)
     slack = nudge_up(width * width)  # ≥ w²/2 with room for the rounding of w
-    lo = nudge_down(widen_lo(np.minimum(ca, cb)) - slack)
-    hi = nudge_up(widen_hi(np.maximum(ca, cb)) + slack)
+    mn, mx = np.minimum(ca, cb), np.maximum(ca, cb)
+    # an extremum ±1 can lie inside only if the ends are within w²/2 of it (≥ 1/2 in size)
+    lo = np.where(mn <= -0.5, nudge_down(widen_lo(mn) - slack), widen_lo(mn))
+    hi = np.where(mx >= 0.5, nudge_up(widen_hi(mx) + slack), widen_hi(mx))
     return np.maximum(lo, -1.0), np.minimum(hi, 1.0)
 
 

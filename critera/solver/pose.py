@@ -27,7 +27,7 @@ from critera.solver.frontier import Frontier
 from critera.solver.result import PoseAnswer
 from critera.solver.upper import UpperBoundFinder
 
-INITIAL_MAX_WIDTH = math.pi / 32
+INITIAL_MAX_WIDTH = 0.0125  # rad: narrow enough for the first batch to bound τ
 BATCH_TARGET = 64  # boxes per batch the multisection aims at
 MAX_SECTIONS = 64
 

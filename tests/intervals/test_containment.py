@@ -524,3 +524,32 @@ def test_rounding_module():
     lo, hi = rounding.widen(np.array([1.0, 0.0, np.inf, -np.inf]), np.array([1.0, 0.0, np.inf, -np.inf]))
     assert lo[0] < 1 - 4 * 2.0**-52 and hi[0] > 1 + 4 * 2.0**-52
     assert lo[1] < 0 < hi[1] and lo[2] < MAX and hi[2] == np.inf and lo[3] == -np.inf and -MAX < hi[3] < -MAX * (1 - 1e-14)
+
+
+def test_thin_sin_cos_near_extrema_contain_mpmath():
+    """The thin-interval path of sin/cos (width ≤ 1e-7) around ±1 and around 0."""
+    import mpmath
+
+    from critera.intervals.trigforms import cos_range
+
+    rng = np.random.default_rng(11)
+    centres = np.concatenate([np.arange(-40, 41) * (np.pi / 2), rng.uniform(-1e3, 1e3, 400)])
+    half = rng.choice([0.0, 1e-16, 1e-12, 1e-9, 5e-8], centres.size)
+    lo, hi = centres - half, centres + half
+    S, C = F.sin(Interval(lo, hi)), F.cos(Interval(lo, hi))
+    c_lo, c_hi = cos_range(lo, hi)
+    mpmath.mp.prec = 120
+    for i in range(centres.size):
+        a, b = mpmath.mpf(float(lo[i])), mpmath.mpf(float(hi[i]))
+        for t in (0, 0.25, 0.5, 0.75, 1):
+            x = a + (b - a) * t
+            assert S.lo[i] <= mpmath.sin(x) <= S.hi[i]
+            assert C.lo[i] <= mpmath.cos(x) <= C.hi[i]
+            assert c_lo[i] <= mpmath.cos(x) <= c_hi[i]
+        # the extremum itself, when the interval contains k·π/2
+        k = mpmath.nint(((a + b) / 2) / (mpmath.pi / 2))
+        xk = k * mpmath.pi / 2
+        if a <= xk <= b:
+            assert S.lo[i] <= mpmath.sin(xk) <= S.hi[i]
+            assert C.lo[i] <= mpmath.cos(xk) <= C.hi[i]
+            assert c_lo[i] <= mpmath.cos(xk) <= c_hi[i]
