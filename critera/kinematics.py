@@ -105,7 +105,14 @@ class PointContext:
         out = np.full((self.n, 6), np.nan)
         ok = np.abs(self.det) > 0
         if ok.any():
-            out[ok] = np.linalg.solve(Mt[ok], self.wrench[ok][..., None])[..., 0]
+            try:
+                out[ok] = np.linalg.solve(Mt[ok], self.wrench[ok][..., None])[..., 0]
+            except np.linalg.LinAlgError:  # a (numerically) singular matrix in the batch
+                for i in np.flatnonzero(ok):
+                    try:
+                        out[i] = np.linalg.solve(Mt[i], self.wrench[i])
+                    except np.linalg.LinAlgError:
+                        pass  # stays nan: no finite τ at a singular pose
         return out
 
     @cached_property

@@ -15,6 +15,7 @@ import numpy as np
 
 from .interval import Interval, add, as_interval, div, mul, neg, sub, _empty_mask, _finish, _two_sum
 from .rounding import down, up, widen_hi, widen_lo
+from .trigforms import THIN, thin_range
 
 __all__ = [
     "sqr",
@@ -332,23 +333,9 @@ def _has(first, last, r):
     return np.floor((last - r) / 4.0) >= np.ceil((first - r) / 4.0)
 
 
-_THIN = 1e-7
-
-
 def _sincos_thin(lo_x, hi_x, f):
-    """sin/cos over intervals of width ``w ≤ _THIN``: the endpoint values ± ``w²/2``.
-
-    On ``[a, b]`` either the function is monotone (extremes at the ends) or an
-    extremum ξ lies inside, and then ``|f(a) − f(ξ)| ≤ (ξ − a)²/2 ≤ w²/2``.
-    """
-    fa, fb = f(lo_x), f(hi_x)
-    w = hi_x - lo_x
-    slack = up(w * w)
-    mn, mx = np.minimum(fa, fb), np.maximum(fa, fb)
-    # an extremum ±1 can lie inside only if the ends are within w²/2 of it (≥ 1/2 in size)
-    lo = np.where(mn <= -0.5, down(widen_lo(mn) - slack), widen_lo(mn))
-    hi = np.where(mx >= 0.5, up(widen_hi(mx) + slack), widen_hi(mx))
-    return Interval._make(np.maximum(lo, -1.0), np.minimum(hi, 1.0))
+    """sin/cos over intervals of width ``≤ THIN``: the end values ± ``w²/2`` near ±1."""
+    return Interval._make(*thin_range(f(lo_x), f(hi_x), hi_x - lo_x))
 
 
 def _sincos(x, max_r, min_r, f):
@@ -356,7 +343,7 @@ def _sincos(x, max_r, min_r, f):
     lo_x, hi_x = x.lo, x.hi
     empty = np.isnan(lo_x)
     with np.errstate(all="ignore"):
-        if not empty.any() and np.all(hi_x - lo_x <= _THIN) and np.all(np.abs(lo_x) <= 1e6):
+        if not empty.any() and np.all(hi_x - lo_x <= THIN) and np.all(np.abs(lo_x) <= 1e6):
             return _sincos_thin(lo_x, hi_x, f)
         first, last, ok = _critical(x)
         point = lo_x == hi_x

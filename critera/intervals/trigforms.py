@@ -83,15 +83,21 @@ THIN = 1e-7
 
 
 def _cos_range_thin(x_lo, x_hi, width):
-    """``cos`` over intervals of width ``w ≤ THIN``: the endpoint values ± ``w²/2``.
+    """``cos`` over intervals of width ``w ≤ THIN`` (see :func:`thin_range`)."""
+    return thin_range(np.cos(x_lo), np.cos(x_hi), width)
 
-    On ``[a, b]`` either cos is monotone (the extremes are at the ends) or an
-    extremum ξ lies inside, and then ``|cos a − cos ξ| ≤ (ξ − a)²/2 ≤ w²/2``.
+
+def thin_range(fa, fb, width):
+    """Range of sin or cos over ``[a, b]`` of width ``w`` from the end values ``fa, fb``.
+
+    Either the function is monotone on the interval (the extremes are at the
+    ends) or an extremum ξ lies inside, and then ``|f(a) − f(ξ)| ≤ (ξ − a)²/2 ≤
+    w²/2``; an extremum ±1 can only be inside when the ends are within w²/2 of
+    it (so of size ≥ 1/2 for the widths this is used for).  Tight to ``w²`` only
+    for thin intervals: callers use it below ``THIN``.
     """
-    ca, cb = np.cos(x_lo), np.cos(x_hi)
     slack = nudge_up(width * width)  # ≥ w²/2 with room for the rounding of w
-    mn, mx = np.minimum(ca, cb), np.maximum(ca, cb)
-    # an extremum ±1 can lie inside only if the ends are within w²/2 of it (≥ 1/2 in size)
+    mn, mx = np.minimum(fa, fb), np.maximum(fa, fb)
     lo = np.where(mn <= -0.5, nudge_down(widen_lo(mn) - slack), widen_lo(mn))
     hi = np.where(mx >= 0.5, nudge_up(widen_hi(mx) + slack), widen_hi(mx))
     return np.maximum(lo, -1.0), np.minimum(hi, 1.0)

@@ -28,7 +28,8 @@ def print_pose_result(con, result) -> None:
         table.add_row("optimal φ", _deg(a.phi))
         table.add_row("certified φ-range", f"[{_deg(a.phi_range[0])}, {_deg(a.phi_range[1])}]")
         table.add_row("[LB, UB]", f"[{_f(a.lower_bound, 10)}, {_f(a.upper_bound, 10)}]")
-        table.add_row("UB − LB", _f(a.upper_bound - a.lower_bound, 4))
+        if a.lower_bound is not None and a.upper_bound is not None:
+            table.add_row("UB − LB", _f(a.upper_bound - a.lower_bound, 4))
         table.add_row("value at φ (point)", _f(a.value, 10))
     if a is not None:
         table.add_row("boxes evaluated", str(a.boxes))

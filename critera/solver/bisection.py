@@ -1,17 +1,8 @@
-"""Bisection of φ-boxes."""
+"""Cutting φ-boxes into pieces that cover them exactly."""
 
 from __future__ import annotations
 
 import numpy as np
-
-
-def bisect(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Split every box ``[lo, hi]`` at its midpoint; the halves cover the box exactly.
-
-    Returns the ``(lo, hi)`` arrays of the ``2n`` halves (left halves first).
-    """
-    mid = lo + 0.5 * (hi - lo)
-    return np.concatenate([lo, mid]), np.concatenate([mid, hi])
 
 
 def split_max_width(lo, hi, max_width: float) -> tuple[np.ndarray, np.ndarray]:

@@ -1,7 +1,7 @@
 """The certified pose solver (SPEC §2 pose problem): branch-and-bound over φ.
 
 The loop (:func:`branch_and_bound`) is short and sees only injected parts: a
-bounder (constraints + criterion over a batch of boxes), a bisector, the box
+bounder (constraints + criterion over a batch of boxes), the multisection, the box
 buffer (:class:`Frontier`) and an upper-bound finder.  Every iteration evaluates
 all live boxes, and the candidate points, in one batch.
 
@@ -49,8 +49,13 @@ class BBOutcome:
 
 def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFinder,
                      eps: float, width_min: float, T_lo: float, T_hi: float,
-                     max_iterations: int = 200, on_iteration=None, sections: int = 8) -> BBOutcome:
-    """Minimise the criterion over the feasible φ of the frontier's boxes."""
+                     max_iterations: int = 200, on_iteration=None, sections: int = 8,
+                     max_live: int = 200_000) -> BBOutcome:
+    """Minimise the criterion over the feasible φ of the frontier's boxes.
+
+    Stops when the frontier is empty, or (status ``not_closed``, no lower bound)
+    after ``max_iterations`` batches or when more than ``max_live`` boxes are live.
+    """
     k = len(bounder.constraints)
     best, best_range = math.inf, None
     lb_settled = math.inf  # min L over boxes that left by bound or settled
@@ -74,7 +79,8 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
                 best = float(b.U[j])
                 all_lo, all_hi = np.concatenate([lo, cand]), np.concatenate([hi, cand])
                 best_range = (float(all_lo[j]), float(all_hi[j]))
-        st, L, U = b.status[:n], b.L[:n], b.U[:n]
+        st, U = b.status[:n], b.U[:n]
+        L = np.maximum(b.L[:n], parent_lb)  # a box's bound holds on its pieces too
         w = hi - lo
         # -- discard what is proved infeasible ---------------------------------
         infeasible = st == compare.FALSE
@@ -103,17 +109,39 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
                       np.repeat(b.cls[:n][keep], k_cut, axis=0))
         if on_iteration is not None:
             on_iteration(it, len(frontier), bounder.evaluated, best, min(lb_settled, open_lb))
-    if len(frontier):  # iteration limit: what is left is open
-        open_lb = -math.inf
-    lower = min(lb_settled, open_lb)
+        if len(frontier) > max_live:
+            break
+    left_open = len(frontier) > 0  # iteration or frontier limit: what is left is unproved
+    lower = -math.inf if left_open else min(lb_settled, open_lb)
     if best_range is None:
-        status = "infeasible"
-    elif open_lb < best - eps or best - lower > eps:
+        # infeasible only if every box was proved infeasible (no sliver dropped, none left)
+        status = "not_closed" if (left_open or dropped > 0) else "infeasible"
+    elif not math.isfinite(lower) or best - lower > eps:
         status = "not_closed"
     else:
         status = "ok"
     return BBOutcome(status, best, best_range, lower, dropped, bounder.evaluated, it,
                      violated_w, undecided_w)
+
+
+def _no_feasible_reason(out: BBOutcome, names: list[str], problem, width_min: float) -> str:
+    """Why no φ was proved feasible: the share of the φ-range each constraint ruled out."""
+    total = float(out.violated_width.sum())
+    if out.status == "infeasible" and total > 0:
+        shares = [(w / total, n) for w, n in zip(out.violated_width, names) if w > 0]
+        if len(shares) == 1:
+            name = shares[0][1]
+            if name == "singularity":
+                return (f"singularity: |det M| < det_min {problem.det_min:g} for every φ "
+                        f"with the legs within limits")
+            return f"{name}: violated for every φ with the legs within limits"
+        parts = ", ".join(f"{n} {100 * f:.3g}%" for f, n in sorted(shares, reverse=True))
+        return f"no φ is feasible; share of the workspace φ-range ruled out by each constraint: {parts}"
+    stuck = [n for n, w in zip(names, out.undecided_width) if w > 0]
+    why = (f"{', '.join(stuck)} stayed undecided on slivers narrower than width_min "
+           f"{width_min:g} rad (total {out.dropped_width:.3g} rad)") if stuck else \
+        "the search stopped before every box was decided"
+    return f"no φ could be proved feasible: {why}"
 
 
 def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = None,
@@ -123,8 +151,13 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
     ``status`` is ``"ok"``, ``"infeasible"`` (no φ proved feasible; ``reason``
     names the constraint that emptied the set) or ``"not_closed"``.
     """
+    from critera.errors import CriteraError
+    from critera.intervals.rounding import check_environment
     from critera.solver.initial import workspace_ranges
 
+    if not check_environment():
+        raise CriteraError("floating-point arithmetic is not round-to-nearest with gradual "
+                           "underflow in this process: interval bounds would not be rigorous")
     problem = funcs.problem
     t0 = time.perf_counter()
     width_min = problem.width_min if width_min is None else width_min
@@ -148,21 +181,10 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
     out = branch_and_bound(Frontier(lo, hi, len(bounder.constraints)), bounder, finder, accuracy,
                            width_min, T0, T0,
                            on_iteration=on_iteration)
-    if out.status == "infeasible":
-        names = [c.name for c in bounder.constraints]
-        if out.violated_width.size and out.violated_width.max() > 0:
-            j = int(np.argmax(out.violated_width))
-            reason = (f"{names[j]}: no φ satisfies it on the workspace φ-range "
-                      f"({math.degrees(float(np.sum(hi - lo))):.4g}° tested)")
-            if names[j] == "singularity":
-                reason = (f"singularity: |det M| < det_min {problem.det_min:g} for every φ "
-                          f"with the legs within limits")
-        else:
-            j = int(np.argmax(out.undecided_width)) if out.undecided_width.size else 0
-            reason = (f"no φ could be proved feasible; {names[j] if names else 'constraints'} "
-                      f"stayed undecided down to width_min {width_min:g} rad")
-        return "infeasible", PoseAnswer(None, None, None, None, None, out.boxes, out.dropped_width,
-                                        out.iterations), reason
+    if out.best_range is None:
+        reason = _no_feasible_reason(out, [c.name for c in bounder.constraints], problem, width_min)
+        return out.status, PoseAnswer(None, None, None, None, None, out.boxes, out.dropped_width,
+                                      out.iterations), reason
     phi_lo, phi_hi = out.best_range
     phi = 0.5 * (phi_lo + phi_hi)
     ctx = funcs.point_context(phi)
@@ -173,4 +195,8 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
     if out.status == "not_closed":
         reason = (f"the bracket [{out.lower_bound:.6g}, {out.upper_bound:.6g}] did not close to "
                   f"accuracy {accuracy:g} above width_min {width_min:g} rad")
+        if not math.isfinite(out.lower_bound):
+            answer.lower_bound = None
+            reason = ("no lower bound was proved: the search stopped (iteration or box limit) "
+                      "or every box that was not discarded was an undecided sliver")
     return out.status, answer, reason
