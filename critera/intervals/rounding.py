@@ -147,7 +147,9 @@ def nudge_down(x):
     """
     with np.errstate(all="ignore"):
         y = x - (np.abs(x) * _NUDGE + TINY)
-        return np.where(y != y, np.where(x == _POS_INF, MAX, x), y)
+        if np.isnan(y).any():  # inf - inf: +inf becomes MAX, -inf and nan stay
+            y = np.where(y != y, np.where(x == _POS_INF, MAX, x), y)
+        return y
 
 
 def nudge_up(x):
@@ -155,7 +157,9 @@ def nudge_up(x):
     (see :func:`nudge_down`).  −inf becomes −MAX; +inf and nan are preserved."""
     with np.errstate(all="ignore"):
         y = x + (np.abs(x) * _NUDGE + TINY)
-        return np.where(y != y, np.where(x == _NEG_INF, -MAX, x), y)
+        if np.isnan(y).any():  # -inf + inf: -inf becomes -MAX, +inf and nan stay
+            y = np.where(y != y, np.where(x == _NEG_INF, -MAX, x), y)
+        return y
 
 
 __all__ += ["nudge_down", "nudge_up"]

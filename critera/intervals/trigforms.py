@@ -147,31 +147,33 @@ class TrigPolynomial:
         k = np.arange(1, self.degree + 1, dtype=float)
         with np.errstate(all="ignore"):
             lo_k, hi_k = self.harmonics.over(nudge_down(k * phi_lo), nudge_up(k * phi_hi))
-            lo = np.full(lo_k.shape[:-1], self.c0_lo)
-            hi = np.full(hi_k.shape[:-1], self.c0_hi)
-            for j in range(self.degree):
-                lo = nudge_down(lo + lo_k[..., j])
-                hi = nudge_up(hi + hi_k[..., j])
+            # rigorous sums over the harmonics (see _sum_bounds), plus c0
+            lo, hi = _sum_bounds(lo_k, hi_k)
+            lo = nudge_down(lo + self.c0_lo)
+            hi = nudge_up(hi + self.c0_hi)
         return lo, hi
 
 
-def _sum_last(x):
-    """Rigorous sum of an interval array over its last axis.
+def _sum_bounds(lo, hi):
+    """Rigorous ``(lower, upper)`` bounds of ``Σ lo_i`` and ``Σ hi_i`` over the last axis.
 
-    ``|fl(Σ xᵢ) − Σ xᵢ| ≤ γ_{N−1} Σ|xᵢ|`` (γ_k = k·u/(1 − k·u), u = 2⁻⁵³); the bound
-    used, ``(N + 1)·2⁻⁵²·fl(Σ|xᵢ|)`` plus a subnormal margin, exceeds it even with
-    the rounding of ``fl(Σ|xᵢ|)`` itself.
+    ``|fl(Σ xᵢ) − Σ xᵢ| ≤ γ_{N−1} Σ|xᵢ|`` (γ_k = k·u/(1 − k·u), u = 2⁻⁵³) in any
+    summation order; the bound used, ``(N + 1)·2⁻⁵²·fl(Σ|xᵢ|)`` plus a subnormal
+    margin, exceeds it even with the rounding of ``fl(Σ|xᵢ|)`` itself.
     """
+    N = lo.shape[-1]
+    f = (N + 1) * 2.0**-52
+    with np.errstate(all="ignore"):
+        s_lo = np.sum(lo, axis=-1) - (f * np.sum(np.abs(lo), axis=-1) + N * 5e-324)
+        s_hi = np.sum(hi, axis=-1) + (f * np.sum(np.abs(hi), axis=-1) + N * 5e-324)
+    return nudge_down(s_lo), nudge_up(s_hi)
+
+
+def _sum_last(x):
+    """Rigorous sum of an interval array over its last axis (see :func:`_sum_bounds`)."""
     from critera.intervals.interval import Interval
 
-    N = x.lo.shape[-1]
-    with np.errstate(all="ignore"):
-        f = (N + 1) * 2.0**-52
-        lo = np.sum(x.lo, axis=-1)
-        hi = np.sum(x.hi, axis=-1)
-        lo = lo - (f * np.sum(np.abs(x.lo), axis=-1) + N * 5e-324)
-        hi = hi + (f * np.sum(np.abs(x.hi), axis=-1) + N * 5e-324)
-    return Interval(nudge_down(lo), nudge_up(hi))
+    return Interval(*_sum_bounds(x.lo, x.hi))
 
 
 @functools.lru_cache(maxsize=8)

@@ -49,8 +49,7 @@ class UpperBoundFinder:
         if self.point_eval is None or lo.size == 0:
             return np.concatenate([pts, 0.5 * (lo + hi)])
         total = float(np.sum(hi - lo))
-        grid = np.concatenate([np.linspace(a, b, max(2, int(self.grid * (b - a) / total) + 2))
-                               for a, b in zip(lo, hi)]) if total > 0 else 0.5 * (lo + hi)
+        grid = _union_grid(lo, hi, self.grid) if total > 0 else 0.5 * (lo + hi)
         best = self._best(grid)
         step = total / self.grid
         offsets = np.linspace(-1.0, 1.0, self.per_round)
@@ -80,6 +79,15 @@ class UpperBoundFinder:
             return np.empty(0)
         order = np.argsort(L, kind="stable")[: self.per_iteration]
         return 0.5 * (lo[order] + hi[order])
+
+
+def _union_grid(lo, hi, count) -> np.ndarray:
+    """``count`` equispaced points over the union of the disjoint sorted boxes."""
+    w = hi - lo
+    cum = np.cumsum(w)
+    u = np.linspace(0.0, cum[-1], count)
+    k = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
+    return lo[k] + np.clip(u - (cum - w)[k], 0.0, w[k])
 
 
 def _inside(phi, lo, hi) -> np.ndarray:
