@@ -1,0 +1,68 @@
+"""The fast trigonometric-form kernels against mpmath."""
+
+import mpmath
+import numpy as np
+
+from critera.intervals.trigforms import cos_range, prepare, trig_polynomial_from_samples
+
+
+def test_cos_range_contains_sampled_values_and_extrema():
+    rng = np.random.default_rng(5)
+    mpmath.mp.prec = 100
+    n = 3000
+    k = rng.integers(-30, 30, n)
+    centre = k * np.pi + rng.choice([0, 1e-15, -1e-15, 1e-9, -1e-9, 0.3, -0.3], n)
+    width = rng.choice([0.0, 1e-12, 1e-8, 1e-6, 1e-3, 0.5, 3.0, 5.9, 7.0], n)
+    lo = centre - width * rng.random(n)
+    hi = lo + width
+    L, H = cos_range(lo, hi)
+    for a, b, l, h in zip(lo, hi, L, H):
+        A, B = mpmath.mpf(float(a)), mpmath.mpf(float(b))
+        pts = [A + (B - A) * t for t in (0, 0.3, 0.5, 1)]
+        for j in range(int(mpmath.floor(A / mpmath.pi)) - 1, int(mpmath.ceil(B / mpmath.pi)) + 2):
+            if A <= j * mpmath.pi <= B:
+                pts.append(j * mpmath.pi)
+        for x in pts:
+            assert l <= mpmath.cos(x) <= h, (a, b, l, h)
+
+
+def test_prepared_forms_contain_and_are_tight():
+    rng = np.random.default_rng(2)
+    a, b, g = rng.normal(size=30) * 50, rng.normal(size=30) * 50, rng.normal(size=30)
+    rad = np.abs(rng.normal(size=30)) * 1e-9
+    pf = prepare(a - rad, a + rad, b - rad, b + rad, g - rad, g + rad)
+    lo = rng.uniform(-7, 7, (50, 1))
+    hi = lo + rng.choice([0.0, 1e-6, 1e-2, 1.0], (50, 1))
+    L, H = pf.over(lo, hi)
+    t = np.linspace(0, 1, 201)[None, None, :]
+    phi = lo[..., None] + (hi - lo)[..., None] * t
+    v = (a[None, :, None] * np.cos(phi) + b[None, :, None] * np.sin(phi) + g[None, :, None])
+    assert np.all(v.min(-1) >= L - 1e-9) and np.all(v.max(-1) <= H + 1e-9)  # sampled, float
+    # tight: no wider than the sampled range plus the rounding and coefficient margins
+    slack = 4 * rad + 1e-12 * (np.abs(a) + np.abs(b) + 1)
+    assert np.all((H - L) <= (v.max(-1) - v.min(-1)) + 2 * slack + 1e-3 * (hi - lo) ** 2 * 100)
+
+
+def test_trig_polynomial_from_samples_recovers_a_known_polynomial():
+    mpmath.mp.prec = 100
+    coeffs = [(3.0, 0.0), (1.5, -2.0), (0.25, 0.5), (0.0, 1.0), (-0.75, 0.1), (0.3, 0.0), (0.0, -0.2)]
+
+    def exact(phi):
+        return sum(c * mpmath.cos(k * phi) + s * mpmath.sin(k * phi) for k, (c, s) in enumerate(coeffs))
+
+    def sample(phi_lo, phi_hi):  # enclosures of the exact values at the (thin) nodes
+        vals = [exact(mpmath.mpf(float(a))) for a in phi_lo]
+        vals_hi = [exact(mpmath.mpf(float(b))) for b in phi_hi]
+        lo = np.array([float(min(u, w)) for u, w in zip(vals, vals_hi)]) - 1e-12
+        hi = np.array([float(max(u, w)) for u, w in zip(vals, vals_hi)]) + 1e-12
+        return lo, hi
+
+    poly = trig_polynomial_from_samples(sample, 6)
+    phi_lo = np.linspace(-3, 3, 40)
+    phi_hi = phi_lo + 1e-3
+    L, H = poly.over(phi_lo, phi_hi)
+    for a, b, l, h in zip(phi_lo, phi_hi, L, H):
+        for t in (0, 0.5, 1):
+            x = mpmath.mpf(float(a)) + (mpmath.mpf(float(b)) - mpmath.mpf(float(a))) * t
+            assert l <= exact(x) <= h
+        assert h - l < 0.05
