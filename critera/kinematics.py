@@ -363,7 +363,7 @@ class IntervalContext:
         if not np.any(self.sigma_ok):  # no verified box: nothing to refine
             return None
         from critera.intervals.linalg import matvec_interval_interval
-        from critera.intervals.rounding import nudge_up
+        from critera.intervals.rounding import nudge_down, nudge_up
 
         B, n = self.B, self.n
         phi = self.pose["phi"]
@@ -385,7 +385,13 @@ class IntervalContext:
         rhs_lo, rhs_hi = matvec_interval_interval(np.ascontiguousarray(d_lo[:, :6, :]),
                                                   np.ascontiguousarray(d_hi[:, :6, :]), s.lo, s.hi)
         ds_lo, ds_hi, _ = self._system.solve(-rhs_hi, -rhs_lo, iterations=1)
-        drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) / (self.rho * 2.0)
+        rho = self.rho
+        r_lo = np.asarray(rho.lo)
+        if np.all(r_lo > 0):  # 1/(2ρ) from the bounds of ρ > 0: cheaper than an interval division
+            half_inv = _wrap(B, nudge_down(0.5 / np.asarray(rho.hi)), nudge_up(0.5 / r_lo))
+            drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) * half_inv
+        else:
+            drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) / (rho * 2.0)
         dtau = drho * s + self.rho * _wrap(B, ds_lo, ds_hi)
         return tau_c + dtau * _wrap(B, -r[:, None], r[:, None])
 

@@ -22,7 +22,7 @@ class UpperBoundFinder:
     """
 
     def __init__(self, point_eval: PointEval | None = None, seed: int = 0, n_seed: int = 8,
-                 grid: int = 256, keep: int = 4, rounds: int = 6, per_round: int = 16,
+                 grid: int = 256, keep: int = 4, rounds: int = 3, per_round: int = 32,
                  per_iteration: int = 8):
         self.point_eval = point_eval
         self.rng = np.random.default_rng(seed)
