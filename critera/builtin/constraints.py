@@ -20,8 +20,13 @@ def _ws_point(ctx):
 def _ws_classify(ictx):
     r2 = ictx.rho2  # (n, 6)
     lo2, hi2 = _squared_limits(ictx)
-    per_leg = compare.tri_and(compare.ge(r2, lo2), compare.le(r2, hi2))  # (n, 6)
-    return per_leg.min(axis=1)
+    r_lo, r_hi = np.asarray(r2.lo), np.asarray(r2.hi)
+    # per leg: proved inside [min², max²], or proved outside (nan bounds: neither)
+    inside = (r_lo >= lo2.hi) & (r_hi <= hi2.lo)
+    outside = (r_hi < lo2.lo) | (r_lo > hi2.hi)
+    out = np.where(inside.all(axis=1), compare.TRUE, compare.UNDECIDED).astype(np.int8)
+    out[outside.any(axis=1)] = compare.FALSE
+    return out
 
 
 def _squared_limits(ictx):
@@ -55,11 +60,11 @@ def _sing_point(ctx):
 
 def _sing_classify(ictx):
     d, m = ictx.det, ictx.det_min
-    ok = compare.tri_or(compare.ge(d, m), compare.le(d, -m))
-    bad = compare.tri_and(compare.gt(d, -m), compare.lt(d, m))
-    out = np.zeros(np.shape(ok), dtype=np.int8)
-    out[ok == compare.TRUE] = compare.TRUE
-    out[bad == compare.TRUE] = compare.FALSE
+    lo, hi = np.asarray(d.lo), np.asarray(d.hi)
+    ok = (lo >= m) | (hi <= -m)  # |det M| ≥ det_min on the whole box
+    bad = (lo > -m) & (hi < m)  # |det M| < det_min on the whole box
+    out = np.where(ok, compare.TRUE, compare.UNDECIDED).astype(np.int8)
+    out[bad] = compare.FALSE
     return out
 
 
