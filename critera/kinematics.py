@@ -393,7 +393,9 @@ class IntervalContext:
         else:
             drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) / (rho * 2.0)
         dtau = drho * s + self.rho * _wrap(B, ds_lo, ds_hi)
-        return tau_c + dtau * _wrap(B, -r[:, None], r[:, None])
+        # dtau·[−r, r] = [−|dtau|·r, |dtau|·r]
+        mag = nudge_up(np.maximum(np.abs(np.asarray(dtau.lo)), np.abs(np.asarray(dtau.hi))) * r[:, None])
+        return tau_c + _wrap(B, -mag, mag)
 
 
 def _wrap(B, lo, hi):

@@ -19,15 +19,19 @@ def law_phi(funcs, law, T) -> np.ndarray:
 
 
 def compare_pose(funcs, answer) -> list[Comparison]:
-    """Each ``[[compare]]`` law at the pose, against the optimal φ's point value."""
-    out = []
+    """Each ``[[compare]]`` law at the pose, against the optimal φ's point value
+    (all laws evaluated in one batch)."""
+    laws = funcs.problem.compare
+    if not laws:
+        return []
+    phi = np.concatenate([law_phi(funcs, law, [0.0]) for law in laws])
+    ctx = funcs.point_context(phi)
+    feasible = funcs.feasible_point(ctx)
+    crit = funcs.criterion_point(ctx)
     c_opt = answer.value
-    for law in funcs.problem.compare:
-        phi = law_phi(funcs, law, [0.0])
-        ctx = funcs.point_context(phi)
-        feasible = bool(funcs.feasible_point(ctx)[0])
-        c_law = float(funcs.criterion_point(ctx)[0])
-        diff = c_law - c_opt
+    out = []
+    for k, law in enumerate(laws):
+        diff = float(crit[k]) - c_opt
         gain = 100.0 * diff / c_opt if c_opt else None
-        out.append(Comparison(law.label, feasible, diff, diff, c_opt, c_law, gain, 1))
+        out.append(Comparison(law.label, bool(feasible[k]), diff, diff, c_opt, float(crit[k]), gain, 1))
     return out
