@@ -193,13 +193,54 @@ class IntervalContext:
         intervals of shape (m, 7, 6).  Index 0..5 of axis 1 are the six columns of M
         (``AB_i = cos φ a + sin φ b + (c + D)``, then
         ``CB_i × AB_i = CB_i × D_i = cos φ (a×D) + sin φ (b×D) + c×D``); index 6 is
-        ``ρ_i²``; axis 2 is the leg.
+        ``ρ_i²`` (``U = 2 D·a``, ``V = 2 D·b``, ``W = |D|² + |b_i|² + 2 D·c``); axis 2 is
+        the leg.  Computed with the three vector components stacked on one axis.
 
         They depend only on the partial pose: a fixed pose computes them once and
-        shares them between contexts (``forms=``).
+        shares them between contexts (``shared``).
         """
         if "forms" in self.shared:
             return self.shared["forms"]
+        B = self.B
+        cat = B.interval.concatenate if hasattr(B.interval, "concatenate") else None
+        if cat is None:  # a backend without array concatenation: the per-component path
+            return self._forms_by_component()
+        col = lambda iv: iv.reshape((-1, 1, 1))  # noqa: E731  (m,) -> (m, 1, 1)
+        psi, theta = col(self.pose["psi"]), col(self.pose["theta"])
+        cp, sp, ct, st = B.cos(psi), B.sin(psi), B.cos(theta), B.sin(theta)
+        zero = cp * 0.0
+        # columns of Q = Rz(ψ) Rx(θ), components on axis 1: shape (m, 3, 1)
+        q1 = cat([cp, sp, zero], axis=1)
+        q2 = cat([-(sp * ct), cp * ct, st], axis=1)
+        q3 = cat([sp * st, -(cp * st), ct], axis=1)
+        P = self.robot.platform.astype(float).T[None]  # (1, 3, 6): component, leg
+        bx, by, bz = P[:, 0:1, :], P[:, 1:2, :], P[:, 2:3, :]
+        a = q1 * bx + q2 * by
+        b = q2 * bx - q1 * by
+        c = q3 * bz
+        C = cat([col(self.pose[k]) for k in ("x", "y", "z")], axis=1)
+        D = C - self.robot.base.astype(float).T[None]  # (m, 3, 6)
+        i1, i2 = [1, 2, 0], [2, 0, 1]
+
+        def cross(u):  # u × D, componentwise on axis 1
+            return u[:, i1] * D[:, i2] - u[:, i2] * D[:, i1]
+
+        def dot(u, v):  # Σ_k u_k v_k, shape (m, 1, 6)
+            w = u * v
+            return w[:, 0:1] + w[:, 1:2] + w[:, 2:3]
+
+        Pi = B.interval(P, P)
+        norm_b = dot(Pi, Pi)  # |b_i|², enclosed
+        U = dot(D, a) * 2.0
+        V = dot(D, b) * 2.0
+        W = dot(D, D) + norm_b + dot(D, c) * 2.0
+        forms = (cat([a, cross(a), U], axis=1), cat([b, cross(b), V], axis=1),
+                 cat([c + D, cross(c), W], axis=1))
+        if _rows(forms[0]) == 1:
+            self.shared["forms"] = forms
+        return forms
+
+    def _forms_by_component(self):
         a, b, c, D = self._coeffs
         ab_g = [D[k] if c[k] is None else c[k] + D[k] for k in range(3)]
         axD, bxD, cxD = _cross(a, D), _cross(b, D), _cross(c, D)
