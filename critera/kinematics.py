@@ -153,41 +153,6 @@ class IntervalContext:
         return iv.reshape((-1, 1))
 
     @cached_property
-    def _coeffs(self):
-        """Vectors a, b, c (``CB = cos φ a + sin φ b + c``) and ``D = C − A``.
-
-        Each is a 3-tuple of intervals of shape (m, 6), m = 1 or n.
-        """
-        B = self.B
-        psi, theta = self._col(self.pose["psi"]), self._col(self.pose["theta"])
-        cp, sp, ct, st = B.cos(psi), B.sin(psi), B.cos(theta), B.sin(theta)
-        # columns of Q = Rz(psi) Rx(theta): q1 = (cp, sp, 0), q2 = (-sp ct, cp ct, st),
-        # q3 = (sp st, -cp st, ct)
-        q1 = (cp, sp, None)
-        q2 = (-(sp * ct), cp * ct, st)
-        q3 = (sp * st, -(cp * st), ct)
-        bx, by, bz = (self.robot.platform[:, k].astype(float) for k in range(3))
-        a = tuple(_lin(q1[k], bx, q2[k], by) for k in range(3))
-        b = tuple(_lin(q2[k], bx, q1[k], -by) for k in range(3))
-        c = tuple(_lin(q3[k], bz, None, 0.0) for k in range(3))
-        A = self.robot.base.astype(float)
-        D = tuple(self._col(self.pose[name]) - A[:, k] for k, name in enumerate(("x", "y", "z")))
-        return a, b, c, D
-
-    @cached_property
-    def rho2_coeffs(self):
-        """``(U, V, W)`` with ``ρ_i² = U cos φ + V sin φ + W``: intervals (m, 6), m = 1 or n."""
-        a, b, c, D = self._coeffs
-        U = _dot(D, a) * 2.0
-        V = _dot(D, b) * 2.0
-        P = tuple(self.B.interval(col, col) for col in self.robot.platform.astype(float).T)
-        W = _dot(D, D) + _dot(P, P)
-        cD = _dot(D, c)
-        if cD is not None:
-            W = W + cD * 2.0
-        return U, V, W
-
-    @cached_property
     def forms(self):
         """Coefficients ``(α, β, γ)`` of the 42 trigonometric forms ``α cos φ + β sin φ + γ``:
         intervals of shape (m, 7, 6).  Index 0..5 of axis 1 are the six columns of M
@@ -202,9 +167,7 @@ class IntervalContext:
         if "forms" in self.shared:
             return self.shared["forms"]
         B = self.B
-        cat = B.interval.concatenate if hasattr(B.interval, "concatenate") else None
-        if cat is None:  # a backend without array concatenation: the per-component path
-            return self._forms_by_component()
+        cat = B.concatenate
         col = lambda iv: iv.reshape((-1, 1, 1))  # noqa: E731  (m,) -> (m, 1, 1)
         psi, theta = col(self.pose["psi"]), col(self.pose["theta"])
         cp, sp, ct, st = B.cos(psi), B.sin(psi), B.cos(theta), B.sin(theta)
@@ -237,20 +200,6 @@ class IntervalContext:
         forms = (cat([a, cross(a), U], axis=1), cat([b, cross(b), V], axis=1),
                  cat([c + D, cross(c), W], axis=1))
         if _rows(forms[0]) == 1:
-            self.shared["forms"] = forms
-        return forms
-
-    def _forms_by_component(self):
-        a, b, c, D = self._coeffs
-        ab_g = [D[k] if c[k] is None else c[k] + D[k] for k in range(3)]
-        axD, bxD, cxD = _cross(a, D), _cross(b, D), _cross(c, D)
-        U, V, W = self.rho2_coeffs
-        alphas = list(a) + list(axD) + [U]
-        betas = list(b) + list(bxD) + [V]
-        gammas = ab_g + list(cxD) + [W]
-        m = max(_rows(x) for x in alphas + betas + gammas if x is not None)
-        forms = tuple(_stack(self.B, xs, m) for xs in (alphas, betas, gammas))
-        if m == 1:
             self.shared["forms"] = forms
         return forms
 
@@ -447,56 +396,3 @@ def _wrap(B, lo, hi):
 
 def _rows(iv) -> int:
     return int(np.shape(iv.lo)[0]) if np.ndim(iv.lo) else 1
-
-
-def _stack(B, xs, m):
-    """Stack 7 intervals of shape (m or 1, 6) (None = 0) into one interval (m, 7, 6)."""
-    lo = np.zeros((m, 7, 6))
-    hi = np.zeros((m, 7, 6))
-    for k, x in enumerate(xs):
-        if x is not None:
-            lo[:, k, :] = np.broadcast_to(x.lo, (m, 6))
-            hi[:, k, :] = np.broadcast_to(x.hi, (m, 6))
-    return B.interval(lo, hi)
-
-
-def _lin(u, cu, v, cv):
-    """``cu·u + cv·v`` for intervals u, v (or None = 0) and exact float arrays cu, cv (6,)."""
-    terms = []
-    if u is not None and np.any(cu != 0.0):
-        terms.append(u * cu)
-    if v is not None and np.any(cv != 0.0):
-        terms.append(v * cv)
-    if not terms:
-        return None
-    return terms[0] if len(terms) == 1 else terms[0] + terms[1]
-
-
-def _dot(u, v):
-    terms = [p * q for p, q in zip(u, v) if p is not None and q is not None]
-    if not terms:
-        return None
-    acc = terms[0]
-    for t in terms[1:]:
-        acc = acc + t
-    return acc
-
-
-def _mul(p, q):
-    return None if p is None or q is None else p * q
-
-
-def _sub(p, q):
-    if q is None:
-        return p
-    if p is None:
-        return -q
-    return p - q
-
-
-def _cross(u, v):
-    return (
-        _sub(_mul(u[1], v[2]), _mul(u[2], v[1])),
-        _sub(_mul(u[2], v[0]), _mul(u[0], v[2])),
-        _sub(_mul(u[0], v[1]), _mul(u[1], v[0])),
-    )

@@ -130,3 +130,31 @@ def test_platform_and_base_points_off_their_planes():
         assert np.all(tau >= np.asarray(ic.tau.lo)[:, None]) and np.all(tau <= np.asarray(ic.tau.hi)[:, None])
     finally:
         ROBOT = saved
+
+
+def test_generic_backend_path_without_fast_kernels():
+    """A backend with only the required operations (no prepared forms, no unchecked wrap,
+    no det polynomial): the kinematics falls back to acos_bsin and interval elimination."""
+    from types import SimpleNamespace
+
+    from critera.intervals.backend import NUMPY_BACKEND, REQUIRED_OPS
+
+    plain = SimpleNamespace(name="plain", **{op: getattr(NUMPY_BACKEND, op) for op in REQUIRED_OPS})
+    pose = POSES[1]
+    n = 20
+    phi_lo = np.linspace(-2.0, 2.0, n)
+    phi_hi = phi_lo + 1e-3
+    lo = {k: np.array([v]) for k, v in pose.items()}
+    P = {k: plain.interval(np.asarray(v, float), np.asarray(v, float)) for k, v in lo.items()}
+    P["phi"] = plain.interval(phi_lo, phi_hi)
+    W = [plain.interval(np.full(n, w), np.full(n, w)) for w in WRENCH]
+    ic = IntervalContext(ROBOT, P, W, plain.interval(np.zeros(n), np.zeros(n)), plain, det_min=1e9)
+    assert ic.prepared_forms is None
+    t = np.linspace(0, 1, 9)
+    phis = phi_lo[:, None] + (phi_hi - phi_lo)[:, None] * t[None, :]
+    pc = PointContext(ROBOT, dict(pose, phi=phis.ravel()), WRENCH)
+    k = t.size
+    rho, tau, det = pc.rho.reshape(n, k, 6), pc.tau.reshape(n, k, 6), pc.det.reshape(n, k)
+    assert np.all(rho >= np.asarray(ic.rho.lo)[:, None]) and np.all(rho <= np.asarray(ic.rho.hi)[:, None])
+    assert np.all(det >= ic.det.lo[:, None]) and np.all(det <= ic.det.hi[:, None])
+    assert np.all(tau >= np.asarray(ic.tau.lo)[:, None]) and np.all(tau <= np.asarray(ic.tau.hi)[:, None])

@@ -10,6 +10,7 @@ implementation (for example an arb-ball backend) can be swapped in.  All operati
   enclosure of an exact int / Fraction / float / decimal string; ``pi()``, ``e()``.
 * ``add sub mul div neg sqr sqrt pown pow exp log sin cos tan atan abs min max acos_bsin
   hull intersect``: as in :mod:`critera.intervals.functions` (``min``/``max`` are variadic).
+* ``concatenate(intervals, axis)``: join interval arrays along an axis.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ REQUIRED_OPS = (
     "add", "sub", "mul", "div", "neg",
     "sqr", "sqrt", "pown", "pow", "exp", "log",
     "sin", "cos", "tan", "atan", "abs", "min", "max",
-    "acos_bsin", "hull", "intersect",
+    "acos_bsin", "hull", "intersect", "concatenate",
 )
 
 NUMPY_BACKEND = SimpleNamespace(
@@ -58,6 +59,7 @@ NUMPY_BACKEND = SimpleNamespace(
     acos_bsin=F.acos_bsin,
     hull=F.hull,
     intersect=F.intersect,
+    concatenate=Interval.concatenate,
     # extras, not required of other backends
     recip=F.recip,
     cos_sin_bounds=F.cos_sin_bounds,
