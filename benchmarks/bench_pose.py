@@ -2,7 +2,8 @@
 
     python benchmarks/bench_pose.py [--repeat 21]
 
-In-process, after a warm-up run; medians of repeated runs.  The dense grid is
+In-process, after a warm-up run; medians of repeated runs, with the garbage
+collector paused while timing (as timeit does).  The dense grid is
 36,000 φ values evaluated with the point kinematics (no certificate) in one
 vectorised call.
 """
@@ -10,6 +11,7 @@ vectorised call.
 from __future__ import annotations
 
 import argparse
+import gc
 import statistics
 import time
 from pathlib import Path
@@ -23,12 +25,20 @@ POSE = Path(__file__).resolve().parents[1] / "examples" / "paper" / "pose.toml"
 
 
 def median_time(fn, repeat):
+    """Median wall time of ``fn()`` after one warm-up call; the garbage collector is
+    paused while timing, as :mod:`timeit` does."""
     fn()  # warm-up
     times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+    finally:
+        if was_enabled:
+            gc.enable()
     return statistics.median(times)
 
 
