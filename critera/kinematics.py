@@ -148,10 +148,6 @@ class IntervalContext:
         self.problem = problem
         self.n = self.pose["phi"].shape[0]
 
-    def _col(self, iv):
-        """An interval of shape (m,) as a column (m, 1) to broadcast against legs."""
-        return iv.reshape((-1, 1))
-
     @cached_property
     def forms(self):
         """Coefficients ``(α, β, γ)`` of the 42 trigonometric forms ``α cos φ + β sin φ + γ``:

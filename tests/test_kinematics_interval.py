@@ -30,7 +30,7 @@ def _contexts(pose_lo, pose_hi, phi_lo, phi_hi, shared=None):
     return IntervalContext(ROBOT, pose, W, T, B, det_min=1e9, shared=shared)
 
 
-def _inside(values, iv, rel=0.0):
+def _inside(values, iv):
     lo, hi = np.asarray(iv.lo), np.asarray(iv.hi)
     return np.all(values >= lo) and np.all(values <= hi)
 

@@ -74,24 +74,23 @@ def iabs(x) -> Interval:
     return Interval._make(x.mig(), x.mag())
 
 
-def imin(*xs) -> Interval:
-    """Elementwise ``min(X1, X2, ...)`` (exact; empty if any argument is empty)."""
+def _bound_wise(op, xs) -> Interval:
+    """Apply ``op`` (np.minimum / np.maximum) to the lower and the upper bounds."""
     ivs = [as_interval(x) for x in xs]
     lo, hi = ivs[0].lo, ivs[0].hi
     for iv in ivs[1:]:
-        lo = np.minimum(lo, iv.lo)
-        hi = np.minimum(hi, iv.hi)
+        lo, hi = op(lo, iv.lo), op(hi, iv.hi)
     return _iv(lo, hi, _empty_mask(*ivs))
+
+
+def imin(*xs) -> Interval:
+    """Elementwise ``min(X1, X2, ...)`` (exact; empty if any argument is empty)."""
+    return _bound_wise(np.minimum, xs)
 
 
 def imax(*xs) -> Interval:
     """Elementwise ``max(X1, X2, ...)`` (exact; empty if any argument is empty)."""
-    ivs = [as_interval(x) for x in xs]
-    lo, hi = ivs[0].lo, ivs[0].hi
-    for iv in ivs[1:]:
-        lo = np.maximum(lo, iv.lo)
-        hi = np.maximum(hi, iv.hi)
-    return _iv(lo, hi, _empty_mask(*ivs))
+    return _bound_wise(np.maximum, xs)
 
 
 def recip(x) -> Interval:

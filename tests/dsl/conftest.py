@@ -3,22 +3,9 @@
 from __future__ import annotations
 
 import pytest
-import sympy
 
 from critera.dsl.functions import BUILTIN_FUNCTIONS, function_table
-
-ALIASES = {"p": "psi", "t": "theta", "f": "phi"}
-
-
-def make_symbols() -> dict[str, sympy.Symbol]:
-    names = [f"tau{i}" for i in range(1, 7)] + [f"rho{i}" for i in range(1, 7)]
-    names += ["det", "x", "y", "z", "psi", "theta", "phi", "T"]
-    names += ["Fx", "Fy", "Fz", "Mx", "My", "Mz"]
-    table = {n: sympy.Symbol(n, real=True) for n in names}
-    for alias, canon in ALIASES.items():
-        table[alias] = table[canon]
-    return table
-
+from helpers import make_symbols
 
 @pytest.fixture(scope="session")
 def symbols():

@@ -13,6 +13,7 @@ from sympy.printing.str import StrPrinter
 from critera.dsl import ParsedCriterion, parse_criterion, parse_expression
 from critera.dsl.parser import get_parser
 from critera.errors import InputError
+from helpers import make_symbols
 
 R = sympy.Rational
 
@@ -331,16 +332,7 @@ def expr_pairs(draw, depth=0):
     return f"({ta})/({tb})", ea / eb
 
 
-def _table():
-    """The same table as conftest's (hypothesis strategies cannot take fixtures)."""
-    names = [f"tau{i}" for i in range(1, 7)] + [f"rho{i}" for i in range(1, 7)]
-    names += ["det", "x", "y", "z", "psi", "theta", "phi", "T", "Fx", "Fy", "Fz", "Mx", "My", "Mz"]
-    table = {n: sympy.Symbol(n, real=True) for n in names}
-    table.update(p=table["psi"], t=table["theta"], f=table["phi"])
-    return table
-
-
-_SYMBOLS = _table()
+_SYMBOLS = make_symbols()  # hypothesis strategies cannot take fixtures
 
 
 def _bad(e) -> bool:

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from critera.dsl import parse_criterion, parse_expression, parse_maple
 from critera.dsl.parser import get_parser
 from critera.errors import InputError
+from helpers import make_symbols
 
 HERE = Path(__file__).parent
 BROKEN = HERE / "broken"
@@ -28,15 +29,7 @@ def unquoted(message: str) -> str:
     return re.sub(r"'[^']*'", "''", message)
 
 
-def _table():
-    names = [f"tau{i}" for i in range(1, 7)] + [f"rho{i}" for i in range(1, 7)]
-    names += ["det", "x", "y", "z", "psi", "theta", "phi", "T", "Fx", "Fy", "Fz", "Mx", "My", "Mz"]
-    table = {n: sympy.Symbol(n, real=True) for n in names}
-    table.update(p=table["psi"], t=table["theta"], f=table["phi"])
-    return table
-
-
-SYMBOLS = _table()
+SYMBOLS = make_symbols()  # hypothesis strategies cannot take fixtures
 TRAJ_SYMBOLS = {"T": SYMBOLS["T"]}
 WRENCH_SYMBOLS = {n: SYMBOLS[n] for n in ["T", "x", "y", "z", "psi", "theta", "phi", "p", "t", "f"]}
 
