@@ -143,37 +143,45 @@ def _rel(path) -> str:
 
 def solve(problem, accuracy: float | None = None, det_min: float | None = None,
           seed: int | None = None, backend: str | None = None, progress=None):
-    """Solve a pose problem; return a :class:`critera.solver.result.Result`.
+    """Solve a pose or a trajectory problem; return a :class:`critera.solver.result.Result`.
 
     ``progress``, if given, is called with each progress event the solver
     yields (see :mod:`critera.solver.events`).  Overrides replace the values of
-    the problem file.
+    the problem file.  A trajectory result carries its steps, the comparisons
+    of the ``[[compare]]`` laws (sampled along the path) and, in
+    ``Result.samples``, the sampling behind them (for plots).
     """
     import time
 
-    from critera.solver.compare import compare_pose
-    from critera.solver.pose import solve_pose
     from critera.solver.result import Result
 
     problem = problem.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed)
-    if problem.kind != "pose":
-        from critera.errors import CriteraError
-
-        raise CriteraError("trajectory problems are not solved yet by this version")
     t0 = time.perf_counter()
     funcs = ProblemFunctions(problem, backend=backend)
+    common = dict(criterion=criterion_text(problem.criterion.text), accuracy=problem.accuracy,
+                  det_min=problem.det_min, seed=problem.seed, backend=funcs.backend.name)
+    if problem.kind == "trajectory":
+        from critera.solver.compare import compare_trajectory
+        from critera.solver.trajectory import solve_trajectory
+
+        status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
+                                                 progress=progress)
+        comparisons, samples = compare_trajectory(funcs, steps)
+        return Result(kind="trajectory", status=status, elapsed_s=time.perf_counter() - t0,
+                      steps=steps, comparisons=comparisons, samples=samples, reason=reason,
+                      **common)
+
+    from critera.solver.compare import compare_pose
+    from critera.solver.pose import solve_pose
+
     status, answer, reason = solve_pose(funcs, problem.accuracy, problem.seed, progress=progress)
     comparisons = compare_pose(funcs, answer) if answer is not None and answer.phi is not None else []
     return Result(
         kind="pose",
         status="ok" if status == "ok" else ("infeasible" if status == "infeasible" else "partial"),
-        criterion=criterion_text(problem.criterion.text),
-        accuracy=problem.accuracy,
         elapsed_s=time.perf_counter() - t0,
         pose=answer,
         comparisons=comparisons,
         reason=reason,
-        det_min=problem.det_min,
-        seed=problem.seed,
-        backend=funcs.backend.name,
+        **common,
     )

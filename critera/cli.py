@@ -68,8 +68,14 @@ def _finite(option: str, value: float | None) -> None:
 
 def _check_output(option: str, path: str | None) -> None:
     """Refuse an output path that cannot be a file before any work is done."""
-    if path is not None and Path(path).is_dir():
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_dir():
         raise option_error(option, f"'{path}' is a directory, not a file")
+    parent = next((a for a in p.absolute().parents if a.exists()), None)
+    if parent is not None and not parent.is_dir():
+        raise option_error(option, f"cannot write '{path}': '{parent}' is a file, not a directory")
 
 
 def _write(option: str, path: str, write, data) -> None:
@@ -181,6 +187,20 @@ def _check_backend(name: str | None) -> None:
         )
 
 
+def _check_plot(path: str | None) -> None:
+    """``--plot``: a file with a suffix matplotlib writes, and matplotlib installed."""
+    if path is None:
+        return
+    import importlib.util
+
+    from critera.report.plots import PLOT_FORMATS, plot_format
+
+    if plot_format(path) is None:
+        raise option_error("--plot", f"'{path}' must end in {', '.join(PLOT_FORMATS)} (the image format)")
+    if importlib.util.find_spec("matplotlib") is None:
+        raise option_error("--plot", "needs matplotlib, which is not installed (pip install matplotlib)")
+
+
 @main.command()
 @click.argument("problem", type=click.Path())
 @click.option("--accuracy", type=float, default=None, help="ε: the width of the certified bracket.")
@@ -190,26 +210,59 @@ def _check_backend(name: str | None) -> None:
 @click.option("--backend", default=None, help="Interval backend (a registered name).")
 @click.option("--json", "json_out", type=click.Path(), default=None,
               help="Write the result as JSON (SPEC §5).")
-@click.option("--quiet", is_flag=True, help="No summary on the terminal.")
+@click.option("--csv", "csv_out", type=click.Path(), default=None,
+              help="Write the steps as CSV, one row per step (trajectory problems).")
+@click.option("--plot", "plot_out", type=click.Path(), default=None,
+              help="Draw the criterion and φ along the path into OUT.png (trajectory problems).")
+@click.option("--quiet", is_flag=True, help="No progress bar and no summary on the terminal.")
 @handle_errors
-def solve(problem, accuracy, det_min, seed, dt, backend, json_out, quiet):
-    """Solve a problem with certified bounds (exit 1 if infeasible or failed)."""
+def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot_out, quiet):
+    """Solve a problem with certified bounds (exit 1 if infeasible or failed).
+
+    On a terminal a progress bar shows the steps certified; the summary (and the
+    comparison table) follows.  Outputs are written JSON first; one that cannot
+    be written is reported with exit code 2 after the others are written.
+    """
     from critera.api import load_problem
     from critera.api import solve as api_solve
-    from critera.report.summary import print_pose_result
-    from critera.report.writers import write_json
+    from critera.report.progress import progress_callback
+    from critera.report.summary import print_pose_result, print_trajectory_result
+    from critera.report.writers import write_csv, write_json
 
     _check_output("--json", json_out)
+    _check_output("--csv", csv_out)
+    _check_output("--plot", plot_out)
+    _check_plot(plot_out)
     _check_backend(backend)
     prob = load_problem(problem)
+    for option, path in (("--csv", csv_out), ("--plot", plot_out)):
+        if path is not None and prob.kind != "trajectory":
+            raise option_error(option, f"for trajectory problems only; {problem} is a pose problem")
     # validate every override (with the messages of the file's settings) before solving
     prob = prob.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed, dt=dt)
-    result = api_solve(prob, backend=backend)
-    if json_out:
-        _write("--json", json_out, write_json, result.to_json())
+    with progress_callback(_console(stderr=True), enabled=not quiet) as progress:
+        result = api_solve(prob, backend=backend, progress=progress)
+    errors = []
+    outputs = [("--json", json_out, write_json, result.to_json()), ("--csv", csv_out, write_csv, result)]
+    if plot_out:
+        from critera.report.plots import plot_trajectory
+
+        outputs.append(("--plot", plot_out, plot_trajectory, result))
+    for option, path, write, data in outputs:
+        if path:
+            try:
+                _write(option, path, write, data)
+            except CriteraError as exc:
+                errors.append(exc)
     if not quiet:
-        print_pose_result(_console(), result)
-    sys.exit(result.exit_code)
+        con = _console()
+        if result.kind == "trajectory":
+            print_trajectory_result(con, result)
+        else:
+            print_pose_result(con, result)
+    for exc in errors:
+        _report(exc)
+    sys.exit(EXIT_BAD_INPUT if errors else result.exit_code)
 
 
 @main.command()

@@ -13,9 +13,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import sympy
 
 from critera.intervals.compile import compile_expression
-from critera.kinematics import POSE_NAMES, WRENCH_NAMES, IntervalContext, PointContext
+from critera.intervals.compile import CompileError
+from critera.kinematics import POSE_NAMES, WRENCH_NAMES, IntervalContext, PointContext, TimeData
 from critera.plugin.manager import Registry, get_registry
 
 PATH_NAMES = ("x", "y", "z", "psi", "theta")
@@ -78,6 +80,32 @@ class ProblemFunctions:
             B = self.backend
             self._constant_wrench = [(float(np.asarray(w.lo)), float(np.asarray(w.hi)))
                                      for w in (c.interval({}, B) for c in self.wrench)]
+        self.path_derivatives, self.wrench_derivatives = self._time_derivatives(funcs)
+
+    def _time_derivatives(self, funcs):
+        """d/dT of the tool path and the total d/dT of the wrench along it (φ fixed),
+        compiled; ``(None, None)`` for a pose problem, or when the expressions use
+        functions without a derivative the compiler knows (then no mean-value
+        form in T is used: bounds are looser, still rigorous)."""
+        tr = self.problem.trajectory
+        if tr is None or not self._mean_value:
+            return None, None
+        T = next((s for e in tr.exprs.values() for s in e.free_symbols if s.name == "T"),
+                 sympy.Symbol("T", real=True))
+        try:
+            dpath = {k: compile_expression(sympy.diff(tr.exprs[k], T), funcs) for k in PATH_NAMES}
+            subs = {}
+            for e in self.problem.wrench.exprs.values():
+                for sym in e.free_symbols:
+                    if sym.name in PATH_NAMES:
+                        subs[sym] = tr.exprs[sym.name]
+                    elif sym.name == "T":
+                        subs[sym] = T
+            dW = [compile_expression(sympy.diff(sympy.sympify(self.problem.wrench.exprs[k]).xreplace(subs), T), funcs)
+                  for k in WRENCH_NAMES]
+        except (CompileError, TypeError, ValueError):
+            return None, None
+        return dpath, dW
 
     # -- points ---------------------------------------------------------------
     def partial_pose_point(self, T) -> dict:
@@ -131,28 +159,73 @@ class ProblemFunctions:
 
     # -- boxes ----------------------------------------------------------------
     def interval_context(self, phi, T) -> IntervalContext:
-        """Interval kinematics over boxes φ × T (intervals of shape (n,))."""
+        """Interval kinematics over boxes φ × T (intervals of shape (n,)).
+
+        Boxes with the same T-cell share its partial pose: the path, its
+        derivatives and what depends on them only are evaluated once per cell.
+        """
         B = self.backend
         n = phi.shape[0]
+        wrap = getattr(B, "wrap", B.interval)
+        cells = cell_pose = None
         if self.path is None:
             pp = self.problem.pose
             pose = {k: B.interval(np.full(1, float(getattr(pp, k))), np.full(1, float(getattr(pp, k))))
                     for k in PATH_NAMES}
+            Tc = T
         else:
-            pose = {k: _bcast(B, self.path[k].interval({"T": T}, B), n) for k in PATH_NAMES}
+            T_lo = np.broadcast_to(np.asarray(T.lo, float), (n,))
+            T_hi = np.broadcast_to(np.asarray(T.hi, float), (n,))
+            keys, first, cells = np.unique(np.stack([T_lo, T_hi], axis=1), axis=0,
+                                           return_index=True, return_inverse=True)
+            cells = cells.ravel()
+            Tc = wrap(keys[:, 0].copy(), keys[:, 1].copy())  # the distinct cells
+            u = keys.shape[0]
+            cell_pose = {k: _bcast(B, self.path[k].interval({"T": Tc}, B), u) for k in PATH_NAMES}
+            pose = {k: v[cells] for k, v in cell_pose.items()}
         pose["phi"] = phi
         if self._constant_wrench is not None:
-            wrap = getattr(B, "wrap", B.interval)
             W = [wrap(np.broadcast_to(lo, (n,)), np.broadcast_to(hi, (n,)))
                  for lo, hi in self._constant_wrench]
+        elif cells is not None and self._mean_value:  # no φ in the wrench: once per cell
+            env = dict(cell_pose, T=Tc)
+            W = [_bcast(B, w.interval(env, B), Tc.shape[0])[cells] for w in self.wrench]
         else:
             env = dict(pose, T=T)
             W = [_bcast(B, w.interval(env, B), n) for w in self.wrench]
         # a fixed partial pose: the forms and det M(φ) are the same for every box and
         # are computed once (the shared cache); a trajectory's depend on the T-cells
         shared = self._pose_cache if self.path is None else None
+        time = None
+        if self.path_derivatives is not None:
+            time = self._time_data(Tc, cells)
         return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
-                               self.problem, shared=shared, mean_value=self._mean_value)
+                               self.problem, shared=shared, mean_value=self._mean_value, time=time,
+                               cells=cells, cell_pose=cell_pose)
+
+    def _time_data(self, Tc, cells) -> TimeData:
+        """Derivatives in T over the distinct cells ``Tc`` and values at their centres
+        (see TimeData); per-box entries are indexed by ``cells``."""
+        from critera.intervals.rounding import nudge_up
+
+        B = self.backend
+        u = Tc.shape[0]
+        T_lo, T_hi = np.asarray(Tc.lo, float), np.asarray(Tc.hi, float)
+        mid = 0.5 * T_lo + 0.5 * T_hi
+        T_rad = nudge_up(np.maximum(mid - T_lo, T_hi - mid))
+        mid_iv = B.interval(mid.copy(), mid.copy())
+        centre = {k: _bcast(B, self.path[k].interval({"T": mid_iv}, B), u) for k in PATH_NAMES}
+        dpose = {k: _bcast(B, self.path_derivatives[k].interval({"T": Tc}, B), u) for k in PATH_NAMES}
+        n = cells.size
+        if self._constant_wrench is not None:
+            wrap = getattr(B, "wrap", B.interval)
+            Wc = [wrap(np.broadcast_to(lo, (n,)), np.broadcast_to(hi, (n,)))
+                  for lo, hi in self._constant_wrench]
+        else:
+            env = dict(centre, T=mid_iv)
+            Wc = [_bcast(B, w.interval(env, B), u)[cells] for w in self.wrench]
+        dW = [_bcast(B, w.interval({"T": Tc}, B), u)[cells] for w in self.wrench_derivatives]
+        return TimeData(dpose, centre, T_rad[cells], Wc, dW)
 
     def criterion_interval(self, ictx: IntervalContext):
         out = self.criterion.interval(_QuantityEnv(self.registry, ictx, "interval"), self.backend)

@@ -16,6 +16,7 @@ enclosed through the ``r·cos(φ − β)`` form (near-exact in φ).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Any, Mapping
 
@@ -42,6 +43,75 @@ def rotation_matrices(psi, theta, phi) -> np.ndarray:
     R[..., 2, 1] = st * cf
     R[..., 2, 2] = ct
     return R
+
+
+def trig_forms(B, robot, pose, dpose=None):
+    """The 42 forms ``α cos φ + β sin φ + γ`` of M and ρ² over partial-pose intervals.
+
+    Returns ``((α, β, γ), d)``: intervals of shape (m, 7, 6).  Index 0..5 of
+    axis 1 are the six columns of M (``AB_i = cos φ a + sin φ b + (c + D)``, then
+    ``CB_i × AB_i = CB_i × D_i = cos φ (a×D) + sin φ (b×D) + c×D``); index 6 is
+    ``ρ_i²`` (``U = 2 D·a``, ``V = 2 D·b``, ``W = |D|² + |b_i|² + 2 D·c``); axis 2
+    is the leg.  Computed with the three vector components stacked on one axis.
+
+    With ``dpose`` (enclosures of dx/dT … dθ/dT over the same cells) ``d`` holds
+    the coefficients' derivatives in T, by the chain and product rules on the
+    same formulas (so ``α_T cos φ + β_T sin φ + γ_T`` encloses ∂/∂T of each form
+    at fixed φ over the cells); otherwise ``d`` is None.
+    """
+    cat = B.concatenate
+    col = lambda iv: iv.reshape((-1, 1, 1))  # noqa: E731  (m,) -> (m, 1, 1)
+    psi, theta = col(pose["psi"]), col(pose["theta"])
+    cp, sp, ct, st = B.cos(psi), B.sin(psi), B.cos(theta), B.sin(theta)
+    zero = cp * 0.0
+    # columns of Q = Rz(ψ) Rx(θ), components on axis 1: shape (m, 3, 1)
+    q1 = cat([cp, sp, zero], axis=1)
+    q2 = cat([-(sp * ct), cp * ct, st], axis=1)
+    q3 = cat([sp * st, -(cp * st), ct], axis=1)
+    P = robot.platform.astype(float).T[None]  # (1, 3, 6): component, leg
+    bx, by, bz = P[:, 0:1, :], P[:, 1:2, :], P[:, 2:3, :]
+    a = q1 * bx + q2 * by
+    b = q2 * bx - q1 * by
+    c = q3 * bz
+    C = cat([col(pose[k]) for k in ("x", "y", "z")], axis=1)
+    D = C - robot.base.astype(float).T[None]  # (m, 3, 6)
+    i1, i2 = [1, 2, 0], [2, 0, 1]
+
+    def cross(u, v):  # u × v, componentwise on axis 1
+        return u[:, i1] * v[:, i2] - u[:, i2] * v[:, i1]
+
+    def dot(u, v):  # Σ_k u_k v_k, shape (m, 1, 6)
+        w = u * v
+        return w[:, 0:1] + w[:, 1:2] + w[:, 2:3]
+
+    Pi = B.interval(P, P)
+    norm_b = dot(Pi, Pi)  # |b_i|², enclosed
+    U = dot(D, a) * 2.0
+    V = dot(D, b) * 2.0
+    W = dot(D, D) + norm_b + dot(D, c) * 2.0
+    forms = (cat([a, cross(a, D), U], axis=1), cat([b, cross(b, D), V], axis=1),
+             cat([c + D, cross(c, D), W], axis=1))
+    if dpose is None:
+        return forms, None
+    # derivatives in T: ψ' and θ' scale the derivatives of Q's columns
+    dpsi, dtheta = col(dpose["psi"]), col(dpose["theta"])
+    dq1 = cat([-(sp * dpsi), cp * dpsi, zero], axis=1)
+    dq2 = cat([-(cp * ct * dpsi) + sp * st * dtheta, -(sp * ct * dpsi) - cp * st * dtheta,
+               ct * dtheta], axis=1)
+    dq3 = cat([cp * st * dpsi + sp * ct * dtheta, sp * st * dpsi - cp * ct * dtheta,
+               -(st * dtheta)], axis=1)
+    da = dq1 * bx + dq2 * by
+    db = dq2 * bx - dq1 * by
+    dc = dq3 * bz
+    dD = cat([col(dpose[k]) for k in ("x", "y", "z")], axis=1) + D * 0.0  # (m, 3, 6)
+    dU = (dot(dD, a) + dot(D, da)) * 2.0
+    dV = (dot(dD, b) + dot(D, db)) * 2.0
+    dW = dot(D, dD) * 2.0 + (dot(dD, c) + dot(D, dc)) * 2.0
+    d = (cat([da, cross(da, D) + cross(a, dD), dU], axis=1),
+         cat([db, cross(db, D) + cross(b, dD), dV], axis=1),
+         cat([dc + dD, cross(dc, D) + cross(c, dD), dW], axis=1))
+    return forms, d
+
 
 
 class PointContext:
@@ -121,6 +191,25 @@ class PointContext:
         return self.rho * self.sigma
 
 
+@dataclass
+class TimeData:
+    """First-order data in T of trajectory boxes φ × [T_lo, T_hi] (arrays of shape (n,)).
+
+    ``dpose``: enclosures of dx/dT … dθ/dT over each T-cell; ``centre_pose``:
+    enclosures of x … θ at the centre time ``T_c`` of each cell; ``T_rad`` ≥
+    the distance from ``T_c`` to either end of its cell; ``centre_wrench`` and
+    ``dwrench``: the wrench at (T_c, pose(T_c)) and its total derivative in T
+    over the cell (six intervals each).  The mean-value form of τ in (T, φ)
+    uses them.
+    """
+
+    dpose: dict
+    centre_pose: dict
+    T_rad: np.ndarray
+    centre_wrench: list
+    dwrench: list
+
+
 class IntervalContext:
     """Interval enclosures of the kinematics over ``n`` boxes.
 
@@ -134,12 +223,19 @@ class IntervalContext:
     """
 
     def __init__(self, robot, pose: Mapping[str, Any], wrench, T, backend, det_min: float = 0.0,
-                 problem=None, shared: dict | None = None, mean_value: bool = True):
+                 problem=None, shared: dict | None = None, mean_value: bool = True,
+                 time: TimeData | None = None, cells=None, cell_pose=None):
         self.robot = robot
         # what depends on the partial pose only (forms, prepared forms, det M(φ)),
         # shared between the contexts of a fixed pose
         self.shared = {} if shared is None else shared
         self.mean_value = mean_value
+        self.time = time
+        # boxes that share a T-cell share its partial pose: ``cell_pose`` holds the
+        # partial pose intervals once per cell and ``cells`` (n,) the cell of each
+        # box; what depends on the partial pose only is computed per cell
+        self.cells = None if cells is None else np.asarray(cells)
+        self.cell_pose = cell_pose
         self.B = backend
         self.pose = dict(pose)
         self.T = T
@@ -151,53 +247,30 @@ class IntervalContext:
     @cached_property
     def forms(self):
         """Coefficients ``(α, β, γ)`` of the 42 trigonometric forms ``α cos φ + β sin φ + γ``:
-        intervals of shape (m, 7, 6).  Index 0..5 of axis 1 are the six columns of M
-        (``AB_i = cos φ a + sin φ b + (c + D)``, then
-        ``CB_i × AB_i = CB_i × D_i = cos φ (a×D) + sin φ (b×D) + c×D``); index 6 is
-        ``ρ_i²`` (``U = 2 D·a``, ``V = 2 D·b``, ``W = |D|² + |b_i|² + 2 D·c``); axis 2 is
-        the leg.  Computed with the three vector components stacked on one axis.
+        intervals of shape (m, 7, 6) (see :func:`trig_forms`).
 
         They depend only on the partial pose: a fixed pose computes them once and
         shares them between contexts (``shared``).
         """
         if "forms" in self.shared:
             return self.shared["forms"]
-        B = self.B
-        cat = B.concatenate
-        col = lambda iv: iv.reshape((-1, 1, 1))  # noqa: E731  (m,) -> (m, 1, 1)
-        psi, theta = col(self.pose["psi"]), col(self.pose["theta"])
-        cp, sp, ct, st = B.cos(psi), B.sin(psi), B.cos(theta), B.sin(theta)
-        zero = cp * 0.0
-        # columns of Q = Rz(ψ) Rx(θ), components on axis 1: shape (m, 3, 1)
-        q1 = cat([cp, sp, zero], axis=1)
-        q2 = cat([-(sp * ct), cp * ct, st], axis=1)
-        q3 = cat([sp * st, -(cp * st), ct], axis=1)
-        P = self.robot.platform.astype(float).T[None]  # (1, 3, 6): component, leg
-        bx, by, bz = P[:, 0:1, :], P[:, 1:2, :], P[:, 2:3, :]
-        a = q1 * bx + q2 * by
-        b = q2 * bx - q1 * by
-        c = q3 * bz
-        C = cat([col(self.pose[k]) for k in ("x", "y", "z")], axis=1)
-        D = C - self.robot.base.astype(float).T[None]  # (m, 3, 6)
-        i1, i2 = [1, 2, 0], [2, 0, 1]
-
-        def cross(u):  # u × D, componentwise on axis 1
-            return u[:, i1] * D[:, i2] - u[:, i2] * D[:, i1]
-
-        def dot(u, v):  # Σ_k u_k v_k, shape (m, 1, 6)
-            w = u * v
-            return w[:, 0:1] + w[:, 1:2] + w[:, 2:3]
-
-        Pi = B.interval(P, P)
-        norm_b = dot(Pi, Pi)  # |b_i|², enclosed
-        U = dot(D, a) * 2.0
-        V = dot(D, b) * 2.0
-        W = dot(D, D) + norm_b + dot(D, c) * 2.0
-        forms = (cat([a, cross(a), U], axis=1), cat([b, cross(b), V], axis=1),
-                 cat([c + D, cross(c), W], axis=1))
+        forms, _ = trig_forms(self.B, self.robot, self._form_pose)
         if _rows(forms[0]) == 1:
             self.shared["forms"] = forms
         return forms
+
+    @property
+    def _form_pose(self):
+        return self.pose if self.cells is None else self.cell_pose
+
+    def _per_box(self, prepared):
+        """Prepared forms of the cells, one row per box."""
+        return prepared if self.cells is None or prepared is None else prepared.take(self.cells)
+
+    def box_forms(self):
+        """The forms with one row per box (or one for a fixed pose)."""
+        f = self.forms
+        return f if self.cells is None else tuple(x[self.cells] for x in f)
 
     def _prepared(self, key: str, derivative: bool):
         if key in self.shared:
@@ -210,9 +283,9 @@ class IntervalContext:
             out = prep(beta, -alpha, gamma * 0.0)
         else:
             out = prep(alpha, beta, gamma)
-        if _rows(alpha) == 1:
+        if _rows(alpha) == 1 and self.cells is None:
             self.shared[key] = out
-        return out
+        return self._per_box(out)
 
     @cached_property
     def prepared_forms(self):
@@ -232,7 +305,7 @@ class IntervalContext:
         prepared = self.prepared_forms
         if prepared is not None:
             return _wrap(self.B, *prepared.over(phi.lo, phi.hi))
-        alpha, beta, gamma = self.forms
+        alpha, beta, gamma = self.box_forms()
         return self.B.acos_bsin(alpha, beta, phi) + gamma
 
     @cached_property
@@ -263,7 +336,8 @@ class IntervalContext:
         elimination on the box's matrix (``det_enclosure``).
         """
         det_poly = self.shared.get("det_poly")
-        if det_poly is None and "det_poly" not in self.shared and _rows(self.forms[0]) == 1:
+        if (det_poly is None and "det_poly" not in self.shared and self.cells is None
+                and _rows(self.forms[0]) == 1):
             det_poly = self.shared["det_poly"] = self.det_polynomial()
         if det_poly is not None:
             phi = self.pose["phi"]
@@ -271,13 +345,99 @@ class IntervalContext:
         from critera.intervals.linalg import det_enclosure
 
         lo, hi = det_enclosure(*self.M_arrays)
+        if self.time is not None and self.mean_value and self.det_min > 0:
+            m = self.det_min
+            undecided = ~((lo >= m) | (hi <= -m) | ((lo > -m) & (hi < m)))
+            idx = np.flatnonzero(undecided)
+            if idx.size:  # the mean-value form, on the boxes that need it
+                mv_lo, mv_hi = self._subset(idx)._det_mean_value()
+                lo, hi = lo.copy(), hi.copy()
+                lo[idx] = np.maximum(lo[idx], mv_lo)
+                hi[idx] = np.minimum(hi[idx], mv_hi)
         return _wrap(self.B, lo, hi)
+
+    def _subset(self, idx) -> "IntervalContext":
+        """The context of the boxes ``idx`` only (nothing cached is shared)."""
+        def take(iv):
+            return iv if _rows(iv) == 1 else iv[idx]
+
+        t = self.time
+        per_cell = self.cells is not None  # per-cell data stays; the cell index is taken
+
+        def take_cell(iv):
+            return iv if per_cell else take(iv)
+
+        time = None if t is None else TimeData(
+            {k: take_cell(v) for k, v in t.dpose.items()},
+            {k: take_cell(v) for k, v in t.centre_pose.items()},
+            t.T_rad[idx], [take(w) for w in t.centre_wrench], [take(w) for w in t.dwrench])
+        return IntervalContext(self.robot, {k: take(v) for k, v in self.pose.items()},
+                               [take(w) for w in self.wrench], take(self.T), self.B, self.det_min,
+                               self.problem, None, self.mean_value, time,
+                               None if self.cells is None else self.cells[idx], self.cell_pose)
+
+    def _det_mean_value(self):
+        """``det M(c) · exp(tr(M⁻¹∂_φM)[φ − φ_c] + tr(M⁻¹∂_TM)[T − T_c])`` over each box,
+        as ``(lo, hi)`` arrays (entire where the box's matrices were not proved
+        nonsingular).
+
+        Jacobi's formula ``∂ log|det A| = tr(A⁻¹ ∂A)`` (A = Mᵀ, same determinant):
+        on a box whose matrices are all nonsingular, ``log|det|`` is smooth and
+        the mean-value theorem along the segment from the centre (T_c, φ_c)
+        gives ``det A(T, φ) = det A(c) · exp(δ)`` with δ in the bound above;
+        ``[A⁻¹]`` over the box comes from verified solves ``A x = e_j`` (which
+        also prove every matrix of the box nonsingular).  The bound is relative:
+        it keeps the correlation of the 36 entries as the box moves, where
+        interval elimination on the box's matrix overestimates by orders of
+        magnitude.
+        """
+        from critera.intervals.linalg import det_enclosure
+        from critera.intervals.rounding import nudge_up
+        from critera.intervals.trigforms import _sum_bounds
+
+        B, n, time = self.B, self.n, self.time
+        phi = self.pose["phi"]
+        plo, phi_hi = np.asarray(phi.lo, float), np.asarray(phi.hi, float)
+        c = 0.5 * plo + 0.5 * phi_hi
+        r = nudge_up(np.maximum(c - plo, phi_hi - c))
+        f_lo, f_hi = self._prepared_centre.over(c[:, None, None], c[:, None, None])
+        f_lo, f_hi = np.broadcast_to(f_lo, (n, 7, 6)), np.broadcast_to(f_hi, (n, 7, 6))
+        dc_lo, dc_hi = det_enclosure(np.ascontiguousarray(f_lo[:, :6, :]),
+                                     np.ascontiguousarray(f_hi[:, :6, :]))
+        # rows of inv(A)ᵀ: x_k solves A x = e_k, and (A⁻¹)ᵀ[k, j] = x_k[j]
+        sysA = self._system
+        X_lo, X_hi = np.empty((n, 6, 6)), np.empty((n, 6, 6))
+        ok = np.ones(n, bool)
+        for k in range(6):
+            e = np.zeros((n, 6))
+            e[:, k] = 1.0
+            x_lo, x_hi, ok_k = sysA.solve(e, e, iterations=2)
+            X_lo[:, k, :], X_hi[:, k, :] = x_lo, x_hi
+            ok &= ok_k
+        Xt = _wrap(B, X_lo, X_hi)
+
+        def trace(d_lo, d_hi):  # tr(A⁻¹ ∂A) = Σ_kj (A⁻¹)ᵀ[k, j] ∂A[k, j]
+            d_lo, d_hi = np.broadcast_to(d_lo, (n, 7, 6)), np.broadcast_to(d_hi, (n, 7, 6))
+            p = Xt * _wrap(B, np.ascontiguousarray(d_lo[:, :6, :]), np.ascontiguousarray(d_hi[:, :6, :]))
+            return _wrap(B, *_sum_bounds(np.asarray(p.lo).reshape(n, 36), np.asarray(p.hi).reshape(n, 36)))
+
+        delta = trace(*self.prepared_derivatives.over(plo[:, None, None], phi_hi[:, None, None])) \
+            * _wrap(B, -r, r)
+        if self._prepared_dT is not None:
+            delta = delta + trace(*self._prepared_dT.over(plo[:, None, None], phi_hi[:, None, None])) \
+                * _wrap(B, -time.T_rad, time.T_rad)
+        with np.errstate(all="ignore"):
+            mv = _wrap(B, dc_lo, dc_hi) * B.exp(delta)
+        lo, hi = np.asarray(mv.lo, float).copy(), np.asarray(mv.hi, float).copy()
+        bad = ~ok | np.isnan(lo) | np.isnan(hi)
+        lo[bad], hi[bad] = -np.inf, np.inf
+        return lo, hi
 
     def det_polynomial(self):
         """det M as a :class:`~critera.intervals.trigforms.TrigPolynomial` in φ, for a fixed
         partial pose (None when the backend has no prepared forms or the pose varies)."""
         prepared = self.prepared_forms
-        if prepared is None or _rows(self.forms[0]) != 1:
+        if prepared is None or self.cells is not None or _rows(self.forms[0]) != 1:
             return None
         from critera.intervals.linalg import det_enclosure
         from critera.intervals.trigforms import trig_polynomial_from_samples
@@ -288,6 +448,7 @@ class IntervalContext:
                                  np.ascontiguousarray(hi[:, :6, :].transpose(0, 2, 1)))
 
         return trig_polynomial_from_samples(sample, 6)
+
 
     @cached_property
     def _wrench_arrays(self):
@@ -335,53 +496,147 @@ class IntervalContext:
         return naive if mv is None else self.B.intersect(naive, mv)
 
     def _tau_mean_value(self):
-        """``τ(φ_c) + [τ'](φ − φ_c)`` over each box, or None.
+        """``τ(c) + [∂τ/∂φ](φ − φ_c) + [∂τ/∂T](T − T_c)`` over each box, or None.
 
-        For φ in the box, each τ_i(φ) = τ_i(φ_c) + τ_i'(ξ)(φ − φ_c) for some ξ in
-        the box (mean-value theorem), with τ' = ρ'σ + ρσ', ρ' = (ρ²)'/(2ρ) and
-        σ' solving ``Mᵀσ' = −M'ᵀσ`` (the wrench does not depend on φ).  The centre
-        values come from a verified solve on the degenerate box {φ_c} (× the box's
-        other ranges); τ' is enclosed over the whole box.
+        For (T, φ) in the box, each τ_i(T, φ) = τ_i(c) + ∂_φτ_i(ξ)(φ − φ_c) +
+        ∂_Tτ_i(ξ)(T − T_c) for some ξ in the box (mean-value theorem), with
+        τ' = ρ'σ + ρσ', ρ' = (ρ²)'/(2ρ) and σ' solving ``Mᵀσ' = W' − M'ᵀσ`` (W' = 0
+        in φ: the form is used only for wrenches that do not depend on φ).  The
+        centre values come from a verified solve at the centre (the degenerate
+        box {φ_c} × {T_c}, or × the box's T-range when there is no time data);
+        the derivatives are enclosed over the whole box.
         """
         dprep, prep = self.prepared_derivatives, self.prepared_forms
         if not self.mean_value or dprep is None or prep is None:
             return None
         if not np.any(self.sigma_ok):  # no verified box: nothing to refine
             return None
-        from critera.intervals.linalg import matvec_interval_interval
-        from critera.intervals.rounding import nudge_down, nudge_up
+        from critera.intervals.rounding import nudge_up
 
         B, n = self.B, self.n
         phi = self.pose["phi"]
         plo, phi_hi = np.asarray(phi.lo, float), np.asarray(phi.hi, float)
         c = 0.5 * plo + 0.5 * phi_hi  # a point of the box
         r = nudge_up(np.maximum(c - plo, phi_hi - c))
-        # centre: forms at {φ_c}, verified solve
-        f_lo, f_hi = prep.over(c[:, None, None], c[:, None, None])
+        time = self.time
+        # centre: forms at {φ_c} (× {T_c}), verified solve
+        if time is None:
+            centre_prep, W_c = prep, self._wrench_arrays
+        else:
+            centre_prep = self._prepared_centre
+            W_c = _interval_arrays(time.centre_wrench, n)
+        f_lo, f_hi = centre_prep.over(c[:, None, None], c[:, None, None])
         f_lo, f_hi = np.broadcast_to(f_lo, (n, 7, 6)), np.broadcast_to(f_hi, (n, 7, 6))
         Mc_lo, Mc_hi = f_lo[:, :6, :], f_hi[:, :6, :]  # [column, leg] = Mᵀ
         # the centre's matrix lies inside the box's: same preconditioner and [G]
-        sc_lo, sc_hi, _ = self._system.solve(*self._wrench_arrays, iterations=1,
-                                             A_lo=Mc_lo, A_hi=Mc_hi)
+        sc_lo, sc_hi, _ = self._system.solve(*W_c, iterations=1, A_lo=Mc_lo, A_hi=Mc_hi)
         tau_c = B.sqrt(_wrap(B, f_lo[:, 6, :], f_hi[:, 6, :])) * _wrap(B, sc_lo, sc_hi)
-        # derivatives over the box
-        d_lo, d_hi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
+        # derivatives over the box, in φ and (with time data) in T
+        half_inv = self._half_inverse_rho
+        mag = self._dtau_magnitude(*dprep.over(plo[:, None, None], phi_hi[:, None, None]),
+                                   None, half_inv) * r[:, None]
+        if time is not None:
+            dT = self._prepared_dT
+            if dT is None:
+                return None
+            magT = self._dtau_magnitude(*dT.over(plo[:, None, None], phi_hi[:, None, None]),
+                                        _interval_arrays(time.dwrench, n), half_inv)
+            magT = magT * time.T_rad[:, None]
+            self._tau_smear = (mag.max(axis=1), magT.max(axis=1))
+            mag = mag + magT
+        mag = nudge_up(nudge_up(mag) * (1.0 + 2.0**-50))  # the sum's and products' rounding
+        return tau_c + _wrap(B, -mag, mag)
+
+    def smear(self):
+        """``(s_φ, s_T)`` per box: how much of the width of the bounds comes from the
+        box's φ-width and from its T-width (a heuristic for choosing which one
+        to split, not a bound).  From ``|∂τ/∂φ|·r_φ`` and ``|∂τ/∂T|·r_T`` where the
+        mean-value form of τ was computed, otherwise from the width of the box's
+        matrix M: the part its φ-width explains (``Σ|∂M/∂φ|·w_φ``, the φ-forms being
+        near-exact) against the rest (its T-width)."""
+        self.tau  # noqa: B018  (computes the mean-value form and its smear)
+        n = self.n
+        s_phi = np.full(n, np.nan)
+        s_T = np.full(n, np.nan)
+        ts = getattr(self, "_tau_smear", None)
+        if ts is not None:
+            s_phi, s_T = (np.asarray(a, float).copy() for a in ts)
+        todo = ~(np.isfinite(s_phi) & np.isfinite(s_T))
+        if todo.any():
+            phi = self.pose["phi"]
+            plo, phi_hi = np.asarray(phi.lo, float), np.asarray(phi.hi, float)
+            r = 0.5 * (phi_hi - plo)
+            dprep = self.prepared_derivatives
+            f_phi = f_T = np.zeros(n)
+            if dprep is not None:
+                lo, hi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
+                mag = np.maximum(np.abs(lo), np.abs(hi))[:, :6, :]
+                f_phi = np.broadcast_to(mag, (n, 6, 6)).sum(axis=(1, 2)) * r
+            if self.time is None:
+                f_T = np.zeros(n)
+            else:  # the rest of the width of the box's matrix comes from its T-width
+                M_lo, M_hi = self.M_arrays
+                width = (M_hi - M_lo).sum(axis=(1, 2))
+                f_phi = 2.0 * f_phi
+                f_T = np.maximum(width - f_phi, 0.0)
+            s_phi = np.where(todo, f_phi, s_phi)
+            s_T = np.where(todo, f_T, s_T)
+        return np.nan_to_num(s_phi, nan=np.inf), np.nan_to_num(s_T, nan=np.inf)
+
+    @cached_property
+    def _half_inverse_rho(self):
+        """An enclosure of ``1/(2ρ)`` over the boxes."""
+        from critera.intervals.rounding import nudge_down, nudge_up
+
+        B, rho = self.B, self.rho
+        r_lo = np.asarray(rho.lo)
+        if np.all(r_lo > 0):  # from the bounds of ρ > 0: cheaper than an interval division
+            return _wrap(B, nudge_down(0.5 / np.asarray(rho.hi)), nudge_up(0.5 / r_lo))
+        one = B.interval(np.ones(1), np.ones(1))
+        return one / (rho * 2.0)
+
+    @cached_property
+    def _prepared_dT(self):
+        """The T-derivatives of the 42 forms over the cells, prepared (or None)."""
+        prep = getattr(self.B, "prepare_trig_forms", None)
+        if prep is None or self.time is None:
+            return None
+        _, d = trig_forms(self.B, self.robot, self._form_pose, self.time.dpose)
+        return self._per_box(prep(*d))
+
+    @cached_property
+    def _prepared_centre(self):
+        """The 42 forms at the cells' centre times, prepared, one row per box."""
+        (a, b, g), _ = trig_forms(self.B, self.robot, self.time.centre_pose)
+        return self._per_box(self.B.prepare_trig_forms(a, b, g))
+
+    def _dtau_magnitude(self, d_lo, d_hi, dW, half_inv):
+        """``max |τ'|`` per box and leg (float (n, 6)), from the enclosures ``[d_lo,
+        d_hi]`` (n, 7, 6) of the derivatives of the 42 forms and of the wrench
+        (``dW``: (lo, hi) arrays (n, 6), or None for a zero derivative)."""
+        from critera.intervals.linalg import matvec_interval_interval
+
+        B, n = self.B, self.n
         d_lo, d_hi = np.broadcast_to(d_lo, (n, 7, 6)), np.broadcast_to(d_hi, (n, 7, 6))
         s = self.sigma
         rhs_lo, rhs_hi = matvec_interval_interval(np.ascontiguousarray(d_lo[:, :6, :]),
                                                   np.ascontiguousarray(d_hi[:, :6, :]), s.lo, s.hi)
-        ds_lo, ds_hi, _ = self._system.solve(-rhs_hi, -rhs_lo, iterations=1)
-        rho = self.rho
-        r_lo = np.asarray(rho.lo)
-        if np.all(r_lo > 0):  # 1/(2ρ) from the bounds of ρ > 0: cheaper than an interval division
-            half_inv = _wrap(B, nudge_down(0.5 / np.asarray(rho.hi)), nudge_up(0.5 / r_lo))
-            drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) * half_inv
+        if dW is None:
+            b_lo, b_hi = -rhs_hi, -rhs_lo
         else:
-            drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) / (rho * 2.0)
+            rhs = _wrap(B, *dW) - _wrap(B, rhs_lo, rhs_hi)
+            b_lo, b_hi = np.asarray(rhs.lo), np.asarray(rhs.hi)
+        ds_lo, ds_hi, _ = self._system.solve(b_lo, b_hi, iterations=1)
+        drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) * half_inv
         dtau = drho * s + self.rho * _wrap(B, ds_lo, ds_hi)
-        # dtau·[−r, r] = [−|dtau|·r, |dtau|·r]
-        mag = nudge_up(np.maximum(np.abs(np.asarray(dtau.lo)), np.abs(np.asarray(dtau.hi))) * r[:, None])
-        return tau_c + _wrap(B, -mag, mag)
+        return np.maximum(np.abs(np.asarray(dtau.lo)), np.abs(np.asarray(dtau.hi)))
+
+
+def _interval_arrays(ivs, n):
+    """Six intervals (n,) as ``(lo, hi)`` arrays of shape (n, 6)."""
+    lo = np.stack([np.broadcast_to(np.asarray(w.lo, float), (n,)) for w in ivs], axis=-1)
+    hi = np.stack([np.broadcast_to(np.asarray(w.hi, float), (n,)) for w in ivs], axis=-1)
+    return lo, hi
 
 
 def _wrap(B, lo, hi):

@@ -354,3 +354,112 @@ def test_eval_where_the_tool_path_is_undefined(tmp_path):
     assert proc.returncode == 0, proc.stderr
     err = assert_bad_input(run("eval", f, "--phi-deg", "0", "--T", "0.75"))
     assert_located(err, traj, 4, 1, "y is not a finite number at T = 0.75")
+
+
+# -- solve: --csv, --plot and the trajectory reports ---------------------------------
+
+
+@pytest.mark.parametrize("option", ["--json", "--csv", "--plot"])
+def test_solve_output_is_a_directory(tmp_path, option):
+    err = assert_bad_input(run("solve", PAPER / "circle.toml", option, tmp_path))
+    assert err.startswith(f"<command line>: {option}: '{tmp_path}' is a directory, not a file"), err
+
+
+@pytest.mark.parametrize("option", ["--csv", "--plot"])
+def test_solve_output_below_a_file(tmp_path, option):
+    f = tmp_path / "file"
+    f.write_text("")
+    err = assert_bad_input(run("solve", PAPER / "circle.toml", option, f / "out.png"))
+    assert err.startswith(f"<command line>: {option}: cannot write ") and "is a file" in err, err
+
+
+def test_solve_plot_needs_an_image_suffix(tmp_path):
+    err = assert_bad_input(run("solve", PAPER / "circle.toml", "--plot", tmp_path / "out.txt"))
+    assert err.startswith("<command line>: --plot: ") and ".png" in err, err
+
+
+@pytest.mark.parametrize("option, name", [("--csv", "out.csv"), ("--plot", "out.png")])
+def test_solve_csv_and_plot_are_for_trajectories(tmp_path, option, name):
+    err = assert_bad_input(run("solve", PAPER / "pose.toml", option, tmp_path / name))
+    assert err.startswith(f"<command line>: {option}: for trajectory problems only; "), err
+    assert "is a pose problem" in err
+    assert not (tmp_path / name).exists()
+
+
+@pytest.fixture
+def fake_trajectory_solver(monkeypatch):
+    """``critera.solver.trajectory`` replaced by 10 hand-made steps (one failed if asked)."""
+    import types
+
+    from handmade_trajectory import scan_steps
+
+    from critera.solver.events import TrajectoryProgress
+
+    calls = {"failed": (), "progress": 0}
+
+    def solve_trajectory(funcs, accuracy, seed=0, progress=None):
+        if progress is not None:
+            progress(TrajectoryProgress(3, 10, 0, 5, 20, 100, 1, 0.01))
+            calls["progress"] += 1
+        steps = scan_steps(funcs, failed=calls["failed"])
+        status = "partial" if calls["failed"] else "ok"
+        return status, steps, ("1 step failed" if calls["failed"] else None)
+
+    module = types.ModuleType("critera.solver.trajectory")
+    module.solve_trajectory = solve_trajectory
+    monkeypatch.setitem(sys.modules, "critera.solver.trajectory", module)
+    return calls
+
+
+def cli(*args):
+    from click.testing import CliRunner
+
+    from critera.cli import main
+
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def test_solve_trajectory_writes_every_output(tmp_path, fake_trajectory_solver):
+    import json
+
+    out = tmp_path / "out"
+    res = cli("solve", PAPER / "circle.toml", "--json", out / "r.json", "--csv", out / "r.csv",
+              "--plot", out / "r.png")
+    assert res.exit_code == 0, res.output
+    assert fake_trajectory_solver["progress"] == 1
+    assert "Steps of the φ law" in res.output and "Trajectory solve: ok" in res.output
+    assert "sampled, not certified" in res.output
+    data = json.loads((out / "r.json").read_text())
+    assert data["kind"] == "trajectory" and data["pose"] is None and len(data["steps"]) == 10
+    assert [c["law"] for c in data["comparisons"]] == ["φ = -10°", "φ = 0°", "φ = 10°"]
+    lines = (out / "r.csv").read_text().splitlines()
+    assert lines[0] == "t0,t1,phi_deg,phi_lo_deg,phi_hi_deg,lower_bound,upper_bound,status,reason"
+    assert len(lines) == 11
+    assert (out / "r.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_solve_trajectory_with_a_failed_step_exits_1(tmp_path, fake_trajectory_solver):
+    fake_trajectory_solver["failed"] = (2,)
+    res = cli("solve", PAPER / "circle.toml", "--csv", tmp_path / "r.csv", "--quiet")
+    assert res.exit_code == 1, res.output
+    assert res.output == ""  # --quiet: no summary, no progress
+    row = (tmp_path / "r.csv").read_text().splitlines()[3].split(",")
+    assert row[2:7] == [""] * 5 and row[7] == "failed"
+
+
+def test_solve_output_that_cannot_be_written_exits_2_after_the_others(tmp_path, monkeypatch,
+                                                                     fake_trajectory_solver):
+    import critera.report.writers as writers
+
+    def refuse(path, result):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(writers, "write_csv", refuse)
+    res = cli("solve", PAPER / "circle.toml", "--json", tmp_path / "r.json", "--csv",
+              tmp_path / "r.csv", "--plot", tmp_path / "r.png")
+    assert res.exit_code == 2
+    assert "<command line>: --csv: cannot write" in res.output and "Permission denied" in res.output
+    assert "Traceback" not in res.output
+    assert (tmp_path / "r.json").exists() and (tmp_path / "r.png").exists()
+    assert not (tmp_path / "r.csv").exists()
+    assert "Trajectory solve: ok" in res.output  # the summary is still shown

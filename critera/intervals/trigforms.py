@@ -34,6 +34,11 @@ class PreparedForms:
     g_lo: np.ndarray
     g_hi: np.ndarray
 
+    def take(self, rows) -> "PreparedForms":
+        """The forms of the rows ``rows`` (axis 0), e.g. one row per box from one per cell."""
+        return PreparedForms(*(np.asarray(a)[rows] for a in (self.r_lo, self.r_hi, self.s_lo,
+                                                               self.s_hi, self.g_lo, self.g_hi)))
+
     def over(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Bounds of every form over every φ-interval (φ arrays broadcast against the forms)."""
         with np.errstate(all="ignore"):

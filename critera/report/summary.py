@@ -1,10 +1,18 @@
-"""Rich summaries of solver results, and the progress display of the pose solver."""
+"""Rich summaries of solver results (pose and trajectory) and of the comparison laws."""
 
 from __future__ import annotations
 
 import math
 
+from rich import box
 from rich.table import Table
+from rich.text import Text
+
+#: more steps than this: the steps table shows the first and last HEAD (and every failed step)
+MAX_ROWS = 30
+HEAD = 10
+#: at most this many failed steps are listed one by one (in the table and with their reason)
+MAX_FAILED_ROWS = 100
 
 
 def _deg(x):
@@ -42,11 +50,95 @@ def print_pose_result(con, result) -> None:
         print_comparisons(con, result)
 
 
-def print_comparisons(con, result) -> None:
-    t = Table(title="Comparison laws (sampled, not certified)", title_justify="left")
+def print_comparisons(con, result, title: str = "Comparison laws (sampled, not certified)") -> None:
+    t = Table(title=title, title_justify="left")
     for col in ("law", "feasible", "min diff", "max diff", "A_o", "A_f", "gain %"):
         t.add_column(col, justify="right")
     for c in result.comparisons:
         t.add_row(c.law, "yes" if c.feasible else "[red]no[/]", _f(c.min_diff), _f(c.max_diff),
                   _f(c.A_o), _f(c.A_f), _f(c.gain_percent, 4))
     con.print(t)
+
+
+def _step_row(k, s):
+    T = f"{_f(s.t0)}–{_f(s.t1)}"
+    if s.status == "ok" and s.phi is not None:
+        lo, hi = s.phi_range if s.phi_range is not None else (s.phi, s.phi)
+        return [str(k), T, f"{math.degrees(s.phi):.4f}",
+                f"[{math.degrees(lo):.4f}, {math.degrees(hi):.4f}]", _f(s.lower_bound, 7),
+                _f(s.upper_bound, 7), Text("ok", style="green")], None
+    return [str(k), T, "—", "—", "—", "—", "failed"], "red"
+
+
+def _shown_steps(steps):
+    """Indices of the steps to list, with None where a run of steps is left out."""
+    n = len(steps)
+    if n <= MAX_ROWS:
+        return list(range(n))
+    failed = [k for k, s in enumerate(steps) if s.status != "ok"][:MAX_FAILED_ROWS]
+    keep = sorted(set(range(HEAD)) | set(range(n - HEAD, n)) | set(failed))
+    out, prev = [], -1
+    for k in keep:
+        if k > prev + 1:
+            out.append(None)
+        out.append(k)
+        prev = k
+    return out
+
+
+def print_trajectory_result(con, result) -> None:
+    """The steps (long lists cut; failed steps always listed, in red, and their reasons
+    under the table), a summary and the comparison table."""
+    steps = result.steps or []
+    colour = {"ok": "green", "partial": "yellow", "infeasible": "red"}.get(result.status, "red")
+
+    table = Table(title="Steps of the φ law (constant on each step; φ-range certified)",
+                  title_justify="left", box=box.SIMPLE_HEAD, padding=(0, 1), pad_edge=False)
+    for col in ("#", "T", "φ (deg)", "φ-range (deg)", "LB", "UB", "status"):
+        table.add_column(col, justify="right", no_wrap=True)
+    shown = _shown_steps(steps)
+    for j, k in enumerate(shown):
+        if k is None:
+            nxt = next(i for i in shown[j + 1:] if i is not None)
+            table.add_row("…", f"{nxt - shown[j - 1] - 1} more", *[""] * 5, style="dim")
+            continue
+        cells, style = _step_row(k, steps[k])
+        table.add_row(*cells, style=style)
+    if steps:
+        con.print(table)
+    failed = [(k, s) for k, s in enumerate(steps) if s.status != "ok"]
+    for k, s in failed[:MAX_FAILED_ROWS]:
+        line = Text(f"step {k} [{_f(s.t0)}, {_f(s.t1)}] failed: ", style="bold red")
+        line.append(s.reason or "no reason given", style="red")
+        con.print(line)
+    if len(failed) > MAX_FAILED_ROWS:
+        con.print(f"[red]… and {len(failed) - MAX_FAILED_ROWS} more failed steps (see --json or --csv)[/]")
+    n_failed = len(failed)
+
+    ok = [s for s in steps if s.status == "ok" and s.upper_bound is not None]
+    summ = Table(title=f"Trajectory solve: [{colour}]{result.status}[/]", show_header=False,
+                 title_justify="left")
+    summ.add_column("field", style="bold")
+    summ.add_column("value", justify="right")
+    summ.add_row("criterion", result.criterion)
+    summ.add_row("accuracy ε", _f(result.accuracy))
+    if steps:
+        summ.add_row("T range", f"[{_f(steps[0].t0)}, {_f(steps[-1].t1)}]")
+    summ.add_row("steps ok / failed", f"{len(steps) - n_failed} / "
+                 + (f"[red]{n_failed}[/]" if n_failed else "0") + f" (of {len(steps)})")
+    if ok:
+        gaps = [s.upper_bound - s.lower_bound for s in ok if s.lower_bound is not None]
+        if gaps:
+            summ.add_row("worst UB − LB", _f(max(gaps), 4))
+        summ.add_row("largest UB (ok steps)", _f(max(s.upper_bound for s in ok), 10))
+    summ.add_row("boxes evaluated", str(sum(s.boxes for s in steps)))
+    dropped = sum(s.dropped_width for s in steps)
+    if dropped:
+        summ.add_row("width dropped as undecided", f"{dropped:.3g} rad")
+    summ.add_row("time", f"{result.elapsed_s:.2f} s")
+    if result.reason:
+        summ.add_row("reason", Text(result.reason))
+    con.print(summ)
+    if result.comparisons:
+        m = max(c.samples for c in result.comparisons)
+        print_comparisons(con, result, title=f"Comparison laws — sampled, not certified ({m} samples)")

@@ -21,6 +21,8 @@ class BoxBounds:
     U: np.ndarray
     violated: np.ndarray
     cls: np.ndarray
+    smear_phi: np.ndarray | None = None
+    smear_T: np.ndarray | None = None
 
     @property
     def undecided(self) -> np.ndarray:
@@ -41,12 +43,14 @@ class Bounder:
         self.constraints = funcs.constraints
         self.evaluated = 0
 
-    def __call__(self, phi_lo, phi_hi, T_lo, T_hi, known=None) -> BoxBounds:
+    def __call__(self, phi_lo, phi_hi, T_lo, T_hi, known=None, smear: bool = False) -> BoxBounds:
         """Bound the boxes ``[phi_lo, phi_hi] × [T_lo, T_hi]``.
 
         ``known`` (int8 (n, k), optional) holds constraint states already proved
         on a parent box: a constraint proved (``1``) on a box holds on its
         sub-boxes, so only the undecided ones (``0``) are evaluated again.
+        ``smear``: also return the context's split heuristic (``smear_phi``,
+        ``smear_T``; see :meth:`IntervalContext.smear`).
         """
         B = self.B
         n = phi_lo.shape[0]
@@ -67,4 +71,8 @@ class Bounder:
         C = self.funcs.criterion_interval(ictx)
         L = np.where(np.isnan(C.lo), -np.inf, C.lo)
         U = np.where(np.isnan(C.hi), np.inf, C.hi)
-        return BoxBounds(status, L, U, violated, cls)
+        if smear and hasattr(ictx, "smear"):
+            s_phi, s_T = ictx.smear()
+        else:
+            s_phi = s_T = None
+        return BoxBounds(status, L, U, violated, cls, s_phi, s_T)

@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from critera.intervals.compile import compile_expression
-from critera.solver.result import Comparison
+from critera.solver.result import Comparison, LawSamples, TrajectorySamples
+
+#: points (samples × laws) per batch of the point kinematics; one batch in all usual cases
+_CHUNK = 250_000
 
 
 def law_phi(funcs, law, T) -> np.ndarray:
@@ -35,3 +38,78 @@ def compare_pose(funcs, answer) -> list[Comparison]:
         gain = 100.0 * diff / c_opt if c_opt else None
         out.append(Comparison(law.label, bool(feasible[k]), diff, diff, c_opt, float(crit[k]), gain, 1))
     return out
+
+
+def _evaluate(funcs, phi, T):
+    """Criterion and feasibility at the points (φ, T), in batches of ``_CHUNK`` points."""
+    crit = np.empty(phi.shape)
+    feas = np.empty(phi.shape, bool)
+    for a in range(0, phi.size, _CHUNK):
+        b = min(a + _CHUNK, phi.size)
+        with np.errstate(all="ignore"):
+            ctx = funcs.point_context(phi[a:b], T[a:b])
+            crit[a:b] = funcs.criterion_point(ctx)
+            feas[a:b] = funcs.feasible_point(ctx)
+    return crit, feas
+
+
+def compare_trajectory(funcs, steps, samples_per_step: int = 20):
+    """Each ``[[compare]]`` law along the path against the optimal law (SPEC §2).
+
+    The optimal law is φ(T) = ``steps[k].phi`` on step k.  Every step is sampled
+    at ``samples_per_step`` times, both ends included; the optimal law and all
+    the laws are evaluated in one batch of the point kinematics.  A law is
+    feasible when it is feasible, with a finite criterion, at every sample.
+    ``min_diff``/``max_diff`` of ``C_law − C_opt``, ``A_o``/``A_f`` (the means of
+    ``C_opt`` and ``C_law``) and ``gain_percent = 100·mean(C_law − C_opt)/A_o``
+    are taken over the samples of the certified steps where both criteria are
+    finite (their number is ``Comparison.samples``); samples of failed steps are
+    left out.  Sampled, not certified.
+
+    Returns ``(comparisons, samples)``: a list of :class:`Comparison` in the
+    order of the laws, and the :class:`TrajectorySamples` (for plots).
+    """
+    n = max(2, int(samples_per_step))
+    laws = funcs.problem.compare
+    if steps:
+        T = np.concatenate([np.linspace(s.t0, s.t1, n) for s in steps])
+    else:
+        T = np.zeros(0)
+    step = np.repeat(np.arange(len(steps)), n)
+    ok_step = np.array([s.status == "ok" and s.phi is not None for s in steps], bool)
+    ok = ok_step[step] if steps else np.zeros(0, bool)
+    phi_step = np.array([s.phi if ok_step[k] else np.nan for k, s in enumerate(steps)], float)
+    phi_opt = phi_step[step] if steps else np.zeros(0)
+    phi_laws = [np.array(law_phi(funcs, law, T), float) if T.size else np.zeros(0) for law in laws]
+
+    # one batch: the optimal law (φ = 0 stands in on failed steps), then each law
+    phi_all = np.concatenate([np.where(ok, phi_opt, 0.0), *phi_laws])
+    T_all = np.tile(T, 1 + len(laws))
+    if phi_all.size:
+        crit_all, feas_all = _evaluate(funcs, phi_all, T_all)
+    else:
+        crit_all, feas_all = np.zeros(0), np.zeros(0, bool)
+    crit_all = np.where(np.isfinite(crit_all), crit_all, np.nan)
+    N = T.size
+    crit_opt = np.where(ok, crit_all[:N], np.nan)
+    feas_opt = feas_all[:N] & ok
+
+    comparisons, law_samples = [], []
+    for k, law in enumerate(laws):
+        sl = slice((k + 1) * N, (k + 2) * N)
+        crit, feas = crit_all[sl], feas_all[sl]
+        feasible = bool(N > 0 and feas.all() and np.isfinite(crit).all())
+        used = ok & np.isfinite(crit) & np.isfinite(crit_opt)
+        m = int(used.sum())
+        if m:
+            diff = crit[used] - crit_opt[used]
+            A_o, A_f = float(crit_opt[used].mean()), float(crit[used].mean())
+            gain = 100.0 * float(diff.mean()) / A_o if A_o else None
+            stats = (float(diff.min()), float(diff.max()), A_o, A_f, gain)
+        else:
+            stats = (None,) * 5
+        comparisons.append(Comparison(law.label, feasible, *stats, samples=m))
+        law_samples.append(LawSamples(law.label, phi_laws[k], crit, feas))
+    samples = TrajectorySamples(T=T, step=step, ok=ok, phi_opt=phi_opt, crit_opt=crit_opt,
+                                feasible_opt=feas_opt, laws=law_samples)
+    return comparisons, samples

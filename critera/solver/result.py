@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 
 def _num(x):
     if x is None:
@@ -45,6 +47,46 @@ class PoseAnswer:
 
 
 @dataclass
+class TrajectoryStep:
+    """The certified answer on one step ``[t0, t1]`` of a trajectory (SPEC §2).
+
+    When ``status == "ok"``: every φ of ``phi_range`` is feasible at every T of
+    the step and ``C(T, φ) ≤ upper_bound`` there; ``lower_bound`` ≤ the best
+    constant φ's worst criterion over the step (outside the dropped undecided
+    slivers); ``upper_bound − lower_bound ≤ accuracy``.  When ``"failed"``,
+    ``reason`` says why (which constraint; for the workspace, which legs and
+    which limit) and the other fields are None.  ``value`` is the sampled
+    (uncertified) worst criterion at ``phi`` over the step.
+    """
+
+    t0: float
+    t1: float
+    phi: float | None
+    phi_range: tuple[float, float] | None
+    lower_bound: float | None
+    upper_bound: float | None
+    status: str  # "ok" or "failed"
+    reason: str | None = None
+    boxes: int = 0
+    dropped_width: float = 0.0
+    value: float | None = None
+
+    def to_json(self) -> dict:
+        return {
+            "t0": float(self.t0),
+            "t1": float(self.t1),
+            "phi": _num(self.phi),
+            "phi_range": None if self.phi_range is None else [float(v) for v in self.phi_range],
+            "lower_bound": _num(self.lower_bound),
+            "upper_bound": _num(self.upper_bound),
+            "status": self.status,
+            "reason": self.reason,
+            "boxes": int(self.boxes),
+            "dropped_width": float(self.dropped_width),
+        }
+
+
+@dataclass
 class Comparison:
     """A reference law against the optimal one (sampled, not certified)."""
 
@@ -65,6 +107,36 @@ class Comparison:
 
 
 @dataclass
+class LawSamples:
+    """One comparison law sampled along the path (arrays of the shape of ``T``)."""
+
+    label: str
+    phi: np.ndarray  # rad
+    crit: np.ndarray  # point criterion (nan where not finite)
+    feasible: np.ndarray  # bool, point feasibility
+
+
+@dataclass
+class TrajectorySamples:
+    """The dense (uncertified) sampling of a trajectory behind the comparisons and plots.
+
+    ``T`` holds ``samples_per_step`` times of each step, ends included, step by
+    step in order (a step boundary appears twice: once per step).  ``step`` is the
+    index of each sample's step and ``ok`` whether that step is certified; the
+    optimal law is ``phi_opt`` (the step's φ, nan on failed steps, where
+    ``crit_opt`` is nan and ``feasible_opt`` False).
+    """
+
+    T: np.ndarray
+    step: np.ndarray  # int, index into Result.steps
+    ok: np.ndarray  # bool, the sample's step is certified
+    phi_opt: np.ndarray  # rad
+    crit_opt: np.ndarray
+    feasible_opt: np.ndarray
+    laws: list[LawSamples] = field(default_factory=list)
+
+
+@dataclass
 class Result:
     """What ``critera solve`` reports; ``to_json()`` is the SPEC §5 contract."""
 
@@ -80,6 +152,8 @@ class Result:
     det_min: float | None = None
     seed: int | None = None
     backend: str = "numpy"
+    #: the sampling behind the comparisons of a trajectory (for plots; not in the JSON)
+    samples: TrajectorySamples | None = field(default=None, repr=False, compare=False)
 
     @property
     def exit_code(self) -> int:

@@ -1,0 +1,657 @@
+"""The certified trajectory solver (SPEC §2 trajectory problem, §3 method).
+
+For every step ``[t0, t1]`` of the step grid it finds a constant φ-range Φ_k
+and a bracket ``LB_k ≤ UB_k`` (``UB_k − LB_k ≤ ε``) such that every φ of Φ_k
+is feasible at every T of the step with ``C(T, φ) ≤ UB_k``, and ``LB_k`` is at
+most the best constant φ's worst criterion over the step.
+
+Boxes are two-dimensional: a *range* (a φ-interval of one step) is covered by
+*cells* (T-intervals that tile its step).  A cell bound holds on the cell, so
+for every φ of a range ``max_T C(T, φ) ≥ max_cells L`` and ``≤ max_cells U``;
+the range is feasible on the whole step when every cell is proved feasible and
+contains no φ feasible on the whole step when one cell is proved infeasible.
+All ranges and cells of all the steps of a round live in one set of arrays
+(:class:`_Frontier`) and every iteration evaluates every cell that needs it in
+one batch.  A cell that does not hold the bracket open (its ``U`` is within ε
+of its range's ``L``) is never evaluated again: its bounds stay valid for the
+pieces of its range.  An open cell is split in T or its range in φ, whichever
+dominates the width of its bound (a smear estimate from the derivatives the
+interval kinematics computed anyway).
+
+Candidate points φ₀ (from a point-arithmetic scan of every step, from the
+neighbouring steps' answers and from promising ranges) are ranges of zero
+width; they are certified like any range, but never count for lower bounds.
+
+A step that cannot be closed (no constant φ proved feasible, or the bracket
+stays open) is halved and solved again in the next round, down to ``dt_min``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from critera.intervals import compare
+from critera.solver.arcs import intersect_arc_sets, workspace_arcs
+from critera.solver.bisection import split_max_width
+from critera.solver.bounding import Bounder
+from critera.solver.events import TrajectoryProgress
+from critera.solver.result import TrajectoryStep
+
+INITIAL_MAX_WIDTH = 0.05  # rad: the first ranges of a step
+T_SAMPLES_INITIAL = 5  # thin T samples whose workspace arcs are intersected
+SCAN_GRID = 128  # point scan: φ per step (over the initial ranges)
+SCAN_T = 3  # point scan: T samples per step
+MIN_CELL_FRACTION = 2.0**-14  # cells are not split below this fraction of their step
+MAX_POINTS_PER_STEP = 6  # live candidate points per step
+MAX_ITERATIONS = 400
+MAX_CELLS_PER_STEP = 40_000
+
+
+@dataclass
+class _StepOutcome:
+    status: str  # "ok", "infeasible", "not_closed"
+    best: float
+    best_range: tuple[float, float] | None
+    lower: float
+    dropped: float
+    boxes: int
+    violated: np.ndarray  # φ-width ruled out as infeasible, per constraint
+
+
+class _Frontier:
+    """Ranges and cells as arrays (see the module docstring)."""
+
+    def __init__(self, k: int):
+        self.r_step = np.empty(0, np.int64)
+        self.r_lo = np.empty(0)
+        self.r_hi = np.empty(0)
+        self.r_point = np.empty(0, bool)
+        self.r_lb = np.empty(0)
+        self.c_owner = np.empty(0, np.int64)
+        self.c_Tlo = np.empty(0)
+        self.c_Thi = np.empty(0)
+        self.c_L = np.empty(0)
+        self.c_U = np.empty(0)
+        self.c_known = np.zeros((0, k), np.int8)
+        self.c_status = np.empty(0, np.int8)
+        self.c_violated = np.empty(0, np.int64)
+        self.c_active = np.empty(0, bool)
+        self.c_sphi = np.empty(0)
+        self.c_sT = np.empty(0)
+
+    @property
+    def n_ranges(self) -> int:
+        return self.r_lo.size
+
+    @property
+    def n_cells(self) -> int:
+        return self.c_owner.size
+
+    def add_ranges(self, step, lo, hi, point, lb=None):
+        """Append ranges; returns their indices."""
+        start = self.n_ranges
+        self.r_step = np.concatenate([self.r_step, np.asarray(step, np.int64)])
+        self.r_lo = np.concatenate([self.r_lo, lo])
+        self.r_hi = np.concatenate([self.r_hi, hi])
+        self.r_point = np.concatenate([self.r_point, np.broadcast_to(point, np.shape(lo))])
+        lb = np.full(np.shape(lo), -np.inf) if lb is None else lb
+        self.r_lb = np.concatenate([self.r_lb, lb])
+        return np.arange(start, self.n_ranges)
+
+    def add_cells(self, owner, Tlo, Thi, L=None, U=None, known=None, status=None, violated=None):
+        n = np.size(owner)
+        k = self.c_known.shape[1]
+        self.c_owner = np.concatenate([self.c_owner, owner])
+        self.c_Tlo = np.concatenate([self.c_Tlo, Tlo])
+        self.c_Thi = np.concatenate([self.c_Thi, Thi])
+        self.c_L = np.concatenate([self.c_L, np.full(n, -np.inf) if L is None else L])
+        self.c_U = np.concatenate([self.c_U, np.full(n, np.inf) if U is None else U])
+        self.c_known = np.concatenate([self.c_known, np.zeros((n, k), np.int8) if known is None
+                                       else known])
+        self.c_status = np.concatenate([self.c_status, np.zeros(n, np.int8) if status is None
+                                        else status])
+        self.c_violated = np.concatenate([self.c_violated, np.full(n, -1) if violated is None
+                                          else violated])
+        self.c_active = np.concatenate([self.c_active, np.ones(n, bool)])
+        self.c_sphi = np.concatenate([self.c_sphi, np.zeros(n)])
+        self.c_sT = np.concatenate([self.c_sT, np.zeros(n)])
+
+    def copy_cells(self, cells, new_owner, active):
+        """Copy cells (indices) to new owners, keeping their bounds and states."""
+        self.add_cells(new_owner, self.c_Tlo[cells], self.c_Thi[cells], self.c_L[cells],
+                       self.c_U[cells], self.c_known[cells], self.c_status[cells],
+                       self.c_violated[cells])
+        self.c_active[-np.size(cells):] = active
+        self.c_sphi[-np.size(cells):] = self.c_sphi[cells]
+        self.c_sT[-np.size(cells):] = self.c_sT[cells]
+
+    def keep(self, ranges_keep: np.ndarray, cells_keep: np.ndarray) -> None:
+        """Keep the ranges and cells flagged (cells of dropped ranges must be dropped)."""
+        new_index = np.cumsum(ranges_keep) - 1
+        for name in ("r_step", "r_lo", "r_hi", "r_point", "r_lb"):
+            setattr(self, name, getattr(self, name)[ranges_keep])
+        for name in ("c_owner", "c_Tlo", "c_Thi", "c_L", "c_U", "c_known", "c_status",
+                     "c_violated", "c_active", "c_sphi", "c_sT"):
+            setattr(self, name, getattr(self, name)[cells_keep])
+        self.c_owner = new_index[self.c_owner]
+
+
+def _segment_max(values, owner, n, initial=-np.inf):
+    out = np.full(n, initial)
+    np.maximum.at(out, owner, values)
+    return out
+
+
+def _segment_min(values, owner, n, initial=np.inf):
+    out = np.full(n, initial)
+    np.minimum.at(out, owner, values)
+    return out
+
+
+class TrajectorySolver:
+    """Solves the steps of one round together (see the module docstring)."""
+
+    def __init__(self, funcs, accuracy: float, seed: int = 0, width_min: float | None = None,
+                 progress=None):
+        self.funcs = funcs
+        self.problem = funcs.problem
+        self.eps = float(accuracy)
+        self.rng = np.random.default_rng(seed)
+        self.width_min = self.problem.width_min if width_min is None else width_min
+        self.bounder = Bounder(funcs)
+        self.k = len(self.bounder.constraints)
+        self.progress = progress
+        self.t_start = time.perf_counter()
+        self.steps_done = 0
+        self.steps_failed = 0
+        self.steps_total = 0
+        self.round = 0
+
+    # -- set-up -----------------------------------------------------------------
+    def initial_ranges(self, t0, t1):
+        """Per step, the φ-intervals where every leg is within limits at a few thin
+        T samples of the step (a superset of the φ feasible on the whole step)."""
+        funcs = self.funcs
+        B = funcs.backend
+        S = T_SAMPLES_INITIAL
+        Ts = (t0[:, None] + (t1 - t0)[:, None] * np.linspace(0.0, 1.0, S)[None, :]).ravel()
+        Ts[S - 1::S] = t1  # the end exactly
+        n = Ts.size
+        phi = B.interval(np.zeros(n), np.zeros(n))
+        ictx = funcs.interval_context(phi, B.interval(Ts.copy(), Ts.copy()))
+        U, V, W = ictx.box_forms()
+        r = self.problem.robot
+        res = workspace_arcs(*(np.broadcast_to(a, (n, 6)) for a in
+                               (U.lo[:, 6, :], U.hi[:, 6, :], V.lo[:, 6, :], V.hi[:, 6, :],
+                                W.lo[:, 6, :], W.hi[:, 6, :])), r.leg_min, r.leg_max)
+        out = []
+        for j in range(t0.size):
+            arcs = intersect_arc_sets([res[j * S + i].arcs for i in range(S)])
+            out.append(np.asarray(arcs, float).reshape(-1, 2))
+        return out
+
+    def scan(self, step_lo, step_hi, t0, t1):
+        """Point-arithmetic candidates per step (uncertified proposals): on a grid over
+        the step's ranges × SCAN_T times, the φ feasible at every sample with the
+        smallest worst criterion, refined once around the best."""
+        nsteps = t0.size
+        best = [np.empty(0) for _ in range(nsteps)]
+        phis, owners = [], []
+        for j in range(nsteps):
+            lo, hi = step_lo[j], step_hi[j]
+            if lo.size == 0:
+                continue
+            w = hi - lo
+            total = w.sum()
+            if total <= 0:
+                g = 0.5 * (lo + hi)
+            else:
+                u = (np.arange(SCAN_GRID) + 0.5) / SCAN_GRID * total
+                cum = np.cumsum(w)
+                kk = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
+                g = lo[kk] + np.clip(u - (cum - w)[kk], 0.0, w[kk])
+            phis.append(g)
+            owners.append(np.full(g.size, j))
+        if not phis:
+            return best
+        phi = np.concatenate(phis)
+        owner = np.concatenate(owners)
+        score = self._worst_sampled(phi, owner, t0, t1)
+        # refine around the best few of each step
+        order = np.lexsort((score, owner))
+        first = np.ones(order.size, bool)
+        first[1:] = owner[order][1:] != owner[order][:-1]
+        rank = np.arange(order.size) - np.maximum.accumulate(np.where(first, np.arange(order.size), 0))
+        top = order[(rank < 2) & np.isfinite(score[order])]
+        spacing = np.empty(nsteps)
+        for j in range(nsteps):
+            spacing[j] = (step_hi[j] - step_lo[j]).sum() / SCAN_GRID if step_lo[j].size else 0.0
+        offs = np.linspace(-1.0, 1.0, 9)
+        ref_phi = (phi[top][:, None] + spacing[owner[top]][:, None] * offs[None, :]).ravel()
+        ref_owner = np.repeat(owner[top], offs.size)
+        ref_score = self._worst_sampled(ref_phi, ref_owner, t0, t1)
+        phi = np.concatenate([phi, ref_phi])
+        owner = np.concatenate([owner, ref_owner])
+        score = np.concatenate([score, ref_score])
+        order = np.lexsort((score, owner))
+        first = np.ones(order.size, bool)
+        first[1:] = owner[order][1:] != owner[order][:-1]
+        rank = np.arange(order.size) - np.maximum.accumulate(np.where(first, np.arange(order.size), 0))
+        top = order[(rank < 2) & np.isfinite(score[order])]
+        for j in np.unique(owner[top]):
+            best[j] = phi[top][owner[top] == j]
+        return best
+
+    def _worst_sampled(self, phi, owner, t0, t1):
+        """max over SCAN_T times of the step of C(T, φ); inf where infeasible at one."""
+        s = np.linspace(0.0, 1.0, SCAN_T)
+        T = t0[owner][:, None] + (t1 - t0)[owner][:, None] * s[None, :]
+        P = np.broadcast_to(phi[:, None], T.shape)
+        ctx = self.funcs.point_context(P.ravel(), T.ravel())
+        ok = self.funcs.feasible_point(ctx).reshape(T.shape)
+        c = self.funcs.criterion_point(ctx).reshape(T.shape)
+        c = np.where(ok & np.isfinite(c), c, np.inf)
+        return c.max(axis=1)
+
+    # -- one round ----------------------------------------------------------------
+    def solve_steps(self, t0: np.ndarray, t1: np.ndarray, seeds=None) -> list[_StepOutcome]:
+        """Solve the steps ``[t0[j], t1[j]]`` together; ``seeds[j]``: extra candidate φ."""
+        nsteps = t0.size
+        k, eps = self.k, self.eps
+        F = _Frontier(k)
+        init = self.initial_ranges(t0, t1)
+        step_lo = [a[:, 0] for a in init]
+        step_hi = [a[:, 1] for a in init]
+        for j in range(nsteps):
+            if step_lo[j].size:
+                lo, hi = split_max_width(step_lo[j], step_hi[j], INITIAL_MAX_WIDTH)
+                idx = F.add_ranges(np.full(lo.size, j), lo, hi, False)
+                F.add_cells(idx, np.full(idx.size, t0[j]), np.full(idx.size, t1[j]))
+        cands = self.scan(step_lo, step_hi, t0, t1)
+        if seeds is not None:
+            cands = [np.concatenate([c, np.asarray(s, float)]) for c, s in zip(cands, seeds)]
+        self._add_points(F, cands, t0, t1)
+
+        best = np.full(nsteps, np.inf)
+        best_lo = np.full(nsteps, np.nan)
+        best_hi = np.full(nsteps, np.nan)
+        lower = np.full(nsteps, np.inf)  # min L of ranges that left by bound or settled
+        dropped = np.zeros(nsteps)
+        violated = np.zeros((nsteps, k))
+        stopped = np.zeros(nsteps, bool)  # gave up (cell cap): not closed
+        boxes = np.zeros(nsteps, np.int64)
+        dt = t1 - t0
+        cell_min = dt * MIN_CELL_FRACTION
+        it = 0
+        while F.n_ranges and it < MAX_ITERATIONS:
+            it += 1
+            # -- bound the active cells --------------------------------------------
+            act = np.flatnonzero(F.c_active)
+            if act.size:
+                own = F.c_owner[act]
+                b = self.bounder(F.r_lo[own], F.r_hi[own], F.c_Tlo[act], F.c_Thi[act],
+                                 F.c_known[act], smear=True)
+                np.add.at(boxes, F.r_step[own], 1)
+                F.c_L[act] = np.maximum(F.c_L[act], b.L)
+                F.c_U[act] = np.minimum(F.c_U[act], b.U)
+                F.c_known[act] = b.cls
+                F.c_status[act] = b.status
+                F.c_violated[act] = b.violated
+                F.c_sphi[act], F.c_sT[act] = b.smear_phi, b.smear_T
+                F.c_active[act] = False
+            nr = F.n_ranges
+            owner = F.c_owner
+            R_L = np.maximum(_segment_max(F.c_L, owner, nr), F.r_lb)
+            R_U = _segment_max(F.c_U, owner, nr)
+            R_min = _segment_min(F.c_status.astype(float), owner, nr, 1.0)
+            R_true = R_min == compare.TRUE
+            R_false = R_min == compare.FALSE
+            step = F.r_step
+            # -- upper bounds: ranges proved feasible on their whole step ---------
+            if R_true.any():
+                cand = np.flatnonzero(R_true & (R_U < best[step]))
+                if cand.size:
+                    order = cand[np.lexsort((R_U[cand], step[cand]))]
+                    first = np.ones(order.size, bool)
+                    first[1:] = step[order][1:] != step[order][:-1]
+                    win = order[first]
+                    s_w = step[win]
+                    improved = R_U[win] < best[s_w]
+                    win, s_w = win[improved], s_w[improved]
+                    best[s_w] = R_U[win]
+                    best_lo[s_w] = F.r_lo[win]
+                    best_hi[s_w] = F.r_hi[win]
+            # -- discard infeasible ranges (one cell proved infeasible) -----------
+            w = F.r_hi - F.r_lo
+            real = ~F.r_point
+            bad = R_false & real
+            if bad.any():
+                c_bad = F.c_status == compare.FALSE
+                # attribute each infeasible range to the constraint of its first bad cell
+                vc = np.full(nr, -1)
+                cells = np.flatnonzero(c_bad)
+                vc[owner[cells][::-1]] = F.c_violated[cells][::-1]
+                sel = np.flatnonzero(bad & (vc >= 0))
+                np.add.at(violated, (step[sel], vc[sel]), w[sel])
+            alive = ~R_false
+            # -- discard by bound, settle closed brackets ----------------------
+            by_bound = alive & (R_L > best[step] - eps)
+            settled = alive & ~by_bound & R_true & (R_U - R_L <= eps)
+            done = (by_bound | settled) & real
+            if done.any():
+                np.minimum.at(lower, step[done], R_L[done])
+            rest = alive & ~by_bound & ~settled & ~stopped[step]
+            # -- refine what is left ------------------------------------------------
+            F.r_lb = R_L
+            needy = self._needy_cells(F, R_L, rest)
+            F = self._refine(F, rest, needy, cell_min, dropped, lower)
+            # steps whose cells exploded: stop them (not closed, to be halved)
+            if F.n_ranges:
+                counts = np.bincount(F.r_step[F.c_owner], minlength=nsteps)
+                over = counts > MAX_CELLS_PER_STEP
+                if over.any():
+                    stopped |= over
+                    kr = ~over[F.r_step]
+                    F.keep(kr, kr[F.c_owner])
+            # -- new candidates: neighbours' answers, promising ranges ------------
+            self._more_candidates(F, best, best_lo, best_hi, t0, t1)
+            live = np.zeros(nsteps, bool)
+            if F.n_ranges:
+                live[F.r_step[~F.r_point]] = True
+                # a step with no real range left is finished: drop its points
+                kr = live[F.r_step]
+                if not kr.all():
+                    F.keep(kr, kr[F.c_owner])
+            if self.progress is not None:
+                done_now = int(np.sum(~live))
+                self.progress(TrajectoryProgress(
+                    self.steps_done + done_now, self.steps_total, self.steps_failed,
+                    int(np.sum(~F.r_point)) if F.n_ranges else 0, F.n_cells,
+                    self.bounder.evaluated, self.round, time.perf_counter() - self.t_start))
+        left = np.zeros(nsteps, bool)
+        if F.n_ranges:
+            left[F.r_step[~F.r_point]] = True
+        left |= stopped
+        out = []
+        for j in range(nsteps):
+            lo_j = -math.inf if left[j] else float(lower[j])
+            if not math.isfinite(best[j]):
+                status = "not_closed" if (left[j] or dropped[j] > 0) else "infeasible"
+            elif not math.isfinite(lo_j) or best[j] - lo_j > eps:
+                status = "not_closed"
+            else:
+                status = "ok"
+            rng = None if not math.isfinite(best[j]) else (float(best_lo[j]), float(best_hi[j]))
+            out.append(_StepOutcome(status, float(best[j]), rng, min(lo_j, float(best[j])),
+                                    float(dropped[j]), int(boxes[j]), violated[j]))
+        return out
+
+    def _add_points(self, F, cands, t0, t1):
+        """Candidate points as zero-width ranges with one cell over their step."""
+        steps = np.concatenate([np.full(np.size(c), j) for j, c in enumerate(cands)]) \
+            if cands else np.empty(0, np.int64)
+        if steps.size == 0:
+            return
+        phi = np.concatenate([np.asarray(c, float) for c in cands])
+        idx = F.add_ranges(steps.astype(np.int64), phi, phi.copy(), True)
+        F.add_cells(idx, t0[steps], t1[steps])
+
+    def _needy_cells(self, F, R_L, rest):
+        """Cells of the ranges to refine that hold their bracket open: undecided, or
+        with an upper bound above their range's lower bound + ε."""
+        o = F.c_owner
+        return rest[o] & ((F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
+
+    def _refine(self, F, rest, needy, cell_min, dropped, lower):
+        """Split the open ranges in φ, or their open cells in T (smear heuristic)."""
+        o = F.c_owner
+        nr = F.n_ranges
+        Tw = F.c_Thi - F.c_Tlo
+        can_T = Tw > 2.0 * cell_min[F.r_step[o]]
+        w = F.r_hi - F.r_lo
+        can_phi = (w >= 2.0 * self.width_min) & ~F.r_point
+        # a needy cell votes for φ when its φ-smear dominates, or when it cannot split in T
+        vote_phi = needy & can_phi[o] & ((F.c_sphi >= F.c_sT) | ~can_T)
+        split_phi = rest & (_segment_max(vote_phi.astype(float), o, nr, 0.0) > 0)
+        split_T_cell = needy & ~split_phi[o] & can_T
+        # ranges that are open but can be split in neither dimension: stuck
+        has_T = _segment_max(split_T_cell.astype(float), o, nr, 0.0) > 0
+        stuck = rest & ~split_phi & ~has_T
+        if stuck.any():
+            real_stuck = stuck & ~F.r_point
+            R_min = _segment_min(F.c_status.astype(float), o, nr, 1.0)
+            und = real_stuck & (R_min != compare.TRUE)
+            np.add.at(dropped, F.r_step[und], w[und])
+            # feasible but its bracket will not close: keep its lower bound honestly
+            open_ = real_stuck & ~und
+            np.minimum.at(lower, F.r_step[open_], F.r_lb[open_])
+        keep_r = rest & ~stuck
+        # T-splits: in place (halves stay with the range)
+        cells_T = np.flatnonzero(split_T_cell & keep_r[o])
+        mid = 0.5 * (F.c_Tlo[cells_T] + F.c_Thi[cells_T])
+        if cells_T.size:
+            right_hi = F.c_Thi[cells_T].copy()
+            F.c_Thi[cells_T] = mid
+            F.c_active[cells_T] = True
+            F.copy_cells(cells_T, F.c_owner[cells_T], True)
+            F.c_Tlo[-cells_T.size:] = mid
+            F.c_Thi[-cells_T.size:] = right_hi
+        # φ-splits: two children per range, each with a copy of the cells
+        par = np.flatnonzero(split_phi & keep_r)
+        if par.size:
+            m = 0.5 * (F.r_lo[par] + F.r_hi[par])
+            left = F.add_ranges(F.r_step[par], F.r_lo[par], m, False, F.r_lb[par])
+            right = F.add_ranges(F.r_step[par], m, F.r_hi[par], False, F.r_lb[par])
+            o = F.c_owner
+            cells = np.flatnonzero(split_phi[o] & keep_r[o])
+            child_of = np.full(F.n_ranges, -1)
+            child_of[par] = np.arange(par.size)
+            ci = child_of[o[cells]]
+            act = needy[cells]
+            F.copy_cells(cells, left[ci], act)
+            F.copy_cells(cells, right[ci], act)
+            keep_r = np.concatenate([keep_r & ~split_phi, np.ones(2 * par.size, bool)])
+        else:
+            keep_r = np.concatenate([keep_r, np.zeros(F.n_ranges - nr, bool)])
+        F.keep(keep_r, keep_r[F.c_owner])
+        return F
+
+    def _more_candidates(self, F, best, best_lo, best_hi, t0, t1):
+        """Propose the neighbours' certified φ and the midpoint of each step's most
+        promising range (lowest lower bound) as new candidate points."""
+        if F.n_ranges == 0:
+            return
+        nsteps = t0.size
+        pts = np.bincount(F.r_step[F.r_point], minlength=nsteps)
+        real = np.flatnonzero(~F.r_point)
+        if real.size == 0:
+            return
+        step = F.r_step[real]
+        order = real[np.lexsort((F.r_lb[real], step))]
+        first = np.ones(order.size, bool)
+        first[1:] = F.r_step[order][1:] != F.r_step[order][:-1]
+        top = order[first]
+        s = F.r_step[top]
+        room = pts[s] < MAX_POINTS_PER_STEP
+        top, s = top[room], s[room]
+        cands = [[] for _ in range(nsteps)]
+        for r_, j in zip(top, s):
+            cands[j].append(0.5 * (F.r_lo[r_] + F.r_hi[r_]))
+        # neighbours: a step still open next to a step with a certified answer
+        has = np.isfinite(best)
+        live = np.zeros(nsteps, bool)
+        live[step] = True
+        for d in (-1, 1):
+            src = np.arange(nsteps) - d
+            ok = (src >= 0) & (src < nsteps)
+            j_ok = np.flatnonzero(ok & live & ~has)
+            for j in j_ok:
+                sj = src[j]
+                if has[sj] and pts[j] < MAX_POINTS_PER_STEP:
+                    cands[j].append(0.5 * (best_lo[sj] + best_hi[sj]))
+        if any(cands):
+            self._add_points(F, [np.asarray(c, float) for c in cands], t0, t1)
+
+
+def step_grid(T0: float, T1: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The steps ``[t0, t1]`` of width ``dt`` tiling ``[T0, T1]`` (the last may be
+    shorter; a last piece shorter than a millionth of dt is merged)."""
+    n = max(1, math.ceil((T1 - T0) / dt - 1e-6))
+    edges = T0 + dt * np.arange(n + 1)
+    edges[-1] = T1
+    return edges[:-1].copy(), edges[1:].copy()
+
+
+def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
+                     width_min: float | None = None):
+    """Solve the trajectory problem of ``funcs.problem``.
+
+    Returns ``(status, steps, reason)``: ``steps`` (:class:`TrajectoryStep`) tile
+    ``[T0, T1]`` in order; a step that could not be certified is halved down to
+    ``dt_min`` and appears as its pieces; ``status`` is ``"ok"`` (every step
+    certified), ``"partial"`` (some failed) or ``"infeasible"`` (all failed).
+    """
+    from critera.errors import CriteraError
+    from critera.intervals.rounding import check_environment
+
+    if not check_environment():
+        raise CriteraError("floating-point arithmetic is not round-to-nearest with gradual "
+                           "underflow in this process: interval bounds would not be rigorous")
+    problem = funcs.problem
+    tr = problem.trajectory
+    solver = TrajectorySolver(funcs, accuracy, seed, width_min, progress)
+    t0, t1 = step_grid(tr.T0, tr.T1, tr.dt)
+    solver.steps_total = t0.size
+    finished: list[TrajectoryStep] = []
+    seeds = None
+    while t0.size:
+        solver.round += 1
+        outcomes = solver.solve_steps(t0, t1, seeds)
+        again_lo, again_hi, again_seed = [], [], []
+        for j, o in enumerate(outcomes):
+            a, b = float(t0[j]), float(t1[j])
+            if o.status == "ok":
+                lo, hi = o.best_range
+                phi = 0.5 * (lo + hi)
+                finished.append(TrajectoryStep(a, b, phi, (lo, hi), o.lower, o.best, "ok", None,
+                                               o.boxes, o.dropped))
+                solver.steps_done += 1
+                continue
+            half = 0.5 * (b - a)
+            if half >= tr.dt_min * (1 - 1e-9):
+                m = a + half
+                again_lo += [a, m]
+                again_hi += [m, b]
+                s = [] if o.best_range is None else [0.5 * (o.best_range[0] + o.best_range[1])]
+                again_seed += [s, s]
+                solver.steps_total += 1
+                continue
+            finished.append(TrajectoryStep(a, b, None, None, None, None, "failed",
+                                           _failure_reason(solver, o, a, b), o.boxes, o.dropped))
+            solver.steps_done += 1
+            solver.steps_failed += 1
+        t0, t1 = np.asarray(again_lo, float), np.asarray(again_hi, float)
+        seeds = again_seed
+    finished.sort(key=lambda s: s.t0)
+    _sampled_values(funcs, finished)
+    n_failed = sum(s.status != "ok" for s in finished)
+    if n_failed == 0:
+        return "ok", finished, None
+    status = "infeasible" if n_failed == len(finished) else "partial"
+    spans = _failed_spans(finished)
+    reason = (f"{n_failed} of {len(finished)} steps failed (T in "
+              + ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in spans) + ")")
+    return status, finished, reason
+
+
+def _failed_spans(steps):
+    spans = []
+    for s in steps:
+        if s.status == "ok":
+            continue
+        if spans and spans[-1][1] == s.t0:
+            spans[-1][1] = s.t1
+        else:
+            spans.append([s.t0, s.t1])
+    return spans
+
+
+def _sampled_values(funcs, steps, n=9):
+    """Each ok step's ``value``: the sampled worst criterion at its φ (uncertified)."""
+    ok = [s for s in steps if s.status == "ok"]
+    if not ok:
+        return
+    t0 = np.array([s.t0 for s in ok])
+    t1 = np.array([s.t1 for s in ok])
+    phi = np.array([s.phi for s in ok])
+    T = t0[:, None] + (t1 - t0)[:, None] * np.linspace(0, 1, n)[None, :]
+    ctx = funcs.point_context(np.broadcast_to(phi[:, None], T.shape).ravel(), T.ravel())
+    c = funcs.criterion_point(ctx).reshape(T.shape).max(axis=1)
+    for s, v in zip(ok, c):
+        s.value = float(v)
+
+
+def _failure_reason(solver, o: _StepOutcome, a: float, b: float) -> str:
+    """A sentence saying why no constant φ could be certified on ``[a, b]``."""
+    names = [c.name for c in solver.bounder.constraints]
+    where = f"T in [{a:.6g}, {b:.6g}]"
+    if o.status == "not_closed" and o.best_range is not None:
+        return (f"{where}: the bracket [{o.lower:.6g}, {o.best:.6g}] did not close to accuracy "
+                f"{solver.eps:g} (width_min {solver.width_min:g} rad, dt_min reached)")
+    funcs = solver.funcs
+    # which constraint: the share of the φ-range each one ruled out, and the legs
+    total = float(o.violated.sum())
+    legs = _workspace_legs(funcs, a, b)
+    if total > 0:
+        shares = sorted(((w / total, n) for w, n in zip(o.violated, names) if w > 0), reverse=True)
+        main = shares[0][1]
+    else:
+        main = "workspace" if legs else None
+    if main == "workspace" and legs:
+        return f"{where}: workspace: no constant φ keeps every leg within its limits: {legs}"
+    if main == "singularity":
+        return (f"{where}: singularity: |det M| < det_min {solver.problem.det_min:g} for every "
+                f"constant φ with the legs within limits")
+    if main is not None:
+        return f"{where}: {main}: violated for every constant φ with the legs within limits"
+    if o.dropped > 0:
+        return (f"{where}: no constant φ could be proved feasible: the constraints stayed "
+                f"undecided on slivers narrower than width_min {solver.width_min:g} rad")
+    return f"{where}: no constant φ could be proved feasible (the search stopped)"
+
+
+def _workspace_legs(funcs, a: float, b: float, n_phi: int = 720, n_T: int = 5) -> str:
+    """Which legs leave which limit (point samples, for the message): per T sample of
+    the step the legs out of limits for every φ, or else the legs most often out."""
+    r = funcs.problem.robot
+    phi = np.linspace(-np.pi, np.pi, n_phi, endpoint=False)
+    Ts = np.linspace(a, b, n_T)
+    P, T = np.meshgrid(phi, Ts)
+    rho = funcs.point_context(P.ravel(), T.ravel()).rho.reshape(n_T, n_phi, 6)
+    low = rho < r.leg_min
+    high = rho > r.leg_max
+    parts = []
+    for i in range(6):
+        if high[:, :, i].all(axis=1).any():
+            parts.append(f"leg {i + 1} > leg_max {r.leg_max[i]:g} for every φ")
+        elif low[:, :, i].all(axis=1).any():
+            parts.append(f"leg {i + 1} < leg_min {r.leg_min[i]:g} for every φ")
+    if parts:
+        return "; ".join(parts)
+    out = (low | high).any(axis=0)  # (n_phi, 6): out of limits at some sampled T
+    if not out.any():
+        return ""
+    counts = out.sum(axis=0)
+    worst = np.argsort(-counts)[:2]
+    bits = []
+    for i in worst:
+        if counts[i] == 0:
+            continue
+        lim = (f"leg_max {r.leg_max[i]:g}" if high[:, :, i].sum() >= low[:, :, i].sum()
+               else f"leg_min {r.leg_min[i]:g}")
+        bits.append(f"leg {i + 1} crosses {lim} for {100 * counts[i] / n_phi:.0f}% of φ")
+    return "the ranges where the legs are within limits move with T; " + ", ".join(bits)
