@@ -532,18 +532,36 @@ class IntervalContext:
         sc_lo, sc_hi, _ = self._system.solve(*W_c, iterations=1, A_lo=Mc_lo, A_hi=Mc_hi)
         tau_c = B.sqrt(_wrap(B, f_lo[:, 6, :], f_hi[:, 6, :])) * _wrap(B, sc_lo, sc_hi)
         # derivatives over the box, in φ and (with time data) in T
-        half_inv = self._half_inverse_rho
-        mag = self._dtau_magnitude(*dprep.over(plo[:, None, None], phi_hi[:, None, None]),
-                                   None, half_inv) * r[:, None]
+        d_phi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
+        W_T = None
         if time is not None:
             dT = self._prepared_dT
             if dT is None:
                 return None
-            magT = self._dtau_magnitude(*dT.over(plo[:, None, None], phi_hi[:, None, None]),
-                                        _interval_arrays(time.dwrench, n), half_inv)
-            magT = magT * time.T_rad[:, None]
-            self._tau_smear = (mag.max(axis=1), magT.max(axis=1))
-            mag = mag + magT
+            d_T = dT.over(plo[:, None, None], phi_hi[:, None, None])
+            W_T = _interval_arrays(time.dwrench, n)
+        sigma, rho = self.sigma, self.rho
+        rho_c = B.sqrt(_wrap(B, f_lo[:, 6, :], f_hi[:, 6, :]))
+        sigma_c = _wrap(B, sc_lo, sc_hi)
+        for refine in (True, False):
+            half_inv = _half_inverse(B, rho)
+            mag, ds, dr = self._dtau_magnitude(*d_phi, None, sigma, rho, half_inv)
+            mag, ds, dr = mag * r[:, None], ds * r[:, None], dr * r[:, None]
+            mag_phi = mag
+            if time is not None:
+                magT, dsT, drT = self._dtau_magnitude(*d_T, W_T, sigma, rho, half_inv)
+                tr = time.T_rad[:, None]
+                magT, dsT, drT = magT * tr, dsT * tr, drT * tr
+                mag, ds, dr = mag + magT, ds + dsT, dr + drT
+            if not refine:
+                break
+            # σ and ρ over the box by their own mean-value forms: the derivatives
+            # computed again with these (tighter) enclosures are tighter too
+            ds, dr = (nudge_up(nudge_up(v) * (1.0 + 2.0**-50)) for v in (ds, dr))
+            sigma = B.intersect(sigma, sigma_c + _wrap(B, -ds, ds))
+            rho = B.intersect(rho, rho_c + _wrap(B, -dr, dr))
+        if time is not None:
+            self._tau_smear = (mag_phi.max(axis=1), magT.max(axis=1))
         mag = nudge_up(nudge_up(mag) * (1.0 + 2.0**-50))  # the sum's and products' rounding
         return tau_c + _wrap(B, -mag, mag)
 
@@ -584,18 +602,6 @@ class IntervalContext:
         return np.nan_to_num(s_phi, nan=np.inf), np.nan_to_num(s_T, nan=np.inf)
 
     @cached_property
-    def _half_inverse_rho(self):
-        """An enclosure of ``1/(2ρ)`` over the boxes."""
-        from critera.intervals.rounding import nudge_down, nudge_up
-
-        B, rho = self.B, self.rho
-        r_lo = np.asarray(rho.lo)
-        if np.all(r_lo > 0):  # from the bounds of ρ > 0: cheaper than an interval division
-            return _wrap(B, nudge_down(0.5 / np.asarray(rho.hi)), nudge_up(0.5 / r_lo))
-        one = B.interval(np.ones(1), np.ones(1))
-        return one / (rho * 2.0)
-
-    @cached_property
     def _prepared_dT(self):
         """The T-derivatives of the 42 forms over the cells, prepared (or None)."""
         prep = getattr(self.B, "prepare_trig_forms", None)
@@ -610,15 +616,15 @@ class IntervalContext:
         (a, b, g), _ = trig_forms(self.B, self.robot, self.time.centre_pose)
         return self._per_box(self.B.prepare_trig_forms(a, b, g))
 
-    def _dtau_magnitude(self, d_lo, d_hi, dW, half_inv):
-        """``max |τ'|`` per box and leg (float (n, 6)), from the enclosures ``[d_lo,
-        d_hi]`` (n, 7, 6) of the derivatives of the 42 forms and of the wrench
-        (``dW``: (lo, hi) arrays (n, 6), or None for a zero derivative)."""
+    def _dtau_magnitude(self, d_lo, d_hi, dW, s, rho, half_inv):
+        """``(max |τ'|, max |σ'|, max |ρ'|)`` per box and leg (float (n, 6)), from the
+        enclosures ``[d_lo, d_hi]`` (n, 7, 6) of the derivatives of the 42 forms
+        and of the wrench (``dW``: (lo, hi) arrays (n, 6), or None for a zero
+        derivative), with enclosures ``s`` of σ and ``rho`` of ρ over the boxes."""
         from critera.intervals.linalg import matvec_interval_interval
 
         B, n = self.B, self.n
         d_lo, d_hi = np.broadcast_to(d_lo, (n, 7, 6)), np.broadcast_to(d_hi, (n, 7, 6))
-        s = self.sigma
         rhs_lo, rhs_hi = matvec_interval_interval(np.ascontiguousarray(d_lo[:, :6, :]),
                                                   np.ascontiguousarray(d_hi[:, :6, :]), s.lo, s.hi)
         if dW is None:
@@ -628,8 +634,24 @@ class IntervalContext:
             b_lo, b_hi = np.asarray(rhs.lo), np.asarray(rhs.hi)
         ds_lo, ds_hi, _ = self._system.solve(b_lo, b_hi, iterations=1)
         drho = _wrap(B, d_lo[:, 6, :], d_hi[:, 6, :]) * half_inv
-        dtau = drho * s + self.rho * _wrap(B, ds_lo, ds_hi)
-        return np.maximum(np.abs(np.asarray(dtau.lo)), np.abs(np.asarray(dtau.hi)))
+        dtau = drho * s + rho * _wrap(B, ds_lo, ds_hi)
+
+        def mag(iv):
+            return np.maximum(np.abs(np.asarray(iv.lo)), np.abs(np.asarray(iv.hi)))
+
+        return mag(dtau), np.maximum(np.abs(ds_lo), np.abs(ds_hi)), mag(drho)
+
+
+
+def _half_inverse(B, rho):
+    """An enclosure of ``1/(2ρ)`` from one of ρ."""
+    from critera.intervals.rounding import nudge_down, nudge_up
+
+    r_lo = np.asarray(rho.lo)
+    if np.all(r_lo > 0):  # from the bounds of ρ > 0: cheaper than an interval division
+        return _wrap(B, nudge_down(0.5 / np.asarray(rho.hi)), nudge_up(0.5 / r_lo))
+    one = B.interval(np.ones(1), np.ones(1))
+    return one / (rho * 2.0)
 
 
 def _interval_arrays(ivs, n):

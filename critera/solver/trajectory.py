@@ -41,7 +41,7 @@ from critera.solver.bounding import Bounder
 from critera.solver.events import TrajectoryProgress
 from critera.solver.result import TrajectoryStep
 
-INITIAL_MAX_WIDTH = 0.05  # rad: the first ranges of a step
+INITIAL_MAX_WIDTH = 0.0125  # rad: the first ranges of a step
 T_SAMPLES_INITIAL = 5  # thin T samples whose workspace arcs are intersected
 SCAN_GRID = 128  # point scan: φ per step (over the initial ranges)
 SCAN_T = 3  # point scan: T samples per step
@@ -80,6 +80,7 @@ class _Frontier:
         self.c_status = np.empty(0, np.int8)
         self.c_violated = np.empty(0, np.int64)
         self.c_active = np.empty(0, bool)
+        self.c_deferred = np.empty(0, bool)
         self.c_sphi = np.empty(0)
         self.c_sT = np.empty(0)
 
@@ -117,15 +118,17 @@ class _Frontier:
         self.c_violated = np.concatenate([self.c_violated, np.full(n, -1) if violated is None
                                           else violated])
         self.c_active = np.concatenate([self.c_active, np.ones(n, bool)])
+        self.c_deferred = np.concatenate([self.c_deferred, np.zeros(n, bool)])
         self.c_sphi = np.concatenate([self.c_sphi, np.zeros(n)])
         self.c_sT = np.concatenate([self.c_sT, np.zeros(n)])
 
-    def copy_cells(self, cells, new_owner, active):
+    def copy_cells(self, cells, new_owner, active, deferred=False):
         """Copy cells (indices) to new owners, keeping their bounds and states."""
         self.add_cells(new_owner, self.c_Tlo[cells], self.c_Thi[cells], self.c_L[cells],
                        self.c_U[cells], self.c_known[cells], self.c_status[cells],
                        self.c_violated[cells])
         self.c_active[-np.size(cells):] = active
+        self.c_deferred[-np.size(cells):] = deferred
         self.c_sphi[-np.size(cells):] = self.c_sphi[cells]
         self.c_sT[-np.size(cells):] = self.c_sT[cells]
 
@@ -135,9 +138,19 @@ class _Frontier:
         for name in ("r_step", "r_lo", "r_hi", "r_point", "r_lb"):
             setattr(self, name, getattr(self, name)[ranges_keep])
         for name in ("c_owner", "c_Tlo", "c_Thi", "c_L", "c_U", "c_known", "c_status",
-                     "c_violated", "c_active", "c_sphi", "c_sT"):
+                     "c_violated", "c_active", "c_deferred", "c_sphi", "c_sT"):
             setattr(self, name, getattr(self, name)[cells_keep])
         self.c_owner = new_index[self.c_owner]
+
+
+def _lead_cells(L, owner, n):
+    """Per range, the index of one of its cells with the largest ``L`` (−1 if none)."""
+    order = np.lexsort((-L, owner))
+    first = np.ones(order.size, bool)
+    first[1:] = owner[order][1:] != owner[order][:-1]
+    out = np.full(n, -1)
+    out[owner[order][first]] = order[first]
+    return out
 
 
 def _segment_max(values, owner, n, initial=-np.inf):
@@ -266,14 +279,15 @@ class TrajectorySolver:
         init = self.initial_ranges(t0, t1)
         step_lo = [a[:, 0] for a in init]
         step_hi = [a[:, 1] for a in init]
+        cands = self.scan(step_lo, step_hi, t0, t1)
+        if seeds is not None:
+            cands = [np.concatenate([c, np.asarray(s, float)]) for c, s in zip(cands, seeds)]
+        self.n_cells0 = self._initial_cells(cands, t0, t1)
         for j in range(nsteps):
             if step_lo[j].size:
                 lo, hi = split_max_width(step_lo[j], step_hi[j], INITIAL_MAX_WIDTH)
                 idx = F.add_ranges(np.full(lo.size, j), lo, hi, False)
-                F.add_cells(idx, np.full(idx.size, t0[j]), np.full(idx.size, t1[j]))
-        cands = self.scan(step_lo, step_hi, t0, t1)
-        if seeds is not None:
-            cands = [np.concatenate([c, np.asarray(s, float)]) for c, s in zip(cands, seeds)]
+                self._add_uniform_cells(F, idx, j, t0, t1)
         self._add_points(F, cands, t0, t1)
 
         best = np.full(nsteps, np.inf)
@@ -303,6 +317,7 @@ class TrajectorySolver:
                 F.c_violated[act] = b.violated
                 F.c_sphi[act], F.c_sT[act] = b.smear_phi, b.smear_T
                 F.c_active[act] = False
+                self._thin_time_bounds(F, act, b, boxes)
             nr = F.n_ranges
             owner = F.c_owner
             R_L = np.maximum(_segment_max(F.c_L, owner, nr), F.r_lb)
@@ -310,6 +325,9 @@ class TrajectorySolver:
             R_min = _segment_min(F.c_status.astype(float), owner, nr, 1.0)
             R_true = R_min == compare.TRUE
             R_false = R_min == compare.FALSE
+            if self._killed is not None:
+                R_false |= self._killed
+            self._killed = None
             step = F.r_step
             # -- upper bounds: ranges proved feasible on their whole step ---------
             if R_true.any():
@@ -345,10 +363,15 @@ class TrajectorySolver:
             if done.any():
                 np.minimum.at(lower, step[done], R_L[done])
             rest = alive & ~by_bound & ~settled & ~stopped[step]
-            # -- refine what is left ------------------------------------------------
+            # -- ranges that survived their lead cell: evaluate their other cells next
             F.r_lb = R_L
-            needy = self._needy_cells(F, R_L, rest)
-            F = self._refine(F, rest, needy, cell_min, dropped, lower)
+            waiting = _segment_max(F.c_deferred.astype(float), owner, nr, 0.0) > 0
+            wake = F.c_deferred & rest[owner]
+            F.c_active |= wake
+            F.c_deferred[:] = False
+            # -- refine what is left ------------------------------------------------
+            needy = self._needy_cells(F, R_L, rest & ~waiting)
+            F = self._refine(F, rest, needy, cell_min, dropped, lower, waiting)
             # steps whose cells exploded: stop them (not closed, to be halved)
             if F.n_ranges:
                 counts = np.bincount(F.r_step[F.c_owner], minlength=nsteps)
@@ -390,15 +413,91 @@ class TrajectorySolver:
                                     float(dropped[j]), int(boxes[j]), violated[j]))
         return out
 
-    def _add_points(self, F, cands, t0, t1):
-        """Candidate points as zero-width ranges with one cell over their step."""
-        steps = np.concatenate([np.full(np.size(c), j) for j, c in enumerate(cands)]) \
-            if cands else np.empty(0, np.int64)
-        if steps.size == 0:
+    _killed = None
+
+    def _thin_time_bounds(self, F, act, b, boxes):
+        """Bounds at the centre time of the cells that the box bound left undecided or
+        unbounded.  A constant φ's worst criterion over the step is at least its
+        criterion at any one time, so ``L`` at ``{T_c}`` is a lower bound for the
+        range (kept as the cell's ``L``: ``c_L`` bounds ``max_T C`` from below over the
+        range, wherever it came from); and a constraint violated for every φ of the
+        range at ``T_c`` rules the whole range out."""
+        sel = np.flatnonzero((b.status == compare.UNDECIDED) | ~np.isfinite(b.U))
+        if sel.size == 0:
             return
-        phi = np.concatenate([np.asarray(c, float) for c in cands])
-        idx = F.add_ranges(steps.astype(np.int64), phi, phi.copy(), True)
-        F.add_cells(idx, t0[steps], t1[steps])
+        cells = act[sel]
+        own = F.c_owner[cells]
+        Tc = 0.5 * (F.c_Tlo[cells] + F.c_Thi[cells])
+        bt = self.bounder(F.r_lo[own], F.r_hi[own], Tc, Tc.copy())
+        np.add.at(boxes, F.r_step[own], 1)
+        F.c_L[cells] = np.maximum(F.c_L[cells], bt.L)
+        dead = bt.status == compare.FALSE
+        if dead.any():
+            killed = np.zeros(F.n_ranges, bool)
+            killed[own[dead]] = True
+            # attribute to the constraint violated
+            F.c_violated[cells[dead]] = bt.violated[dead]
+            F.c_status[cells[dead]] = compare.FALSE
+            self._killed = killed
+
+    def _initial_cells(self, cands, t0, t1, max_level: int = 6) -> np.ndarray:
+        """Per step, how many equal T-cells the first ranges get: the fewest (a power of
+        two) over which the step's best scanned point is proved feasible with a
+        finite criterion bound — a probe of how fast the pose moves in the step
+        (one batch per level, for the steps not settled yet)."""
+        nsteps = t0.size
+        out = np.ones(nsteps, np.int64)
+        self.lead0 = np.zeros(nsteps, np.int64)
+        todo = np.array([np.size(c) > 0 for c in cands])
+        phi0 = np.array([c[0] if np.size(c) else 0.0 for c in cands], float)
+        for level in range(max_level + 1):
+            steps = np.flatnonzero(todo)
+            if steps.size == 0:
+                break
+            m = 2 ** level
+            st = np.repeat(steps, m)
+            k = np.tile(np.arange(m), steps.size)
+            dt = (t1 - t0)[st]
+            lo = t0[st] + dt * k / m
+            hi = np.where(k == m - 1, t1[st], t0[st] + dt * (k + 1) / m)
+            b = self.bounder(phi0[st], phi0[st].copy(), lo, hi)
+            good = (b.status == compare.TRUE) & np.isfinite(b.U)
+            all_good = np.ones(nsteps, bool)
+            np.logical_and.at(all_good, st, good)
+            done = todo & all_good
+            out[done] = m
+            # the cell where the point's criterion is largest leads the first ranges
+            sel = done[st]
+            if sel.any():
+                lead = _lead_cells(b.L[sel], st[sel], nsteps)
+                ok = lead >= 0
+                self.lead0[ok] = k[sel][lead[ok]]
+            todo &= ~all_good
+            out[todo] = 2 * m
+        np.minimum(out, 2 ** max_level, out=out)
+        return out
+
+    def _add_uniform_cells(self, F, ranges, j, t0, t1):
+        """Cells for new ranges of step j: its initial number of equal T-cells."""
+        m = int(self.n_cells0[j]) if getattr(self, "n_cells0", None) is not None else 1
+        owner = np.repeat(ranges, m)
+        k = np.tile(np.arange(m), ranges.size)
+        dt = t1[j] - t0[j]
+        lo = t0[j] + dt * k / m
+        hi = np.where(k == m - 1, t1[j], t0[j] + dt * (k + 1) / m)
+        F.add_cells(owner, lo, hi)
+        if m > 1 and getattr(self, "lead0", None) is not None:
+            lead = k == min(int(self.lead0[j]), m - 1)
+            F.c_active[-owner.size:] = lead
+            F.c_deferred[-owner.size:] = ~lead
+
+    def _add_points(self, F, cands, t0, t1):
+        """Candidate points as zero-width ranges with their step's initial cells."""
+        for j, c in enumerate(cands):
+            if np.size(c):
+                phi = np.asarray(c, float)
+                idx = F.add_ranges(np.full(phi.size, j), phi, phi.copy(), True)
+                self._add_uniform_cells(F, idx, j, t0, t1)
 
     def _needy_cells(self, F, R_L, rest):
         """Cells of the ranges to refine that hold their bracket open: undecided, or
@@ -406,7 +505,7 @@ class TrajectorySolver:
         o = F.c_owner
         return rest[o] & ((F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
 
-    def _refine(self, F, rest, needy, cell_min, dropped, lower):
+    def _refine(self, F, rest, needy, cell_min, dropped, lower, waiting):
         """Split the open ranges in φ, or their open cells in T (smear heuristic)."""
         o = F.c_owner
         nr = F.n_ranges
@@ -420,7 +519,7 @@ class TrajectorySolver:
         split_T_cell = needy & ~split_phi[o] & can_T
         # ranges that are open but can be split in neither dimension: stuck
         has_T = _segment_max(split_T_cell.astype(float), o, nr, 0.0) > 0
-        stuck = rest & ~split_phi & ~has_T
+        stuck = rest & ~split_phi & ~has_T & ~waiting
         if stuck.any():
             real_stuck = stuck & ~F.r_point
             R_min = _segment_min(F.c_status.astype(float), o, nr, 1.0)
@@ -434,10 +533,18 @@ class TrajectorySolver:
         cells_T = np.flatnonzero(split_T_cell & keep_r[o])
         mid = 0.5 * (F.c_Tlo[cells_T] + F.c_Thi[cells_T])
         if cells_T.size:
+            # the halves of the range's lead cell (largest lower bound) first, the
+            # others once the range has survived them
+            lead = _lead_cells(F.c_L, o, nr)
+            is_lead = lead[o[cells_T]] == cells_T
+            has_lead = np.zeros(nr, bool)
+            has_lead[o[cells_T][is_lead]] = True
+            act = is_lead | ~has_lead[o[cells_T]]
             right_hi = F.c_Thi[cells_T].copy()
             F.c_Thi[cells_T] = mid
-            F.c_active[cells_T] = True
-            F.copy_cells(cells_T, F.c_owner[cells_T], True)
+            F.c_active[cells_T] = act
+            F.c_deferred[cells_T] = ~act
+            F.copy_cells(cells_T, F.c_owner[cells_T], act, ~act)
             F.c_Tlo[-cells_T.size:] = mid
             F.c_Thi[-cells_T.size:] = right_hi
         # φ-splits: two children per range, each with a copy of the cells
@@ -451,9 +558,20 @@ class TrajectorySolver:
             child_of = np.full(F.n_ranges, -1)
             child_of[par] = np.arange(par.size)
             ci = child_of[o[cells]]
-            act = needy[cells]
-            F.copy_cells(cells, left[ci], act)
-            F.copy_cells(cells, right[ci], act)
+            # the children first evaluate their parent's lead cell (largest lower
+            # bound: the likeliest to discard them), the other open cells once they
+            # have survived it
+            L_par = F.c_L[cells]
+            lead_L = _segment_max(L_par, o[cells], nr)
+            lead = L_par == lead_L[o[cells]]
+            first = np.zeros(cells.size, bool)  # one lead cell per range
+            cand = np.flatnonzero(lead)
+            _, first_idx = np.unique(o[cells][cand], return_index=True)
+            first[cand[first_idx]] = True
+            act = first
+            deferred = needy[cells] & ~first
+            F.copy_cells(cells, left[ci], act, deferred)
+            F.copy_cells(cells, right[ci], act, deferred)
             keep_r = np.concatenate([keep_r & ~split_phi, np.ones(2 * par.size, bool)])
         else:
             keep_r = np.concatenate([keep_r, np.zeros(F.n_ranges - nr, bool)])
