@@ -173,8 +173,9 @@ def main():
         problem = load_problem(path)
         funcs = ProblemFunctions(problem)
         nominal = nominal_steps(problem)
-        grid_phi, grid_worst = grid_run(path)
-        t_grid = median_time(lambda: grid_run(path), args.repeat)
+        last = {}  # the values of the grid (from the warm-up run of median_time)
+        t_grid = median_time(lambda: last.__setitem__("grid", grid_run(path)), args.repeat)
+        grid_phi, grid_worst = last["grid"]
         row = {"name": name, "eps": problem.accuracy, "t_grid": t_grid,
                "grid_steps": len(nominal),
                "grid_infeasible": int(np.sum(~np.isfinite(grid_worst))),

@@ -197,7 +197,7 @@ class ProblemFunctions:
         # are computed once (the shared cache); a trajectory's depend on the T-cells
         shared = self._pose_cache if self.path is None else None
         time = None
-        if self.path_derivatives is not None:
+        if self.path_derivatives is not None and np.any(Tc.hi > Tc.lo):
             time = self._time_data(Tc, cells)
         return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
                                self.problem, shared=shared, mean_value=self._mean_value, time=time,

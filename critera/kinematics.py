@@ -345,7 +345,7 @@ class IntervalContext:
         from critera.intervals.linalg import det_enclosure
 
         lo, hi = det_enclosure(*self.M_arrays)
-        if self.time is not None and self.mean_value and self.det_min > 0:
+        if self.cells is not None and self.mean_value and self.det_min > 0:
             m = self.det_min
             undecided = ~((lo >= m) | (hi <= -m) | ((lo > -m) & (hi < m)))
             idx = np.flatnonzero(undecided)
@@ -400,7 +400,8 @@ class IntervalContext:
         plo, phi_hi = np.asarray(phi.lo, float), np.asarray(phi.hi, float)
         c = 0.5 * plo + 0.5 * phi_hi
         r = nudge_up(np.maximum(c - plo, phi_hi - c))
-        f_lo, f_hi = self._prepared_centre.over(c[:, None, None], c[:, None, None])
+        centre = self._prepared_centre if time is not None else self.prepared_forms
+        f_lo, f_hi = centre.over(c[:, None, None], c[:, None, None])
         f_lo, f_hi = np.broadcast_to(f_lo, (n, 7, 6)), np.broadcast_to(f_hi, (n, 7, 6))
         dc_lo, dc_hi = det_enclosure(np.ascontiguousarray(f_lo[:, :6, :]),
                                      np.ascontiguousarray(f_hi[:, :6, :]))
@@ -423,7 +424,7 @@ class IntervalContext:
 
         delta = trace(*self.prepared_derivatives.over(plo[:, None, None], phi_hi[:, None, None])) \
             * _wrap(B, -r, r)
-        if self._prepared_dT is not None:
+        if time is not None and self._prepared_dT is not None:
             delta = delta + trace(*self._prepared_dT.over(plo[:, None, None], phi_hi[:, None, None])) \
                 * _wrap(B, -time.T_rad, time.T_rad)
         with np.errstate(all="ignore"):

@@ -41,10 +41,11 @@ from critera.solver.bounding import Bounder
 from critera.solver.events import TrajectoryProgress
 from critera.solver.result import TrajectoryStep
 
-INITIAL_MAX_WIDTH = 0.0125  # rad: the first ranges of a step
+INITIAL_MAX_WIDTH = 0.025  # rad: the first ranges of a step
 T_SAMPLES_INITIAL = 5  # thin T samples whose workspace arcs are intersected
 SCAN_GRID = 128  # point scan: φ per step (over the initial ranges)
-SCAN_T = 3  # point scan: T samples per step
+SCAN_T = 5  # point scan: T samples per step
+TIME_SAMPLES = 5  # time samples (ends included) bounding a range's criterion from below
 MIN_CELL_FRACTION = 2.0**-14  # cells are not split below this fraction of their step
 MAX_POINTS_PER_STEP = 6  # live candidate points per step
 MAX_ITERATIONS = 400
@@ -283,11 +284,12 @@ class TrajectorySolver:
         if seeds is not None:
             cands = [np.concatenate([c, np.asarray(s, float)]) for c, s in zip(cands, seeds)]
         self.n_cells0 = self._initial_cells(cands, t0, t1)
+        self.sample_lead = self._sample_lead(cands, t0, t1)
         for j in range(nsteps):
             if step_lo[j].size:
                 lo, hi = split_max_width(step_lo[j], step_hi[j], INITIAL_MAX_WIDTH)
                 idx = F.add_ranges(np.full(lo.size, j), lo, hi, False)
-                self._add_uniform_cells(F, idx, j, t0, t1)
+                self._add_sample_cells(F, idx, j, t0, t1)
         self._add_points(F, cands, t0, t1)
 
         best = np.full(nsteps, np.inf)
@@ -304,8 +306,12 @@ class TrajectorySolver:
         while F.n_ranges and it < MAX_ITERATIONS:
             it += 1
             # -- bound the active cells --------------------------------------------
-            act = np.flatnonzero(F.c_active)
-            if act.size:
+            # (time samples and T-cells in separate batches: a batch of samples
+            # needs no derivatives in T)
+            thin = F.c_Tlo == F.c_Thi
+            for act in (np.flatnonzero(F.c_active & thin), np.flatnonzero(F.c_active & ~thin)):
+                if act.size == 0:
+                    continue
                 own = F.c_owner[act]
                 b = self.bounder(F.r_lo[own], F.r_hi[own], F.c_Tlo[act], F.c_Thi[act],
                                  F.c_known[act], smear=True)
@@ -317,13 +323,16 @@ class TrajectorySolver:
                 F.c_violated[act] = b.violated
                 F.c_sphi[act], F.c_sT[act] = b.smear_phi, b.smear_T
                 F.c_active[act] = False
-                self._thin_time_bounds(F, act, b, boxes)
+                if not thin[act[0]]:
+                    self._thin_time_bounds(F, act, b, boxes)
             nr = F.n_ranges
             owner = F.c_owner
             R_L = np.maximum(_segment_max(F.c_L, owner, nr), F.r_lb)
             R_U = _segment_max(F.c_U, owner, nr)
             R_min = _segment_min(F.c_status.astype(float), owner, nr, 1.0)
-            R_true = R_min == compare.TRUE
+            # only candidate points carry T-cells that tile their step: a range's
+            # time samples bound its criterion from below, never its feasibility
+            R_true = (R_min == compare.TRUE) & F.r_point
             R_false = R_min == compare.FALSE
             if self._killed is not None:
                 R_false |= self._killed
@@ -491,6 +500,37 @@ class TrajectorySolver:
             F.c_active[-owner.size:] = lead
             F.c_deferred[-owner.size:] = ~lead
 
+    def _sample_lead(self, cands, t0, t1) -> np.ndarray:
+        """Per step, the time sample where its best scanned point's criterion is largest
+        (the last one for a step without candidates)."""
+        S = TIME_SAMPLES
+        out = np.full(t0.size, S - 1)
+        has = np.flatnonzero([np.size(c) > 0 for c in cands])
+        if has.size:
+            phi = np.array([cands[j][0] for j in has])
+            T = t0[has][:, None] + (t1 - t0)[has][:, None] * np.linspace(0, 1, S)[None, :]
+            ctx = self.funcs.point_context(np.repeat(phi, S), T.ravel())
+            c = self.funcs.criterion_point(ctx).reshape(T.shape)
+            out[has] = np.argmax(np.where(np.isfinite(c), c, -np.inf), axis=1)
+        return out
+
+    def _add_sample_cells(self, F, ranges, j, t0, t1):
+        """Time samples for new ranges of step j (degenerate cells): a constant φ's
+        worst criterion over the step is at least its value at each of them, and a
+        constraint violated for every φ of a range at one of them rules the range
+        out.  The sample where the step's scanned best point is worst is evaluated
+        first; the others once the range has survived it."""
+        S = TIME_SAMPLES
+        ts = t0[j] + (t1[j] - t0[j]) * np.arange(S) / (S - 1)
+        ts[-1] = t1[j]
+        owner = np.repeat(ranges, S)
+        k = np.tile(np.arange(S), ranges.size)
+        F.add_cells(owner, ts[k], ts[k].copy())
+        lead = k == int(self.sample_lead[j]) if getattr(self, "sample_lead", None) is not None \
+            else k == S - 1
+        F.c_active[-owner.size:] = lead
+        F.c_deferred[-owner.size:] = ~lead
+
     def _add_points(self, F, cands, t0, t1):
         """Candidate points as zero-width ranges with their step's initial cells."""
         for j, c in enumerate(cands):
@@ -503,7 +543,16 @@ class TrajectorySolver:
         """Cells of the ranges to refine that hold their bracket open: undecided, or
         with an upper bound above their range's lower bound + ε."""
         o = F.c_owner
-        return rest[o] & ((F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
+        needy = rest[o] & ((F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
+        # a range whose samples are all tight but whose lower bound is still below
+        # best − ε may hold better constant φ than the best certified one: cut it
+        # (through its lead sample) so that its bound and its candidates improve
+        nr = F.n_ranges
+        quiet = rest & ~F.r_point & ~(_segment_max(needy.astype(float), o, nr, 0.0) > 0)
+        if quiet.any():
+            lead = _lead_cells(F.c_L, o, nr)[quiet]
+            needy[lead[lead >= 0]] = True
+        return needy
 
     def _refine(self, F, rest, needy, cell_min, dropped, lower, waiting):
         """Split the open ranges in φ, or their open cells in T (smear heuristic)."""
