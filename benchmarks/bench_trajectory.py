@@ -6,15 +6,19 @@
 Problems: the circle at ε = 50 (examples/paper/circle_eps50.toml) and ε = 10
 (circle.toml), the cone at ε = 50 (cone.toml).  Solver: the median wall time of
 ``solve(load_problem(path))`` after one warm-up run, the garbage collector paused
-while timing (as bench_pose.py and timeit do); its peak memory is the maximum
+while timing (as bench_pose.py and timeit do); its peak memory is the peak
 resident set size of a fresh subprocess that loads the problem and solves it once
-(the number printed is that peak, and its rise over the process's size just before
-``solve``).  Dense grid, in the same run, timed the same way: per nominal step of
-``dt``, 3,601 φ values over [−π, π] × 9 T values evenly spaced over the step (ends
-included), evaluated with the point kinematics (ProblemFunctions.point_context /
-criterion_point / feasible_point, vectorised, a few steps per call); per step the φ
-feasible at all 9 samples with the smallest worst (largest) sampled criterion.  It
-certifies nothing (feasibility and the criterion between samples are not known).
+(Linux: VmHWM, reset just before ``solve``; the number printed is that peak, and its
+rise over the process's size just before ``solve``).
+
+Dense grid, in the same run, timed the same way (load and compile included, as in
+``solve``): per nominal step of ``dt``, 3,601 φ values over [−π, π] × 9 T values
+evenly spaced over the step (ends included), evaluated with the point kinematics
+(ProblemFunctions.point_context / criterion_point / feasible_point, vectorised, a
+few steps per call); per step the φ feasible at all 9 samples with the smallest
+worst (largest) sampled criterion.  It certifies nothing (feasibility and the
+criterion between samples are not known).  Its memory is the tracemalloc peak of one
+run.
 
 The last columns compare the grid's per-step value with the certified bracket
 [LB, UB] of the solver's ``ok`` steps (informative only: the grid value is a sampled
@@ -108,16 +112,46 @@ def solver_peak(name) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _proc_status_mb(key):
+    """A memory line of /proc/self/status (Linux), in MB; None elsewhere."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith(key + ":"):
+                    return int(line.split()[1]) / 2**10  # kB
+    except OSError:
+        pass
+    return None
+
+
 def _maxrss_mb() -> float:
+    """Peak resident set size of this process, in MB.
+
+    On Linux, VmHWM (ru_maxrss would carry the parent's peak over fork and exec);
+    elsewhere ru_maxrss."""
+    hwm = _proc_status_mb("VmHWM")
+    if hwm is not None:
+        return hwm
     import resource
 
     r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return r / 2**20 if sys.platform == "darwin" else r / 2**10  # bytes on macOS, KiB on Linux
 
 
+def _reset_peak():
+    """Reset the peak RSS to the current RSS (Linux: /proc/self/clear_refs), if allowed."""
+    try:
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+    except OSError:
+        pass
+
+
 def _peak_child(name):
     problem = load_problem(PROBLEMS[name])
-    before = _maxrss_mb()
+    gc.collect()
+    _reset_peak()
+    before = _proc_status_mb("VmRSS") or _maxrss_mb()
     t0 = time.perf_counter()
     solve(problem)
     print(json.dumps({"before_mb": before, "peak_mb": _maxrss_mb(),
@@ -175,7 +209,7 @@ def main():
         nominal = nominal_steps(problem)
         last = {}  # the values of the grid (from the warm-up run of median_time)
         t_grid = median_time(lambda: last.__setitem__("grid", grid_run(path)), args.repeat)
-        grid_phi, grid_worst = last["grid"]
+        grid_worst = last["grid"][1]
         row = {"name": name, "eps": problem.accuracy, "t_grid": t_grid,
                "grid_steps": len(nominal),
                "grid_infeasible": int(np.sum(~np.isfinite(grid_worst))),
@@ -236,7 +270,7 @@ def _print_table(rows, args):
         print("  ".join(c.ljust(w[i]) for i, c in enumerate(line)))
     print(f"\ntimes: medians of {args.repeat} runs after a warm-up, garbage collector paused; "
           f"grid: {N_PHI:,} φ × {N_T} T per step, uncertified; ratio = solver / grid; "
-          "peak: max RSS of a fresh process solving once (rise over its size before solve)")
+          "peak: peak RSS of a fresh process solving once (rise over its size before solve)")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,7 @@ class _StepOutcome:
     dropped: float
     boxes: int
     violated: np.ndarray  # φ-width ruled out as infeasible, per constraint
+    dead_times: tuple = ()  # times of the step at which no φ keeps the legs within limits
 
 
 class _Frontier:
@@ -203,8 +204,12 @@ class TrajectorySolver:
                                (U.lo[:, 6, :], U.hi[:, 6, :], V.lo[:, 6, :], V.hi[:, 6, :],
                                 W.lo[:, 6, :], W.hi[:, 6, :])), r.leg_min, r.leg_max)
         out = []
+        self.dead_times = []
         for j in range(t0.size):
-            arcs = intersect_arc_sets([res[j * S + i].arcs for i in range(S)])
+            sets = [res[j * S + i].arcs for i in range(S)]
+            self.dead_times.append(tuple(float(Ts[j * S + i]) for i in range(S)
+                                         if np.asarray(sets[i]).size == 0))
+            arcs = intersect_arc_sets(sets)
             out.append(np.asarray(arcs, float).reshape(-1, 2))
         return out
 
@@ -419,7 +424,8 @@ class TrajectorySolver:
                 status = "ok"
             rng = None if not math.isfinite(best[j]) else (float(best_lo[j]), float(best_hi[j]))
             out.append(_StepOutcome(status, float(best[j]), rng, min(lo_j, float(best[j])),
-                                    float(dropped[j]), int(boxes[j]), violated[j]))
+                                    float(dropped[j]), int(boxes[j]), violated[j],
+                                    self.dead_times[j]))
         return out
 
     _killed = None
@@ -694,13 +700,22 @@ def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
     t0, t1 = step_grid(tr.T0, tr.T1, tr.dt)
     solver.steps_total = t0.size
     finished: list[TrajectoryStep] = []
-    seeds = None
-    while t0.size:
+    # the queue of steps: (t0, t1, candidate φ, times at which no φ keeps the legs
+    # within limits, known from the parent: such a step fails without a solve)
+    queue = [(float(a), float(b), [], ()) for a, b in zip(t0, t1)]
+    k = solver.k
+    while queue:
         solver.round += 1
-        outcomes = solver.solve_steps(t0, t1, seeds)
-        again_lo, again_hi, again_seed = [], [], []
-        for j, o in enumerate(outcomes):
-            a, b = float(t0[j]), float(t1[j])
+        todo = [q for q in queue if not any(q[0] <= t <= q[1] for t in q[3])]
+        known = [q for q in queue if any(q[0] <= t <= q[1] for t in q[3])]
+        outcomes = solver.solve_steps(np.array([q[0] for q in todo]), np.array([q[1] for q in todo]),
+                                      [q[2] for q in todo]) if todo else []
+        pairs = list(zip(todo, outcomes)) + [
+            (q, _StepOutcome("infeasible", math.inf, None, -math.inf, 0.0, 0, np.zeros(k),
+                             tuple(t for t in q[3] if q[0] <= t <= q[1]))) for q in known]
+        queue = []
+        for q, o in pairs:
+            a, b = q[0], q[1]
             if o.status == "ok":
                 lo, hi = o.best_range
                 phi = 0.5 * (lo + hi)
@@ -711,19 +726,18 @@ def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
             half = 0.5 * (b - a)
             if half >= tr.dt_min * (1 - 1e-9):
                 m = a + half
-                again_lo += [a, m]
-                again_hi += [m, b]
-                s = [] if o.best_range is None else [0.5 * (o.best_range[0] + o.best_range[1])]
-                again_seed += [s, s]
+                seed_phi = [] if o.best_range is None else [0.5 * (o.best_range[0] + o.best_range[1])]
+                dead = tuple(sorted(set(q[3]) | set(o.dead_times)))
                 solver.steps_total += 1
+                queue += [(a, m, seed_phi, dead), (m, b, seed_phi, dead)]
                 continue
-            finished.append(TrajectoryStep(a, b, None, None, None, None, "failed",
-                                           _failure_reason(solver, o, a, b), o.boxes, o.dropped))
+            step = TrajectoryStep(a, b, None, None, None, None, "failed", None, o.boxes, o.dropped)
+            step._outcome = o  # the reason is written once failed pieces are merged
+            finished.append(step)
             solver.steps_done += 1
             solver.steps_failed += 1
-        t0, t1 = np.asarray(again_lo, float), np.asarray(again_hi, float)
-        seeds = again_seed
     finished.sort(key=lambda s: s.t0)
+    finished = _merge_failed(solver, finished, tr.T0, tr.dt)
     _sampled_values(funcs, finished)
     n_failed = sum(s.status != "ok" for s in finished)
     if n_failed == 0:
@@ -733,6 +747,34 @@ def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
     reason = (f"{n_failed} of {len(finished)} steps failed (T in "
               + ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in spans) + ")")
     return status, finished, reason
+
+
+def _merge_failed(solver, steps, T0, dt):
+    """Adjacent failed pieces of one nominal step become one failed step (a step is
+    halved only to rescue the parts where a constant φ exists; the parts that fail
+    are reported together), each with the reason of its span."""
+    out = []
+    for s in steps:
+        prev = out[-1] if out else None
+        same = prev is not None and math.floor((prev.t0 - T0) / dt + 1e-9) == \
+            math.floor((s.t0 - T0) / dt + 1e-9)
+        if same and prev.status == "failed" and s.status == "failed" and prev.t1 == s.t0:
+            merged = TrajectoryStep(prev.t0, s.t1, None, None, None, None, "failed", None,
+                                    prev.boxes + s.boxes, prev.dropped_width + s.dropped_width)
+            po, so = prev._outcome, s._outcome
+            merged._outcome = _StepOutcome(
+                po.status if po.status == so.status else "not_closed", math.inf, None, -math.inf,
+                po.dropped + so.dropped, po.boxes + so.boxes, po.violated + so.violated,
+                tuple(po.dead_times) + tuple(so.dead_times))
+            out[-1] = merged
+        else:
+            out.append(s)
+    for s in out:
+        if s.status == "failed":
+            o = s._outcome
+            s.reason = _failure_reason(solver, o, s.t0, s.t1, o.dead_times)
+            del s._outcome
+    return out
 
 
 def _failed_spans(steps):
@@ -762,10 +804,14 @@ def _sampled_values(funcs, steps, n=9):
         s.value = float(v)
 
 
-def _failure_reason(solver, o: _StepOutcome, a: float, b: float) -> str:
+def _failure_reason(solver, o: _StepOutcome, a: float, b: float, dead=()) -> str:
     """A sentence saying why no constant φ could be certified on ``[a, b]``."""
     names = [c.name for c in solver.bounder.constraints]
     where = f"T in [{a:.6g}, {b:.6g}]"
+    if dead:
+        legs = _workspace_legs(solver.funcs, a, b)
+        return (f"{where}: workspace: no φ keeps every leg within its limits at T = "
+                f"{dead[0]:.6g}" + (f": {legs}" if legs else ""))
     if o.status == "not_closed" and o.best_range is not None:
         return (f"{where}: the bracket [{o.lower:.6g}, {o.best:.6g}] did not close to accuracy "
                 f"{solver.eps:g} (width_min {solver.width_min:g} rad, dt_min reached)")
