@@ -17,7 +17,14 @@ import sympy
 
 from critera.intervals.compile import compile_expression
 from critera.intervals.compile import CompileError
-from critera.kinematics import POSE_NAMES, WRENCH_NAMES, IntervalContext, PointContext, TimeData
+from critera.kinematics import (
+    POSE_NAMES,
+    WRENCH_NAMES,
+    IntervalContext,
+    PointContext,
+    TimeData,
+    trig_forms,
+)
 from critera.plugin.manager import Registry, get_registry
 
 PATH_NAMES = ("x", "y", "z", "psi", "theta")
@@ -81,6 +88,7 @@ class ProblemFunctions:
             self._constant_wrench = [(float(np.asarray(w.lo)), float(np.asarray(w.hi)))
                                      for w in (c.interval({}, B) for c in self.wrench)]
         self.path_derivatives, self.wrench_derivatives = self._time_derivatives(funcs)
+        self._thin_times = _ThinTimeCache(self)
 
     def _time_derivatives(self, funcs):
         """d/dT of the tool path and the total d/dT of the wrench along it (φ fixed),
@@ -199,9 +207,13 @@ class ProblemFunctions:
         time = None
         if self.path_derivatives is not None and np.any(Tc.hi > Tc.lo):
             time = self._time_data(Tc, cells)
-        return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
+        ictx = IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
                                self.problem, shared=shared, mean_value=self._mean_value, time=time,
                                cells=cells, cell_pose=cell_pose)
+        if cells is not None and time is None and getattr(B, "prepare_trig_forms", None) \
+                and np.all(Tc.lo == Tc.hi):
+            self._thin_times.attach(ictx, np.asarray(Tc.lo, float), cell_pose)
+        return ictx
 
     def _time_data(self, Tc, cells) -> TimeData:
         """Derivatives in T over the distinct cells ``Tc`` and values at their centres
@@ -236,3 +248,82 @@ def _bcast(B, iv, n):
     lo = np.broadcast_to(np.asarray(iv.lo, float), (n,))
     hi = np.broadcast_to(np.asarray(iv.hi, float), (n,))
     return B.interval(lo.copy(), hi.copy())
+
+
+class _ThinTimeCache:
+    """What depends only on the partial pose at one time T — the 42 forms, prepared
+    (and their φ-derivatives), and det M(φ) as a trigonometric polynomial — kept
+    per time across batches: the solver evaluates the same time samples of a step
+    at every iteration.  Rows of one table per quantity, found by T."""
+
+    MAX_ROWS = 200_000
+
+    def __init__(self, funcs: "ProblemFunctions"):
+        self.funcs = funcs
+        self.row: dict[float, int] = {}
+        self.table: dict[str, np.ndarray] = {}
+
+    def attach(self, ictx, times: np.ndarray, cell_pose) -> None:
+        """Give ``ictx`` (cells at the thin ``times``) the cached forms, prepared forms
+        and det polynomials of its times (computed here for the new ones)."""
+        missing = np.array([t not in self.row for t in times.tolist()], bool)
+        if missing.any():
+            if len(self.row) + int(missing.sum()) > self.MAX_ROWS:
+                self.row, self.table = {}, {}
+                missing[:] = True
+            self._add(times[missing], {k: v[np.flatnonzero(missing)] for k, v in cell_pose.items()})
+        rows = np.array([self.row[t] for t in times.tolist()])
+        t = {k: v[rows] for k, v in self.table.items()}
+        B = ictx.B
+        wrap = getattr(B, "wrap", B.interval)
+        from critera.intervals.trigforms import PreparedForms, TrigPolynomial
+
+        ictx.shared["forms"] = tuple(wrap(t[f"f{i}_lo"], t[f"f{i}_hi"]) for i in range(3))
+        cells = ictx.cells
+        prep = PreparedForms(*(t[f"p{i}"] for i in range(6)))
+        dprep = PreparedForms(*(t[f"d{i}"] for i in range(6)))
+        harm = PreparedForms(*(t[f"h{i}"] for i in range(6)))
+        ictx.__dict__["prepared_forms"] = prep.take(cells)
+        ictx.__dict__["prepared_derivatives"] = dprep.take(cells)
+        ictx.det_poly_boxes = TrigPolynomial(t["c0_lo"][cells], t["c0_hi"][cells],
+                                             harm.take(cells), 6)
+
+    def _add(self, times, pose) -> None:
+        from critera.intervals.linalg import det_enclosure
+        from critera.intervals.trigforms import trig_polynomials_from_samples
+
+        B = self.funcs.backend
+        (a, b, g), _ = trig_forms(B, self.funcs.problem.robot, pose)
+        prep = B.prepare_trig_forms(a, b, g)
+        dprep = B.prepare_trig_forms(b, -a, g * 0.0)
+        m = times.size
+
+        def sample(phi_lo, phi_hi):  # det M at the nodes, for each time: (m, N)
+            N = phi_lo.size
+            lo, hi = _over_nodes(prep, phi_lo, phi_hi)
+            d_lo, d_hi = det_enclosure(np.ascontiguousarray(lo[:, :, :6, :].transpose(0, 1, 3, 2)),
+                                       np.ascontiguousarray(hi[:, :, :6, :].transpose(0, 1, 3, 2)))
+            return d_lo.reshape(m, N), d_hi.reshape(m, N)
+
+        c0_lo, c0_hi, harm = trig_polynomials_from_samples(sample, 6)
+        new = {"c0_lo": c0_lo, "c0_hi": c0_hi}
+        for i, (f, name) in enumerate(zip((a, b, g), ("f0", "f1", "f2"))):
+            new[f"{name}_lo"] = np.broadcast_to(np.asarray(f.lo, float), (m, 7, 6))
+            new[f"{name}_hi"] = np.broadcast_to(np.asarray(f.hi, float), (m, 7, 6))
+        for key, pf in (("p", prep), ("d", dprep), ("h", harm)):
+            for i, arr in enumerate((pf.r_lo, pf.r_hi, pf.s_lo, pf.s_hi, pf.g_lo, pf.g_hi)):
+                new[f"{key}{i}"] = np.asarray(arr, float)
+        start = len(self.row)
+        for k, v in new.items():
+            self.table[k] = v.copy() if k not in self.table else np.concatenate([self.table[k], v])
+        for i, t in enumerate(times.tolist()):
+            self.row[t] = start + i
+
+
+def _over_nodes(prep, phi_lo, phi_hi):
+    """The prepared forms of m poses (m, 7, 6) over N thin φ: (m, N, 7, 6)."""
+    from critera.intervals.trigforms import PreparedForms
+
+    P = PreparedForms(*(np.asarray(a)[:, None] for a in (prep.r_lo, prep.r_hi, prep.s_lo,
+                                                          prep.s_hi, prep.g_lo, prep.g_hi)))
+    return P.over(phi_lo[None, :, None, None], phi_hi[None, :, None, None])

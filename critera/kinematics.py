@@ -335,6 +335,10 @@ class IntervalContext:
         bound is one evaluation of that polynomial; otherwise interval
         elimination on the box's matrix (``det_enclosure``).
         """
+        boxes_poly = getattr(self, "det_poly_boxes", None)
+        if boxes_poly is not None:  # one polynomial per box (thin times, cached)
+            phi = self.pose["phi"]
+            return _wrap(self.B, *boxes_poly.over(phi.lo, phi.hi))
         det_poly = self.shared.get("det_poly")
         if (det_poly is None and "det_poly" not in self.shared and self.cells is None
                 and _rows(self.forms[0]) == 1):
@@ -561,8 +565,8 @@ class IntervalContext:
             ds, dr = (nudge_up(nudge_up(v) * (1.0 + 2.0**-50)) for v in (ds, dr))
             sigma = B.intersect(sigma, sigma_c + _wrap(B, -ds, ds))
             rho = B.intersect(rho, rho_c + _wrap(B, -dr, dr))
-        if time is not None:
-            self._tau_smear = (mag_phi.max(axis=1), magT.max(axis=1))
+        self._tau_smear = (mag_phi.max(axis=1),
+                           magT.max(axis=1) if time is not None else np.zeros(n))
         mag = nudge_up(nudge_up(mag) * (1.0 + 2.0**-50))  # the sum's and products' rounding
         return tau_c + _wrap(B, -mag, mag)
 
@@ -580,26 +584,28 @@ class IntervalContext:
         ts = getattr(self, "_tau_smear", None)
         if ts is not None:
             s_phi, s_T = (np.asarray(a, float).copy() for a in ts)
-        todo = ~(np.isfinite(s_phi) & np.isfinite(s_T))
-        if todo.any():
+        todo = np.flatnonzero(~(np.isfinite(s_phi) & np.isfinite(s_T)))
+        if todo.size:
             phi = self.pose["phi"]
-            plo, phi_hi = np.asarray(phi.lo, float), np.asarray(phi.hi, float)
+            plo, phi_hi = np.asarray(phi.lo, float)[todo], np.asarray(phi.hi, float)[todo]
             r = 0.5 * (phi_hi - plo)
             dprep = self.prepared_derivatives
-            f_phi = f_T = np.zeros(n)
+            f_phi = np.zeros(todo.size)
             if dprep is not None:
+                if np.ndim(dprep.r_lo) and np.shape(dprep.r_lo)[0] == n:
+                    dprep = dprep.take(todo)
                 lo, hi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
                 mag = np.maximum(np.abs(lo), np.abs(hi))[:, :6, :]
-                f_phi = np.broadcast_to(mag, (n, 6, 6)).sum(axis=(1, 2)) * r
+                f_phi = np.broadcast_to(mag, (todo.size, 6, 6)).sum(axis=(1, 2)) * r
             if self.time is None:
-                f_T = np.zeros(n)
+                f_T = np.zeros(todo.size)
             else:  # the rest of the width of the box's matrix comes from its T-width
                 M_lo, M_hi = self.M_arrays
-                width = (M_hi - M_lo).sum(axis=(1, 2))
+                width = (M_hi[todo] - M_lo[todo]).sum(axis=(1, 2))
                 f_phi = 2.0 * f_phi
                 f_T = np.maximum(width - f_phi, 0.0)
-            s_phi = np.where(todo, f_phi, s_phi)
-            s_T = np.where(todo, f_T, s_T)
+            s_phi[todo] = f_phi
+            s_T[todo] = f_T
         return np.nan_to_num(s_phi, nan=np.inf), np.nan_to_num(s_T, nan=np.inf)
 
     @cached_property

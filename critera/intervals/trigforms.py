@@ -232,3 +232,27 @@ def trig_polynomial_from_samples(sample, degree: int) -> TrigPolynomial:
     zeros = np.zeros(degree)
     return TrigPolynomial(float(c0.lo), float(c0.hi), prepare(a.lo, a.hi, b.lo, b.hi, zeros, zeros),
                           degree)
+
+
+def trig_polynomials_from_samples(sample, degree: int):
+    """Batched :func:`trig_polynomial_from_samples`: ``sample(phi_lo, phi_hi)`` takes the
+    N = 2·degree + 1 nodes (arrays (N,)) and returns enclosures ``(lo, hi)`` of shape
+    (m, N), the values of m polynomials at the nodes.  Returns ``(c0_lo, c0_hi,
+    harmonics)`` with c0 of shape (m,) and the harmonics prepared, shape (m, degree);
+    the same guarantee as the single version, for each of the m polynomials."""
+    from fractions import Fraction
+
+    from critera.intervals.interval import Interval
+
+    N = 2 * degree + 1
+    nodes, C, S = _dft_nodes(degree)
+    d_lo, d_hi = sample(nodes.lo, nodes.hi)
+    m = d_lo.shape[0]
+    D = Interval(d_lo, d_hi).reshape((m, 1, N))
+    DC, DS = C.reshape((1, degree, N)) * D, S.reshape((1, degree, N)) * D
+    c0 = _sum_last(D.reshape((m, N))) * Interval.constant(Fraction(1, N))
+    a = _sum_last(DC) * Interval.constant(Fraction(2, N))
+    b = _sum_last(DS) * Interval.constant(Fraction(2, N))
+    zeros = np.zeros((m, degree))
+    return (np.asarray(c0.lo, float), np.asarray(c0.hi, float),
+            prepare(a.lo, a.hi, b.lo, b.hi, zeros, zeros))

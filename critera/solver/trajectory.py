@@ -42,9 +42,9 @@ from critera.solver.events import TrajectoryProgress
 from critera.solver.result import TrajectoryStep
 
 INITIAL_MAX_WIDTH = 0.025  # rad: the first ranges of a step
-T_SAMPLES_INITIAL = 5  # thin T samples whose workspace arcs are intersected
+T_SAMPLES_INITIAL = 3  # thin T samples whose workspace arcs are intersected
 SCAN_GRID = 128  # point scan: φ per step (over the initial ranges)
-SCAN_T = 5  # point scan: T samples per step
+SCAN_T = 3  # point scan: T samples per step
 TIME_SAMPLES = 5  # time samples (ends included) bounding a range's criterion from below
 MIN_CELL_FRACTION = 2.0**-14  # cells are not split below this fraction of their step
 MAX_POINTS_PER_STEP = 6  # live candidate points per step
@@ -83,6 +83,7 @@ class _Frontier:
         self.c_violated = np.empty(0, np.int64)
         self.c_active = np.empty(0, bool)
         self.c_deferred = np.empty(0, bool)
+        self.c_score = np.empty(0)
         self.c_sphi = np.empty(0)
         self.c_sT = np.empty(0)
 
@@ -121,6 +122,7 @@ class _Frontier:
                                           else violated])
         self.c_active = np.concatenate([self.c_active, np.ones(n, bool)])
         self.c_deferred = np.concatenate([self.c_deferred, np.zeros(n, bool)])
+        self.c_score = np.concatenate([self.c_score, np.zeros(n)])
         self.c_sphi = np.concatenate([self.c_sphi, np.zeros(n)])
         self.c_sT = np.concatenate([self.c_sT, np.zeros(n)])
 
@@ -131,6 +133,7 @@ class _Frontier:
                        self.c_violated[cells])
         self.c_active[-np.size(cells):] = active
         self.c_deferred[-np.size(cells):] = deferred
+        self.c_score[-np.size(cells):] = self.c_score[cells]
         self.c_sphi[-np.size(cells):] = self.c_sphi[cells]
         self.c_sT[-np.size(cells):] = self.c_sT[cells]
 
@@ -140,7 +143,7 @@ class _Frontier:
         for name in ("r_step", "r_lo", "r_hi", "r_point", "r_lb"):
             setattr(self, name, getattr(self, name)[ranges_keep])
         for name in ("c_owner", "c_Tlo", "c_Thi", "c_L", "c_U", "c_known", "c_status",
-                     "c_violated", "c_active", "c_deferred", "c_sphi", "c_sT"):
+                     "c_violated", "c_active", "c_deferred", "c_score", "c_sphi", "c_sT"):
             setattr(self, name, getattr(self, name)[cells_keep])
         self.c_owner = new_index[self.c_owner]
 
@@ -193,11 +196,14 @@ class TrajectorySolver:
         funcs = self.funcs
         B = funcs.backend
         S = T_SAMPLES_INITIAL
-        Ts = (t0[:, None] + (t1 - t0)[:, None] * np.linspace(0.0, 1.0, S)[None, :]).ravel()
-        Ts[S - 1::S] = t1  # the end exactly
-        n = Ts.size
+        Ts = (t0[:, None] + (t1 - t0)[:, None] * np.linspace(0.0, 1.0, S)[None, :])
+        Ts[:, 0], Ts[:, -1] = t0, t1  # the ends exactly
+        # neighbouring steps share an end: one arc computation per distinct time
+        uniq, inv = np.unique(Ts.ravel(), return_inverse=True)
+        inv = inv.reshape(Ts.shape)
+        n = uniq.size
         phi = B.interval(np.zeros(n), np.zeros(n))
-        ictx = funcs.interval_context(phi, B.interval(Ts.copy(), Ts.copy()))
+        ictx = funcs.interval_context(phi, B.interval(uniq.copy(), uniq.copy()))
         U, V, W = ictx.box_forms()
         r = self.problem.robot
         res = workspace_arcs(*(np.broadcast_to(a, (n, 6)) for a in
@@ -206,8 +212,8 @@ class TrajectorySolver:
         out = []
         self.dead_times = []
         for j in range(t0.size):
-            sets = [res[j * S + i].arcs for i in range(S)]
-            self.dead_times.append(tuple(float(Ts[j * S + i]) for i in range(S)
+            sets = [res[inv[j, i]].arcs for i in range(S)]
+            self.dead_times.append(tuple(float(Ts[j, i]) for i in range(S)
                                          if np.asarray(sets[i]).size == 0))
             arcs = intersect_arc_sets(sets)
             out.append(np.asarray(arcs, float).reshape(-1, 2))
@@ -295,6 +301,7 @@ class TrajectorySolver:
                 lo, hi = split_max_width(step_lo[j], step_hi[j], INITIAL_MAX_WIDTH)
                 idx = F.add_ranges(np.full(lo.size, j), lo, hi, False)
                 self._add_sample_cells(F, idx, j, t0, t1)
+        self._score_samples(F)
         self._add_points(F, cands, t0, t1)
 
         best = np.full(nsteps, np.inf)
@@ -379,10 +386,7 @@ class TrajectorySolver:
             rest = alive & ~by_bound & ~settled & ~stopped[step]
             # -- ranges that survived their lead cell: evaluate their other cells next
             F.r_lb = R_L
-            waiting = _segment_max(F.c_deferred.astype(float), owner, nr, 0.0) > 0
-            wake = F.c_deferred & rest[owner]
-            F.c_active |= wake
-            F.c_deferred[:] = False
+            waiting = self._wake(F, R_L, rest)
             # -- refine what is left ------------------------------------------------
             needy = self._needy_cells(F, R_L, rest & ~waiting)
             F = self._refine(F, rest, needy, cell_min, dropped, lower, waiting)
@@ -537,6 +541,31 @@ class TrajectorySolver:
         F.c_active[-owner.size:] = lead
         F.c_deferred[-owner.size:] = ~lead
 
+    def _score_samples(self, F):
+        """Order each range's time samples by the point criterion at the range's
+        midpoint (a sample where that point is infeasible first: it may rule the
+        range out): the best-scored sample is evaluated first, the others one at a
+        time while the range survives (uncertified: it only orders the work)."""
+        cells = np.flatnonzero(F.c_deferred | F.c_active)
+        cells = cells[~F.r_point[F.c_owner[cells]] & (F.c_Tlo[cells] == F.c_Thi[cells])]
+        if cells.size == 0:
+            return
+        own = F.c_owner[cells]
+        ctx = self.funcs.point_context(0.5 * (F.r_lo[own] + F.r_hi[own]), F.c_Tlo[cells])
+        c = self.funcs.criterion_point(ctx)
+        ok = self.funcs.feasible_point(ctx) & np.isfinite(c)
+        F.c_score[cells] = np.where(ok, c, np.inf)
+        lead = np.full(F.n_ranges, -1)
+        order = cells[np.lexsort((-F.c_score[cells], own))]
+        first = np.ones(order.size, bool)
+        first[1:] = F.c_owner[order][1:] != F.c_owner[order][:-1]
+        lead[F.c_owner[order][first]] = order[first]
+        F.c_active[cells] = False
+        F.c_deferred[cells] = True
+        chosen = order[first]
+        F.c_active[chosen] = True
+        F.c_deferred[chosen] = False
+
     def _add_points(self, F, cands, t0, t1):
         """Candidate points as zero-width ranges with their step's initial cells."""
         for j, c in enumerate(cands):
@@ -545,11 +574,41 @@ class TrajectorySolver:
                 idx = F.add_ranges(np.full(phi.size, j), phi, phi.copy(), True)
                 self._add_uniform_cells(F, idx, j, t0, t1)
 
+    def _wake(self, F, R_L, rest):
+        """Pending cells of the ranges still open: a candidate point's all at once; a
+        range's next time sample (best score first), one per iteration and only
+        when none of its evaluated samples is open.  Returns the ranges that wait
+        for a woken cell (they are not cut this iteration)."""
+        o = F.c_owner
+        nr = F.n_ranges
+        pending = F.c_deferred & rest[o]
+        if not pending.any():
+            return np.zeros(nr, bool)
+        point_cells = pending & F.r_point[o]
+        F.c_active |= point_cells
+        F.c_deferred &= ~point_cells
+        open_eval = rest[o] & ~F.c_deferred & ~F.c_active & (
+            (F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
+        has_open = _segment_max(open_eval.astype(float), o, nr, 0.0) > 0
+        real = pending & ~F.r_point[o] & ~has_open[o]
+        waiting = F.r_point & (_segment_max(point_cells.astype(float), o, nr, 0.0) > 0)
+        if real.any():
+            cells = np.flatnonzero(real)
+            order = cells[np.lexsort((-F.c_score[cells], o[cells]))]
+            first = np.ones(order.size, bool)
+            first[1:] = o[order][1:] != o[order][:-1]
+            chosen = order[first]
+            F.c_active[chosen] = True
+            F.c_deferred[chosen] = False
+            waiting[o[chosen]] = True
+        return waiting
+
     def _needy_cells(self, F, R_L, rest):
         """Cells of the ranges to refine that hold their bracket open: undecided, or
         with an upper bound above their range's lower bound + ε."""
         o = F.c_owner
-        needy = rest[o] & ((F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
+        needy = rest[o] & ~F.c_deferred & ~F.c_active & (
+            (F.c_status != compare.TRUE) | (F.c_U > R_L[o] + self.eps))
         # a range whose samples are all tight but whose lower bound is still below
         # best − ε may hold better constant φ than the best certified one: cut it
         # (through its lead sample) so that its bound and its candidates improve
@@ -624,7 +683,7 @@ class TrajectorySolver:
             _, first_idx = np.unique(o[cells][cand], return_index=True)
             first[cand[first_idx]] = True
             act = first
-            deferred = needy[cells] & ~first
+            deferred = (needy[cells] | F.c_deferred[cells]) & ~first
             F.copy_cells(cells, left[ci], act, deferred)
             F.copy_cells(cells, right[ci], act, deferred)
             keep_r = np.concatenate([keep_r & ~split_phi, np.ones(2 * par.size, bool)])
