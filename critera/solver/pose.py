@@ -108,7 +108,10 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
         frontier.push(*multisect(lo[keep], hi[keep], k_cut), np.repeat(L[keep], k_cut),
                       np.repeat(b.cls[:n][keep], k_cut, axis=0))
         if on_iteration is not None:
-            on_iteration(it, len(frontier), bounder.evaluated, best, min(lb_settled, open_lb))
+            # a lower bound so far: over the boxes that left and those still live
+            live_lb = float(frontier.lb.min()) if len(frontier) else math.inf
+            on_iteration(it, len(frontier), bounder.evaluated, best,
+                         min(lb_settled, open_lb, live_lb))
         if len(frontier) > max_live:
             break
     left_open = len(frontier) > 0  # iteration or frontier limit: what is left is unproved

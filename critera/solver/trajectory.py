@@ -50,6 +50,7 @@ MIN_CELL_FRACTION = 2.0**-14  # cells are not split below this fraction of their
 MAX_POINTS_PER_STEP = 6  # live candidate points per step
 MAX_ITERATIONS = 400
 MAX_CELLS_PER_STEP = 40_000
+WIDEN_RADII = (3e-3, 1e-3, 3e-4)  # rad: half-widths tried for each step's certified φ-range
 
 
 @dataclass
@@ -307,6 +308,7 @@ class TrajectorySolver:
         best = np.full(nsteps, np.inf)
         best_lo = np.full(nsteps, np.nan)
         best_hi = np.full(nsteps, np.nan)
+        best_cells: list = [None] * nsteps
         lower = np.full(nsteps, np.inf)  # min L of ranges that left by bound or settled
         dropped = np.zeros(nsteps)
         violated = np.zeros((nsteps, k))
@@ -364,6 +366,9 @@ class TrajectorySolver:
                     best[s_w] = R_U[win]
                     best_lo[s_w] = F.r_lo[win]
                     best_hi[s_w] = F.r_hi[win]
+                    for r_, j in zip(win.tolist(), s_w.tolist()):  # its T-cells, for widening
+                        c_ = np.flatnonzero(owner == r_)
+                        best_cells[j] = (F.c_Tlo[c_].copy(), F.c_Thi[c_].copy())
             # -- discard infeasible ranges (one cell proved infeasible) -----------
             w = F.r_hi - F.r_lo
             real = ~F.r_point
@@ -417,6 +422,9 @@ class TrajectorySolver:
         if F.n_ranges:
             left[F.r_step[~F.r_point]] = True
         left |= stopped
+        lower_final = np.where(left, -np.inf, lower)
+        closed = np.isfinite(best) & np.isfinite(lower_final) & (best - lower_final <= eps)
+        self._widen(best, best_lo, best_hi, best_cells, lower_final, closed, t0)
         out = []
         for j in range(nsteps):
             lo_j = -math.inf if left[j] else float(lower[j])
@@ -433,6 +441,33 @@ class TrajectorySolver:
         return out
 
     _killed = None
+
+    def _widen(self, best, best_lo, best_hi, best_cells, lower, closed, t0):
+        """Widen each closed step's answer from a point to a certified φ-range: the
+        range ``[φ₀ − δ, φ₀ + δ]`` over the T-cells that certified φ₀, for the largest
+        δ of :data:`WIDEN_RADII` for which every cell is proved feasible and the
+        range's upper bound stays within half the bracket's slack (``UB' ≤ UB +
+        (LB + ε − UB)/2``, so ``UB' − LB ≤ ε`` still).  UB becomes UB'."""
+        todo = np.flatnonzero(closed & np.array([c is not None for c in best_cells], bool)
+                              & (best_lo == best_hi))
+        for delta in WIDEN_RADII:
+            if todo.size == 0:
+                return
+            owner = np.concatenate([np.full(best_cells[j][0].size, k) for k, j in enumerate(todo)])
+            Tlo = np.concatenate([best_cells[j][0] for j in todo])
+            Thi = np.concatenate([best_cells[j][1] for j in todo])
+            phi = best_lo[todo]
+            b = self.bounder(phi[owner] - delta, phi[owner] + delta, Tlo, Thi)
+            ok = np.ones(todo.size, bool)
+            np.logical_and.at(ok, owner, b.status == compare.TRUE)
+            U = _segment_max(b.U, owner, todo.size)
+            limit = best[todo] + 0.5 * (lower[todo] + self.eps - best[todo])
+            good = ok & (U <= limit)
+            j = todo[good]
+            best[j] = U[good]
+            best_lo[j] = phi[good] - delta
+            best_hi[j] = phi[good] + delta
+            todo = todo[~good]
 
     def _thin_time_bounds(self, F, act, b, boxes):
         """Bounds at the centre time of the cells that the box bound left undecided or
