@@ -423,7 +423,8 @@ class TrajectorySolver:
             left[F.r_step[~F.r_point]] = True
         left |= stopped
         lower_final = np.where(left, -np.inf, lower)
-        closed = np.isfinite(best) & np.isfinite(lower_final) & (best - lower_final <= eps)
+        with np.errstate(invalid="ignore"):
+            closed = np.isfinite(best) & np.isfinite(lower_final) & (best - lower_final <= eps)
         self._widen(best, best_lo, best_hi, best_cells, lower_final, closed, t0)
         out = []
         for j in range(nsteps):
