@@ -41,7 +41,7 @@ class _Display:
 
         columns = [SpinnerColumn(), TextColumn("[bold]{task.description}")]
         if trajectory:
-            columns += [BarColumn(), MofNCompleteColumn()]
+            columns += [BarColumn(bar_width=16), MofNCompleteColumn()]
         columns += [TextColumn("{task.fields[info]}"), TimeElapsedColumn()]
         if trajectory:
             columns += [TextColumn("eta"), TimeRemainingColumn()]
@@ -55,8 +55,8 @@ class _Display:
     def __call__(self, event) -> None:
         if isinstance(event, TrajectoryProgress):
             failed = f", [red]{event.steps_failed} failed[/]" if event.steps_failed else ""
-            info = (f"live {event.live_ranges} ranges / {event.live_cells} cells, "
-                    f"{event.boxes_evaluated} boxes{failed}")
+            live = event.live_ranges + event.live_cells
+            info = f"boxes {_k(live)} live, {_k(event.boxes_evaluated)} done{failed}"
             if self.progress is None:
                 self._start(trajectory=True)
                 self.task = self.progress.add_task("steps certified", total=event.steps_total, info=info)
@@ -69,6 +69,16 @@ class _Display:
                 self._start(trajectory=False)
                 self.task = self.progress.add_task("pose", total=None, info=info)
             self.progress.update(self.task, info=info)
+
+
+def _k(n: int) -> str:
+    """A count, short: 950, 12.3k, 4.56M."""
+    n = int(n)
+    if n < 10_000:
+        return str(n)
+    if n < 1_000_000:
+        return f"{n / 1000:.1f}k"
+    return f"{n / 1e6:.2f}M"
 
 
 @contextmanager
