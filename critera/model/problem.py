@@ -47,7 +47,10 @@ class PartialPose:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A tool path: ``exprs[name]`` for name in x y z psi theta, sympy in ``T``.
+    """A tool path: ``exprs[name]`` for name in x y z psi theta, sympy in ``T``;
+    or, for tabulated data (CL files), ``table`` (a
+    :class:`critera.model.toolpath.ToolPathTable`, linear in T between its
+    knots) and ``exprs`` empty.
 
     The path is followed for T in ``[T0, T1]``; the φ law is constant on steps
     of ``dt``, halved on failure down to ``dt_min``.
@@ -59,6 +62,7 @@ class Trajectory:
     T1: float = DEFAULT_T[1]
     dt: float = DEFAULT_DT
     dt_min: float = DEFAULT_DT_MIN
+    table: Any = None
 
     @property
     def n_steps(self) -> int:

@@ -70,6 +70,13 @@ class TrajectoryStep:
     boxes: int = 0
     dropped_width: float = 0.0
     value: float | None = None
+    # wider certified ranges around phi, for smoothing the law (None when not computed):
+    # every φ of ``optimal_range`` is feasible on the whole step with C ≤ lower_bound +
+    # accuracy (ε-optimal); every φ of ``feasible_range`` is feasible on the whole step
+    # with C ≤ ``feasible_upper``
+    optimal_range: tuple[float, float] | None = None
+    feasible_range: tuple[float, float] | None = None
+    feasible_upper: float | None = None
 
     def to_json(self) -> dict:
         return {
