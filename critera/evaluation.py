@@ -17,6 +17,7 @@ import sympy
 
 from critera.intervals.compile import compile_expression
 from critera.intervals.compile import CompileError
+from critera.intervals.piecewise import PiecewiseLinear
 from critera.kinematics import (
     POSE_NAMES,
     WRENCH_NAMES,
@@ -73,7 +74,13 @@ class ProblemFunctions:
         funcs = self.registry.function_table()
         self.criterion = compile_expression(problem.criterion.expr, funcs)
         if problem.trajectory is not None:
-            self.path = {k: compile_expression(problem.trajectory.exprs[k], funcs) for k in PATH_NAMES}
+            table = problem.trajectory.table
+            if table is not None:  # tabulated (CL data): linear in T between knots
+                self.path = {k: _TablePath(PiecewiseLinear(table.T, table.coord(k)))
+                             for k in PATH_NAMES}
+            else:
+                self.path = {k: compile_expression(problem.trajectory.exprs[k], funcs)
+                             for k in PATH_NAMES}
         else:
             self.path = None
         self.wrench = [compile_expression(problem.wrench.exprs[k], funcs) for k in WRENCH_NAMES]
@@ -98,6 +105,8 @@ class ProblemFunctions:
         tr = self.problem.trajectory
         if tr is None or not self._mean_value:
             return None, None
+        if tr.table is not None:
+            return self._table_time_derivatives(funcs)
         T = next((s for e in tr.exprs.values() for s in e.free_symbols if s.name == "T"),
                  sympy.Symbol("T", real=True))
         try:
@@ -166,6 +175,25 @@ class ProblemFunctions:
         )
 
     # -- boxes ----------------------------------------------------------------
+    def _table_time_derivatives(self, funcs):
+        """A tabulated path: its slopes, and the wrench's total derivative in T by the
+        chain rule ``∂W/∂T + Σ_q ∂W/∂q · q'`` (the path is piecewise linear, so every
+        function of it is absolutely continuous in T and the mean-value forms hold
+        with the derivative enclosed over the cell)."""
+        dpath = {k: _TableSlope(self.path[k].f) for k in PATH_NAMES}
+        names = ("T",) + PATH_NAMES
+        try:
+            dW = []
+            for k in WRENCH_NAMES:
+                e = sympy.sympify(self.problem.wrench.exprs[k])
+                syms = {s.name: s for s in e.free_symbols}
+                parts = [(n, compile_expression(sympy.diff(e, syms[n]), funcs))
+                         for n in names if n in syms]
+                dW.append(_ChainRule(parts))
+        except (CompileError, TypeError, ValueError):
+            return None, None
+        return dpath, dW
+
     def interval_context(self, phi, T) -> IntervalContext:
         """Interval kinematics over boxes φ × T (intervals of shape (n,)).
 
@@ -215,6 +243,13 @@ class ProblemFunctions:
             self._thin_times.attach(ictx, np.asarray(Tc.lo, float), cell_pose)
         return ictx
 
+    def _path_env(self, Tc, u):
+        """The partial pose over the distinct cells (for the chain rule of the wrench)."""
+        if self.problem.trajectory is None or self.problem.trajectory.table is None:
+            return {}
+        B = self.backend
+        return {k: _bcast(B, self.path[k].interval({"T": Tc}, B), u) for k in PATH_NAMES}
+
     def _time_data(self, Tc, cells) -> TimeData:
         """Derivatives in T over the distinct cells ``Tc`` and values at their centres
         (see TimeData); per-box entries are indexed by ``cells``."""
@@ -236,7 +271,8 @@ class ProblemFunctions:
         else:
             env = dict(centre, T=mid_iv)
             Wc = [_bcast(B, w.interval(env, B), u)[cells] for w in self.wrench]
-        dW = [_bcast(B, w.interval({"T": Tc}, B), u)[cells] for w in self.wrench_derivatives]
+        denv = dict(self._path_env(Tc, u), T=Tc, **{"d_" + k: v for k, v in dpose.items()})
+        dW = [_bcast(B, w.interval(denv, B), u)[cells] for w in self.wrench_derivatives]
         return TimeData(dpose, centre, T_rad[cells], Wc, dW)
 
     def criterion_interval(self, ictx: IntervalContext):
@@ -248,6 +284,54 @@ def _bcast(B, iv, n):
     lo = np.broadcast_to(np.asarray(iv.lo, float), (n,))
     hi = np.broadcast_to(np.asarray(iv.hi, float), (n,))
     return B.interval(lo.copy(), hi.copy())
+
+
+class _TablePath:
+    """A tabulated coordinate as a compiled-expression look-alike (``point`` /
+    ``interval`` of an environment holding ``T``)."""
+
+    def __init__(self, f: PiecewiseLinear):
+        self.f = f
+
+    def point(self, env):
+        return self.f.point(env["T"])
+
+    def interval(self, env, B):
+        T = env["T"]
+        lo, hi = self.f.enclose(np.asarray(T.lo, float), np.asarray(T.hi, float))
+        return getattr(B, "wrap", B.interval)(lo, hi)
+
+
+class _TableSlope(_TablePath):
+    """The derivative in T of a tabulated coordinate (the segments' slopes)."""
+
+    def point(self, env):
+        T = np.asarray(env["T"], float)
+        return self.f.slope_enclose(T, T)[0]
+
+    def interval(self, env, B):
+        T = env["T"]
+        lo, hi = self.f.slope_enclose(np.asarray(T.lo, float), np.asarray(T.hi, float))
+        return getattr(B, "wrap", B.interval)(lo, hi)
+
+
+class _ChainRule:
+    """``∂W/∂T + Σ_q ∂W/∂q · dq/dT`` from compiled partial derivatives; the environment
+    holds the pose, ``T`` and the path derivatives as ``d_x`` … ``d_theta``."""
+
+    def __init__(self, parts):
+        self.parts = parts
+
+    def interval(self, env, B):
+        total = None
+        for name, expr in self.parts:
+            term = expr.interval(env, B)
+            if name != "T":
+                term = term * env["d_" + name]
+            total = term if total is None else total + term
+        if total is None:
+            return B.interval(np.zeros(1), np.zeros(1))
+        return total
 
 
 class _ThinTimeCache:

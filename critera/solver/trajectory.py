@@ -50,7 +50,9 @@ MIN_CELL_FRACTION = 2.0**-14  # cells are not split below this fraction of their
 MAX_POINTS_PER_STEP = 6  # live candidate points per step
 MAX_ITERATIONS = 400
 MAX_CELLS_PER_STEP = 40_000
-WIDEN_RADII = (3e-3, 1e-3, 3e-4)  # rad: half-widths tried for each step's certified φ-range
+WIDEN_RADII = (3e-3, 1e-3, 3e-4)
+EXTENT_LEVELS = 7  # the wider ranges (for smoothing the law): half-widths 1e-3 … 0.064 rad
+EXTENT_CELLS = 4  # … bounded on at most this many T-cells (the candidate's, merged)  # rad: half-widths tried for each step's certified φ-range
 
 
 @dataclass
@@ -63,6 +65,9 @@ class _StepOutcome:
     boxes: int
     violated: np.ndarray  # φ-width ruled out as infeasible, per constraint
     dead_times: tuple = ()  # times of the step at which no φ keeps the legs within limits
+    optimal_range: tuple | None = None  # certified ε-optimal range (see TrajectoryStep)
+    feasible_range: tuple | None = None
+    feasible_upper: float | None = None
 
 
 class _Frontier:
@@ -147,6 +152,17 @@ class _Frontier:
                      "c_violated", "c_active", "c_deferred", "c_score", "c_sphi", "c_sT"):
             setattr(self, name, getattr(self, name)[cells_keep])
         self.c_owner = new_index[self.c_owner]
+
+
+def _coarse_cells(lo, hi, m):
+    """At most ``m`` cells covering the same T-range as the cells ``[lo, hi]`` (which
+    tile it): consecutive cells merged."""
+    order = np.argsort(lo)
+    lo, hi = lo[order], hi[order]
+    if lo.size <= m:
+        return lo, hi
+    groups = np.array_split(np.arange(lo.size), m)
+    return (np.array([lo[g[0]] for g in groups]), np.array([hi[g[-1]] for g in groups]))
 
 
 def _lead_cells(L, owner, n):
@@ -425,7 +441,9 @@ class TrajectorySolver:
         lower_final = np.where(left, -np.inf, lower)
         with np.errstate(invalid="ignore"):
             closed = np.isfinite(best) & np.isfinite(lower_final) & (best - lower_final <= eps)
+        phi0 = best_lo.copy()  # the certified candidate point of each step (before widening)
         self._widen(best, best_lo, best_hi, best_cells, lower_final, closed, t0)
+        extents = self._extents(phi0, best_cells, lower_final, closed, best_lo, best_hi, best)
         out = []
         for j in range(nsteps):
             lo_j = -math.inf if left[j] else float(lower[j])
@@ -436,9 +454,10 @@ class TrajectorySolver:
             else:
                 status = "ok"
             rng = None if not math.isfinite(best[j]) else (float(best_lo[j]), float(best_hi[j]))
+            ext = extents.get(j, (None, None, None))
             out.append(_StepOutcome(status, float(best[j]), rng, min(lo_j, float(best[j])),
                                     float(dropped[j]), int(boxes[j]), violated[j],
-                                    self.dead_times[j]))
+                                    self.dead_times[j], *ext))
         return out
 
     _killed = None
@@ -469,6 +488,57 @@ class TrajectorySolver:
             best_lo[j] = phi[good] - delta
             best_hi[j] = phi[good] + delta
             todo = todo[~good]
+
+    def _extents(self, phi0, best_cells, lower, closed, r_lo, r_hi, best) -> dict:
+        """Per closed step, the widest certified ranges around its candidate φ₀ found by
+        trying ``[φ₀ − δ, φ₀]`` and ``[φ₀, φ₀ + δ]`` for δ = 1e-3·2^k (k < EXTENT_LEVELS)
+        over the candidate's T-cells: the ε-optimal range (every cell proved feasible,
+        ``U ≤ LB + ε``) and the feasible range (every cell proved feasible; its largest
+        ``U`` is reported).  Each is extended only through consecutive valid levels and
+        contains the step's ``phi_range``.  Returns ``{step: (optimal, feasible, U)}``."""
+        todo = np.flatnonzero(closed & np.array([c is not None for c in best_cells], bool))
+        if todo.size == 0:
+            return {}
+        deltas = 1e-3 * 2.0 ** np.arange(EXTENT_LEVELS)
+        coarse = [_coarse_cells(*best_cells[j], EXTENT_CELLS) for j in todo]
+        ncell = np.array([c[0].size for c in coarse])
+        Tlo = np.concatenate([c[0] for c in coarse])
+        Thi = np.concatenate([c[1] for c in coarse])
+        owner = np.repeat(np.arange(todo.size), ncell)
+        L = deltas.size
+        # boxes: side × level × (step, cell)
+        lv = np.repeat(np.arange(L), owner.size)
+        ow = np.tile(owner, L)
+        tl, th = np.tile(Tlo, L), np.tile(Thi, L)
+        p0 = phi0[todo][ow]
+        d = deltas[lv]
+        res = {}
+        side_out = []
+        for lo_, hi_ in ((p0 - d, p0), (p0, p0 + d)):
+            b = self.bounder(lo_, hi_, tl, th)
+            key = lv * todo.size + ow
+            feas = np.ones(L * todo.size, bool)
+            np.logical_and.at(feas, key, b.status == compare.TRUE)
+            U = _segment_max(b.U, key, L * todo.size).reshape(L, todo.size)
+            feas = feas.reshape(L, todo.size)
+            opt = feas & (U <= (lower[todo] + self.eps)[None, :])
+            # consecutive valid levels from the smallest
+            n_feas = np.argmin(np.vstack([feas, np.zeros((1, todo.size), bool)]), axis=0)
+            n_opt = np.argmin(np.vstack([opt, np.zeros((1, todo.size), bool)]), axis=0)
+            side_out.append((n_opt, n_feas, U))
+        for m, j in enumerate(todo.tolist()):
+            ext = []
+            for pick in (0, 1):  # optimal, feasible
+                left = deltas[side_out[0][pick][m] - 1] if side_out[0][pick][m] else 0.0
+                right = deltas[side_out[1][pick][m] - 1] if side_out[1][pick][m] else 0.0
+                ext.append((min(phi0[j] - left, r_lo[j]), max(phi0[j] + right, r_hi[j])))
+            Uf = []
+            for side in (0, 1):
+                k = side_out[side][1][m]
+                Uf.append(side_out[side][2][k - 1, m] if k else -np.inf)
+            f_up = max(max(Uf), float(best[j]))  # the range's pieces: left, phi_range, right
+            res[j] = (ext[0], ext[1], f_up)
+        return res
 
     def _thin_time_bounds(self, F, act, b, boxes):
         """Bounds at the centre time of the cells that the box bound left undecided or
@@ -815,7 +885,8 @@ def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
                 lo, hi = o.best_range
                 phi = 0.5 * (lo + hi)
                 finished.append(TrajectoryStep(a, b, phi, (lo, hi), o.lower, o.best, "ok", None,
-                                               o.boxes, o.dropped))
+                                               o.boxes, o.dropped, None, o.optimal_range,
+                                               o.feasible_range, o.feasible_upper))
                 solver.steps_done += 1
                 continue
             half = 0.5 * (b - a)
