@@ -120,10 +120,11 @@ class PiecewiseLinear:
         nseg = self.t.size - 1
         first = np.clip(np.searchsorted(self.t, a, side="right") - 1, 0, nseg - 1)
         last = np.clip(np.searchsorted(self.t, b, side="left") - 1, 0, nseg - 1)
+        last = np.maximum(last, first)
         # a degenerate interval on a knot meets both neighbouring segments
         on_knot = (a == b) & np.isin(a, self.t)
+        last = np.where(on_knot, first, last)
         first = np.where(on_knot, np.clip(first - 1, 0, nseg - 1), first)
-        last = np.maximum(last, first)
         lo, hi = self._slopes.query(first, last)
         outside = (b <= self.t[0]) | (a >= self.t[-1])
         beyond = (a < self.t[0]) | (b > self.t[-1])
