@@ -69,6 +69,19 @@ def check_file(path) -> dict:
         helpers = {k: v for k, v in parsed.assignments.items() if k not in names}
         out["other assignments"] = _definitions(helpers)
         return out
+    if kind == "toolpath":
+        from critera.model.cldata import describe_table
+        from critera.model.loaders import load_toolpath_file
+
+        t = load_toolpath_file(path)
+        if t.table is None:  # a plugin's loader that gives formulas
+            out = {"kind": "trajectory file"}
+            out.update({k: str(v) for k, v in t.exprs.items()})
+            return out
+        info = getattr(t.table, "info", None) or {}
+        out = {"kind": f"tool path, {info.get('format', 'table')}"}
+        out.update(describe_table(t.table))
+        return out
     if kind == "robot":
         r = load_robot(path)
         out = {"kind": "robot file", "name": r.name}
@@ -96,6 +109,13 @@ def check_file(path) -> dict:
         tr = p.trajectory
         out["trajectory"] = (f"{_rel(tr.filename)}: T in [{tr.T0:g}, {tr.T1:g}], dt={tr.dt:g} "
                              f"({tr.n_steps} steps), dt_min={tr.dt_min:g}")
+        if tr.phi_rate_max is not None:
+            import math as _math
+
+            out["smooth law"] = f"phi_rate_max_deg = {_math.degrees(tr.phi_rate_max):g} (degrees per unit T)"
+        if tr.table is not None:
+            ignored = ", ".join(f"{k} ×{v}" for k, v in (tr.table.ignored or {}).items()) or "none"
+            out["tool path"] = f"{tr.table.n} points (table, linear in T between them); ignored: {ignored}"
     w = p.wrench
     if w.filename:
         out["wrench"] = _rel(w.filename)
@@ -142,14 +162,17 @@ def _rel(path) -> str:
 
 
 def solve(problem, accuracy: float | None = None, det_min: float | None = None,
-          seed: int | None = None, backend: str | None = None, progress=None):
+          seed: int | None = None, backend: str | None = None, progress=None,
+          phi_rate_max: float | None = None):
     """Solve a pose or a trajectory problem; return a :class:`critera.solver.result.Result`.
 
     ``progress``, if given, is called with each progress event the solver
     yields (see :mod:`critera.solver.events`).  Overrides replace the values of
-    the problem file.  A trajectory result carries its steps, the comparisons
-    of the ``[[compare]]`` laws (sampled along the path) and, in
-    ``Result.samples``, the sampling behind them (for plots).
+    the problem file (``phi_rate_max``, radians per unit T, replaces
+    ``[trajectory] phi_rate_max_deg``).  A trajectory result carries its steps,
+    the comparisons of the ``[[compare]]`` laws (sampled along the path), the
+    smooth φ law in ``Result.smooth`` (:func:`critera.solver.smooth.smooth_law`)
+    and, in ``Result.samples``, the sampling behind them (for plots).
     """
     import time
 
@@ -167,9 +190,14 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
         status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
                                                  progress=progress)
         comparisons, samples = compare_trajectory(funcs, steps)
+        from critera.solver.smooth import is_periodic, sample_law, smooth_law
+
+        rate = phi_rate_max if phi_rate_max is not None else problem.trajectory.phi_rate_max
+        smooth = smooth_law(steps, rate, accuracy=problem.accuracy, periodic=is_periodic(problem))
+        samples.smooth = sample_law(funcs, samples, smooth.phi, "smooth law")
         return Result(kind="trajectory", status=status, elapsed_s=time.perf_counter() - t0,
                       steps=steps, comparisons=comparisons, samples=samples, reason=reason,
-                      **common)
+                      smooth=smooth, **common)
 
     from critera.solver.compare import compare_pose
     from critera.solver.pose import solve_pose

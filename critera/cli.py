@@ -214,9 +214,19 @@ def _check_plot(path: str | None) -> None:
               help="Write the steps as CSV, one row per step (trajectory problems).")
 @click.option("--plot", "plot_out", type=click.Path(), default=None,
               help="Draw the criterion and φ along the path into OUT.png (trajectory problems).")
+@click.option("--actuators", "actuators_out", type=click.Path(), default=None,
+              help="Write the leg lengths at every step boundary to OUT.csv and their certified "
+                   "range over every step to OUT_ranges.csv (trajectory problems).")
+@click.option("--law", type=click.Choice(["optimal", "smooth"]), default=None,
+              help="The φ law of --csv, --actuators and --plot (trajectory problems; "
+                   "default: optimal).")
+@click.option("--phi-rate-max-deg", type=float, default=None,
+              help="Largest rate of the smooth φ law, degrees per unit T (overrides "
+                   "[trajectory] phi_rate_max_deg).")
 @click.option("--quiet", is_flag=True, help="No progress bar and no summary on the terminal.")
 @handle_errors
-def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot_out, quiet):
+def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot_out,
+          actuators_out, law, phi_rate_max_deg, quiet):
     """Solve a problem with certified bounds (exit 1 if infeasible or failed).
 
     On a terminal a progress bar shows the steps certified; the summary (and the
@@ -227,27 +237,44 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
     from critera.api import solve as api_solve
     from critera.report.progress import progress_callback
     from critera.report.summary import print_pose_result, print_trajectory_result
-    from critera.report.writers import write_csv, write_json
+    from critera.report.writers import actuator_ranges_path, write_actuators, write_csv, write_json
 
     _check_output("--json", json_out)
     _check_output("--csv", csv_out)
     _check_output("--plot", plot_out)
+    _check_output("--actuators", actuators_out)
+    if actuators_out is not None:
+        _check_output("--actuators", str(actuator_ranges_path(actuators_out)))
     _check_plot(plot_out)
     _check_backend(backend)
+    _finite("--phi-rate-max-deg", phi_rate_max_deg)
+    if phi_rate_max_deg is not None and phi_rate_max_deg < 0:
+        raise option_error("--phi-rate-max-deg",
+                           f"must be >= 0 (degrees per unit T), got {phi_rate_max_deg:g}")
     prob = load_problem(problem)
-    for option, path in (("--csv", csv_out), ("--plot", plot_out)):
-        if path is not None and prob.kind != "trajectory":
+    for option, value in (("--csv", csv_out), ("--plot", plot_out), ("--actuators", actuators_out),
+                          ("--law", law), ("--phi-rate-max-deg", phi_rate_max_deg)):
+        if value is not None and prob.kind != "trajectory":
             raise option_error(option, f"for trajectory problems only; {problem} is a pose problem")
+    law = law or "optimal"
     # validate every override (with the messages of the file's settings) before solving
     prob = prob.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed, dt=dt)
+    rate = None if phi_rate_max_deg is None else math.radians(phi_rate_max_deg)
     with progress_callback(_console(stderr=True), enabled=not quiet) as progress:
-        result = api_solve(prob, backend=backend, progress=progress)
+        result = api_solve(prob, backend=backend, progress=progress, phi_rate_max=rate)
     errors = []
-    outputs = [("--json", json_out, write_json, result.to_json()), ("--csv", csv_out, write_csv, result)]
+    outputs = [("--json", json_out, write_json, result.to_json()),
+               ("--csv", csv_out, functools.partial(write_csv, law=law), result)]
     if plot_out:
         from critera.report.plots import plot_trajectory
 
-        outputs.append(("--plot", plot_out, plot_trajectory, result))
+        outputs.append(("--plot", plot_out, functools.partial(plot_trajectory, law=law), result))
+    if actuators_out:
+        from critera.evaluation import ProblemFunctions
+
+        funcs = ProblemFunctions(prob, backend=backend)
+        outputs.append(("--actuators", actuators_out,
+                        functools.partial(write_actuators, funcs=funcs, law=law), result))
     for option, path, write, data in outputs:
         if path:
             try:
@@ -257,7 +284,7 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
     if not quiet:
         con = _console()
         if result.kind == "trajectory":
-            print_trajectory_result(con, result)
+            print_trajectory_result(con, result, law)
         else:
             print_pose_result(con, result)
     for exc in errors:

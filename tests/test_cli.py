@@ -9,6 +9,7 @@ position exists — ``<command line>: --option: message`` for bad options.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import subprocess
@@ -334,6 +335,8 @@ def test_eval_bad_det_min():
     (("--accuracy", "0"), "--accuracy"),
     (("--seed", "-1"), "--seed"),
     (("--backend", "nmpy"), "--backend"),
+    (("--phi-rate-max-deg", "-1"), "--phi-rate-max-deg"),
+    (("--phi-rate-max-deg", "inf"), "--phi-rate-max-deg"),
 ])
 def test_solve_bad_options(args, option):
     err = assert_bad_input(run("solve", PAPER / "pose.toml", *args))
@@ -359,13 +362,13 @@ def test_eval_where_the_tool_path_is_undefined(tmp_path):
 # -- solve: --csv, --plot and the trajectory reports ---------------------------------
 
 
-@pytest.mark.parametrize("option", ["--json", "--csv", "--plot"])
+@pytest.mark.parametrize("option", ["--json", "--csv", "--plot", "--actuators"])
 def test_solve_output_is_a_directory(tmp_path, option):
     err = assert_bad_input(run("solve", PAPER / "circle.toml", option, tmp_path))
     assert err.startswith(f"<command line>: {option}: '{tmp_path}' is a directory, not a file"), err
 
 
-@pytest.mark.parametrize("option", ["--csv", "--plot"])
+@pytest.mark.parametrize("option", ["--csv", "--plot", "--actuators"])
 def test_solve_output_below_a_file(tmp_path, option):
     f = tmp_path / "file"
     f.write_text("")
@@ -378,7 +381,8 @@ def test_solve_plot_needs_an_image_suffix(tmp_path):
     assert err.startswith("<command line>: --plot: ") and ".png" in err, err
 
 
-@pytest.mark.parametrize("option, name", [("--csv", "out.csv"), ("--plot", "out.png")])
+@pytest.mark.parametrize("option, name", [("--csv", "out.csv"), ("--plot", "out.png"),
+                                          ("--actuators", "legs.csv")])
 def test_solve_csv_and_plot_are_for_trajectories(tmp_path, option, name):
     err = assert_bad_input(run("solve", PAPER / "pose.toml", option, tmp_path / name))
     assert err.startswith(f"<command line>: {option}: for trajectory problems only; "), err
@@ -395,13 +399,20 @@ def fake_trajectory_solver(monkeypatch):
 
     from critera.solver.events import TrajectoryProgress
 
-    calls = {"failed": (), "progress": 0}
+    calls = {"failed": (), "progress": 0, "widen": False}
 
     def solve_trajectory(funcs, accuracy, seed=0, progress=None):
         if progress is not None:
             progress(TrajectoryProgress(3, 10, 0, 5, 20, 100, 1, 0.01))
             calls["progress"] += 1
         steps = scan_steps(funcs, failed=calls["failed"])
+        if calls["widen"]:  # wider certified ranges (as the solver gives), for the smooth law
+            from dataclasses import replace
+
+            steps = [replace(s, optimal_range=(s.phi - 0.03, s.phi + 0.03),
+                             feasible_range=(s.phi - 0.1, s.phi + 0.1),
+                             feasible_upper=s.upper_bound + 500.0) if s.status == "ok" else s
+                     for s in steps]
         status = "partial" if calls["failed"] else "ok"
         return status, steps, ("1 step failed" if calls["failed"] else None)
 
@@ -451,7 +462,7 @@ def test_solve_output_that_cannot_be_written_exits_2_after_the_others(tmp_path, 
                                                                      fake_trajectory_solver):
     import critera.report.writers as writers
 
-    def refuse(path, result):
+    def refuse(path, result, **kwargs):
         raise PermissionError(13, "Permission denied")
 
     monkeypatch.setattr(writers, "write_csv", refuse)
@@ -463,3 +474,86 @@ def test_solve_output_that_cannot_be_written_exits_2_after_the_others(tmp_path, 
     assert (tmp_path / "r.json").exists() and (tmp_path / "r.png").exists()
     assert not (tmp_path / "r.csv").exists()
     assert "Trajectory solve: ok" in res.output  # the summary is still shown
+
+
+# -- solve: the smooth law, --law, --phi-rate-max-deg, --actuators ------------------------
+
+
+def test_solve_law_smooth_changes_the_exported_phi(tmp_path, fake_trajectory_solver):
+    import csv
+    import json
+
+    fake_trajectory_solver["widen"] = True
+    res = cli("solve", PAPER / "circle.toml", "--csv", tmp_path / "opt.csv", "--json", tmp_path / "r.json")
+    assert res.exit_code == 0, res.output
+    assert "total variation of φ (optimal law)" in res.output
+    assert "total variation of φ (smooth law)" in res.output
+    assert "rate limit of the smooth law" in res.output
+    res = cli("solve", PAPER / "circle.toml", "--law", "smooth", "--csv", tmp_path / "smooth.csv",
+              "--plot", tmp_path / "p.png", "--quiet")
+    assert res.exit_code == 0, res.output
+    opt = list(csv.DictReader((tmp_path / "opt.csv").open()))
+    smooth = list(csv.DictReader((tmp_path / "smooth.csv").open()))
+    assert [r["phi_deg"] for r in opt] != [r["phi_deg"] for r in smooth]
+    assert [r["t0"] for r in opt] == [r["t0"] for r in smooth]
+    data = json.loads((tmp_path / "r.json").read_text())["smooth_law"]
+    assert data["total_variation_deg"] < data["optimal_total_variation_deg"]
+    assert data["rate_max_deg"] is None and data["rate_met"] is True
+    for row, step in zip(smooth, data["steps"]):
+        assert float(row["phi_deg"]) == pytest.approx(math.degrees(step["phi"]), rel=1e-15)
+        assert float(row["upper_bound"]) == step["bound"]
+        assert float(row["phi_lo_deg"]) <= float(row["phi_deg"]) <= float(row["phi_hi_deg"])
+    assert (tmp_path / "p.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_solve_phi_rate_max_deg(tmp_path, fake_trajectory_solver):
+    import json
+
+    fake_trajectory_solver["widen"] = True
+    res = cli("solve", PAPER / "circle.toml", "--phi-rate-max-deg", "0", "--json", tmp_path / "r.json")
+    assert res.exit_code == 0, res.output
+    assert "rate limit of the smooth law" in res.output and "0°/T" in res.output
+    data = json.loads((tmp_path / "r.json").read_text())["smooth_law"]
+    assert data["rate_max_deg"] == 0.0
+    steps = data["steps"]
+    met = set(data["rate_not_met_at"])
+    for a, b in zip(steps, steps[1:]):
+        if a["t1"] not in met:
+            assert b["phi"] == pytest.approx(a["phi"], abs=1e-12)
+    assert data["rate_met"] == (not met)
+
+
+def test_solve_writes_the_actuator_tables(tmp_path, fake_trajectory_solver):
+    import csv
+
+    fake_trajectory_solver["failed"] = (2,)
+    out = tmp_path / "legs.csv"
+    res = cli("solve", PAPER / "circle.toml", "--actuators", out, "--law", "smooth", "--quiet")
+    assert res.exit_code == 1, res.output  # a failed step
+    rows = list(csv.reader(out.open()))
+    assert rows[0][:8] == ["step", "T", "x", "y", "z", "psi_deg", "theta_deg", "phi_deg"]
+    assert rows[0][8:] == [f"rho{i}" for i in range(1, 7)] and len(rows) == 12
+    assert rows[3][7:] == [""] * 7  # the boundary that starts the failed step
+    ranges = list(csv.reader((tmp_path / "legs_ranges.csv").open()))
+    assert len(ranges) == 11 and ranges[3][4] == "failed"
+    assert all(float(ranges[1][5 + 2 * i]) <= float(rows[1][8 + i]) <= float(ranges[1][6 + 2 * i])
+               for i in range(6))
+
+
+def test_solve_actuators_ranges_path_is_checked(tmp_path):
+    (tmp_path / "legs_ranges.csv").mkdir()
+    err = assert_bad_input(run("solve", PAPER / "circle.toml", "--actuators", tmp_path / "legs.csv"))
+    assert err.startswith("<command line>: --actuators: ") and "legs_ranges.csv" in err, err
+    assert not (tmp_path / "legs.csv").exists()
+
+
+@pytest.mark.parametrize("args", [("--law", "smooth"), ("--phi-rate-max-deg", "10")])
+def test_solve_smooth_options_are_for_trajectories(args):
+    err = assert_bad_input(run("solve", PAPER / "pose.toml", *args))
+    assert err.startswith(f"<command line>: {args[0]}: for trajectory problems only; "), err
+
+
+def test_solve_law_must_be_known():
+    proc = run("solve", PAPER / "circle.toml", "--law", "smoth")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "smoth" in proc.stderr

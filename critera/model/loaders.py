@@ -45,12 +45,13 @@ from critera.model.tomlsource import TomlSource, read_text, read_toml
 ROOT_REQUIRED = ("robot", "criterion", "accuracy", "det_min")
 ROOT_OPTIONAL = ("seed", "width_min", "backend")
 ROOT_KEYS = ROOT_REQUIRED + ROOT_OPTIONAL
-TABLES = ("pose", "trajectory", "wrench", "compare")
+TABLES = ("pose", "trajectory", "wrench", "compare", "placement")
 POSE_REQUIRED = ("x", "y", "z")
 POSE_KEYS = POSE_REQUIRED + ("psi_deg", "theta_deg")
-TRAJECTORY_KEYS = ("file", "T", "dt", "dt_min")
+TRAJECTORY_KEYS = ("file", "T", "dt", "dt_min", "phi_rate_max_deg")
 WRENCH_KEYS = WRENCH_NAMES + ("file",)
 COMPARE_KEYS = ("phi_deg", "phi", "label")
+PLACEMENT_KEYS = ("x", "y", "z", "rotation_deg")
 
 # names a trajectory file assigns -> canonical pose names
 # canonical names of a parsed trajectory file -> pose names
@@ -200,18 +201,23 @@ def _strip_comments(text: str) -> str:
 
 
 def detect_kind(path: str | Path) -> str:
-    """``"criteria"``, ``"maple"``, ``"robot"`` or ``"problem"``, by extension then content.
+    """``"criteria"``, ``"maple"``, ``"toolpath"``, ``"robot"`` or ``"problem"``, by extension then content.
 
-    ``.crit`` is a criteria file, ``.mpl``/``.maple`` a MAPLE file, ``.toml``
+    ``.crit`` is a criteria file, ``.mpl``/``.maple`` a MAPLE file,
+    ``.apt``/``.cl``/``.cls``/``.cldata``/``.csv`` CL data (a tool path table), ``.toml``
     a robot file when it sets ``base``, ``platform``, ``leg_min`` or ``leg_max``
     and a problem file otherwise.  Other files: TOML-looking content is classified as above; text
     whose statements all end in ``:`` or ``;`` after ``name :=`` is MAPLE;
     anything else is a criteria file.
     """
+    from critera.model.cldata import CL_EXTENSIONS
+
     p = Path(path)
     ext = p.suffix.lower()
     if ext == ".crit":
         return "criteria"
+    if ext in CL_EXTENSIONS:
+        return "toolpath"
     if ext in (".mpl", ".maple"):
         return "maple"
     text = read_text(p)
@@ -239,13 +245,18 @@ def content_kind(path: str | Path) -> str | None:
     ``"MAPLE file"`` (``.mpl``/``.maple``: it assigns a wrench component, a pose
     coordinate, or neither); ``"robot file"``, ``"problem file"`` or ``"TOML file"``
     (``.toml``: it sets ``base``/``platform``/``leg_min``/``leg_max``,
-    ``robot``/``criterion``, or neither).  ``None`` for other extensions or an unreadable file.  Used to
+    ``robot``/``criterion``, or neither); ``"CL data file"`` (``.apt``, ``.cl``, ``.cls``,
+    ``.cldata``, ``.csv``).  ``None`` for other extensions or an unreadable file.  Used to
     report a file of the wrong kind where it is named, not deep inside it.
     """
+    from critera.model.cldata import CL_EXTENSIONS
+
     p = Path(path)
     ext = p.suffix.lower()
     if ext == ".crit":
         return "criteria file"
+    if ext in CL_EXTENSIONS:
+        return "CL data file"
     if ext not in (".mpl", ".maple", ".toml"):
         return None
     try:
@@ -350,6 +361,7 @@ def _setting(ctx: _Ctx, data: dict, key: str, default=None):
 #: with a hint on where such a file belongs.
 _WRONG_KINDS = {
     "robot file": {
+        "CL data file": "CL data (a tool path) goes in [trajectory] as file = \"...\"",
         "criteria file": "a criteria file is named by 'criterion'",
         "trajectory file": "a trajectory file goes in [trajectory] as file = \"...\"",
         "wrench file": "a wrench file goes in [wrench] as file = \"...\"",
@@ -357,6 +369,7 @@ _WRONG_KINDS = {
         "problem file": "a problem file is what `critera eval` and `critera solve` read, not a robot",
     },
     "criteria file": {
+        "CL data file": "CL data (a tool path) goes in [trajectory] as file = \"...\"",
         "robot file": "a robot file is named by 'robot'",
         "problem file": None,
         "TOML file": None,
@@ -372,6 +385,7 @@ _WRONG_KINDS = {
         "wrench file": "a wrench file goes in [wrench] as file = \"...\"",
     },
     "wrench file": {
+        "CL data file": "CL data (a tool path) goes in [trajectory] as file = \"...\"",
         "criteria file": "a criteria file is named by 'criterion'",
         "robot file": "a robot file is named by 'robot'",
         "problem file": None,
@@ -474,13 +488,35 @@ def _pose(ctx: _Ctx) -> PartialPose:
     vals = {k: _number(ctx, d, table, k) for k in POSE_REQUIRED}
     psi = _number(ctx, d, table, "psi_deg", 0.0)
     theta = _number(ctx, d, table, "theta_deg", 0.0)
-    return PartialPose(
+    pose = PartialPose(
         vals["x"],
         vals["y"],
         vals["z"],
         float(degrees_to_radians(psi)),
         float(degrees_to_radians(theta)),
     )
+    placement = _placement(ctx)
+    return placement.apply_pose(pose) if placement is not None else pose
+
+
+def load_toolpath_file(path: str | Path) -> Trajectory:
+    """A trajectory file read by the loader registered for its extension (CL data: ``.apt``, ``.csv``, …).
+
+    Without a matching loader, a MAPLE trajectory file.
+    """
+    return _load_with_plugins("trajectory", Path(path), load_trajectory_file)
+
+
+def _placement(ctx: _Ctx):
+    """The ``[placement]`` table as a :class:`~critera.model.placement.Placement`, or None."""
+    from critera.model.placement import Placement
+
+    if "placement" not in ctx.data:
+        return None
+    table = ("placement",)
+    d = ctx.data["placement"]
+    _check_keys(ctx, d, table, PLACEMENT_KEYS)
+    return Placement(**{k: _number(ctx, d, table, k, 0.0) for k in PLACEMENT_KEYS})
 
 
 def _trajectory(ctx: _Ctx) -> Trajectory:
@@ -515,7 +551,34 @@ def _trajectory(ctx: _Ctx) -> Trajectory:
     if not isinstance(traj, Trajectory):
         raise ctx.err(f"the trajectory loader returned {type(traj).__name__}, not a Trajectory",
                       ctx.at_value(*table, "file"))
-    return dataclasses.replace(traj, T0=T0, T1=T1, dt=dt, dt_min=dt_min)
+    if traj.table is not None:  # tabulated (CL data): T within the knots, by default all of them
+        lo, hi = float(traj.table.T[0]), float(traj.table.T[-1])
+        if "T" not in d:
+            T0, T1 = lo, hi
+        else:
+            for i, v in enumerate((T0, T1)):
+                if not lo <= v <= hi:
+                    raise ctx.err(
+                        f"'T' = [{format_number(T0)}, {format_number(T1)}] is outside the tool path: "
+                        f"its knots span [{format_number(lo)}, {format_number(hi)}] ('{d['file']}')",
+                        ctx.at_value(*table, "T", index=(i,)),
+                    )
+    traj = dataclasses.replace(traj, T0=T0, T1=T1, dt=dt, dt_min=dt_min,
+                               phi_rate_max=_rate_setting(ctx, d))
+    placement = _placement(ctx)
+    return placement.apply_trajectory(traj) if placement is not None else traj
+
+
+def _rate_setting(ctx: _Ctx, d: dict) -> float | None:
+    """``phi_rate_max_deg`` (degrees per unit T, >= 0) in radians per unit T, or None."""
+    if "phi_rate_max_deg" not in d:
+        return None
+    key = "phi_rate_max_deg"
+    value = check_number(d[key], f"'{key}'", ctx.src, ctx.filename, ("trajectory", key))
+    if value < 0:
+        raise ctx.err(f"'{key}' (the largest rate of the smooth φ law, degrees per unit T) "
+                      f"must be >= 0, got {format_number(value)}", ctx.at_value("trajectory", key))
+    return float(degrees_to_radians(value))
 
 
 def _tsetting(ctx: _Ctx, d: dict, key: str, default: float) -> float:
@@ -695,7 +758,16 @@ def load_problem(path: str | Path) -> Problem:
     reported as such (not as the TOML syntax errors or unknown keys it would
     otherwise produce).
     """
+    from critera.model.cldata import CL_EXTENSIONS
+
     path = Path(path)
+    if path.suffix.lower() in CL_EXTENSIONS:
+        read_text(path, "problem file")
+        raise InputError(
+            "this is a CL data file (a tool path), not a problem file: give a problem TOML file "
+            "(docs/formats.md) that names it with [trajectory] file = \"...\"",
+            str(path),
+        )
     if path.suffix.lower() in (".crit", ".mpl", ".maple"):
         text = read_text(path, "problem file")
         found = content_kind(path) or "criteria file"

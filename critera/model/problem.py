@@ -53,7 +53,9 @@ class Trajectory:
     knots) and ``exprs`` empty.
 
     The path is followed for T in ``[T0, T1]``; the φ law is constant on steps
-    of ``dt``, halved on failure down to ``dt_min``.
+    of ``dt``, halved on failure down to ``dt_min``.  ``phi_rate_max`` (radians
+    per unit T, None: no limit) bounds the rate of the smooth law
+    (:mod:`critera.solver.smooth`).
     """
 
     exprs: dict[str, sympy.Expr]
@@ -63,6 +65,7 @@ class Trajectory:
     dt: float = DEFAULT_DT
     dt_min: float = DEFAULT_DT_MIN
     table: Any = None
+    phi_rate_max: float | None = None
 
     @property
     def n_steps(self) -> int:

@@ -22,7 +22,9 @@ class ToolPathTable:
     at each knot (``x y z psi theta``, arrays (n,)); between knots every
     coordinate is linear in T.  ``ignored`` counts the records of the source
     file that were read but not used (by record name); ``source`` names it;
-    ``lines`` gives, per knot, the line of the source file it came from."""
+    ``lines`` gives, per knot, the line of the source file it came from;
+    ``info`` describes the source for reports (``format``, ``units``, and ``T``:
+    how the knots were chosen)."""
 
     T: np.ndarray
     x: np.ndarray
@@ -33,6 +35,7 @@ class ToolPathTable:
     source: str = ""
     ignored: dict = field(default_factory=dict)
     lines: np.ndarray | None = None
+    info: dict = field(default_factory=dict)
 
     def coord(self, name: str) -> np.ndarray:
         return getattr(self, name)

@@ -86,9 +86,32 @@ def _shown_steps(steps):
     return out
 
 
-def print_trajectory_result(con, result) -> None:
+def _smooth_rows(summ, result, law: str) -> None:
+    """The smooth law's lines of the summary: both total variations, the rate limit."""
+    sm = result.smooth
+    if sm is None:
+        return
+    summ.add_row("total variation of φ (optimal law)", f"{math.degrees(sm.optimal_total_variation):.4f}°")
+    summ.add_row("total variation of φ (smooth law)", f"{math.degrees(sm.total_variation):.4f}°")
+    if sm.rate_max is None:
+        summ.add_row("rate limit of the smooth law", "none")
+    else:
+        n = len(sm.rate_not_met)
+        where = "met" if sm.rate_met else f"[red]not met[/] at {n} boundar{'y' if n == 1 else 'ies'}"
+        summ.add_row("rate limit of the smooth law", f"{math.degrees(sm.rate_max):.6g}°/T: {where}")
+    if sm.max_rate is not None:
+        summ.add_row("largest rate (smooth law)", f"{math.degrees(sm.max_rate):.6g}°/T")
+    if sm.n_feasible:
+        worst = max(s.bound for s in sm.steps if s.range == "feasible")
+        summ.add_row("smooth law: steps outside the ε-optimal ranges",
+                     f"[yellow]{sm.n_feasible}[/] (largest bound there {_f(worst, 7)})")
+    summ.add_row("law exported (--law)", law)
+
+
+def print_trajectory_result(con, result, law: str = "optimal") -> None:
     """The steps (long lists cut; failed steps always listed, in red, and their reasons
-    under the table), a summary and the comparison table."""
+    under the table), a summary (with the smooth law's total variation and rate) and
+    the comparison table.  ``law``: the law exported (``--law``)."""
     steps = result.steps or []
     colour = {"ok": "green", "partial": "yellow", "infeasible": "red"}.get(result.status, "red")
 
@@ -135,6 +158,7 @@ def print_trajectory_result(con, result) -> None:
     dropped = sum(s.dropped_width for s in steps)
     if dropped:
         summ.add_row("width dropped as undecided", f"{dropped:.3g} rad")
+    _smooth_rows(summ, result, law)
     summ.add_row("time", f"{result.elapsed_s:.2f} s")
     if result.reason:
         summ.add_row("reason", Text(result.reason))

@@ -46,26 +46,83 @@ def _cell(x, degrees: bool = False) -> str:
     return repr(math.degrees(x) if degrees else x)
 
 
-def csv_text(result) -> str:
+def csv_text(result, law: str = "optimal") -> str:
     """The CSV of a trajectory result: a header, then one row per step in order.
 
     Failed steps have empty φ and bound cells and their reason in the last column.
+    ``law="smooth"``: the φ of the smooth law (``result.smooth``), the certified range
+    it lies in (``phi_lo_deg``, ``phi_hi_deg``: the optimal or the feasible range) and
+    the bound that holds for it (``upper_bound``); ``lower_bound`` is the step's.
     """
     if result.steps is None:
         raise ValueError("CSV output is for trajectory results (one row per step)")
+    if law not in ("optimal", "smooth"):
+        raise ValueError(f"unknown law {law!r} (optimal or smooth)")
+    if law == "smooth" and result.smooth is None:
+        raise ValueError("this result has no smooth law")
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
-    for s in result.steps:
+    for k, s in enumerate(result.steps):
         ok = s.status == "ok"
         lo, hi = s.phi_range if ok and s.phi_range is not None else (None, None)
         cells = [s.phi, lo, hi, s.lower_bound, s.upper_bound] if ok else [None] * 5
+        if ok and law == "smooth":
+            m = result.smooth.steps[k]
+            cells = [m.phi, m.lo, m.hi, s.lower_bound, m.bound]
         w.writerow([_cell(s.t0), _cell(s.t1), _cell(cells[0], True), _cell(cells[1], True),
                     _cell(cells[2], True), _cell(cells[3]), _cell(cells[4]), s.status,
                     s.reason or ""])
     return buf.getvalue()
 
 
-def write_csv(path, result) -> None:
-    """Write :func:`csv_text` of ``result`` to ``path`` atomically."""
-    write_atomic(path, csv_text(result))
+def write_csv(path, result, law: str = "optimal") -> None:
+    """Write :func:`csv_text` of ``result`` (its law ``law``) to ``path`` atomically."""
+    write_atomic(path, csv_text(result, law))
+
+
+#: ``--actuators OUT.csv``: one row per step boundary (angles in degrees)
+ACTUATOR_COLUMNS = ("step", "T", "x", "y", "z", "psi_deg", "theta_deg", "phi_deg",
+                    "rho1", "rho2", "rho3", "rho4", "rho5", "rho6")
+#: ``OUT_ranges.csv``, next to it: one row per step, the certified leg-length brackets
+ACTUATOR_RANGE_COLUMNS = ("step", "t0", "t1", "phi_deg", "status") + tuple(
+    f"rho{i}_{m}" for i in range(1, 7) for m in ("min", "max"))
+
+
+def actuator_ranges_path(path) -> Path:
+    """Where ``--actuators OUT.csv`` writes its per-step brackets: ``OUT_ranges.csv``."""
+    path = Path(path)
+    return path.with_name(f"{path.stem}_ranges{path.suffix}")
+
+
+def actuator_texts(table) -> tuple[str, str]:
+    """The two CSV texts of an :class:`critera.solver.actuators.ActuatorTable`: the
+    boundaries and the per-step brackets (empty cells where there is no φ)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(ACTUATOR_COLUMNS)
+    p = table.pose
+    for j in range(table.T.size):
+        w.writerow([str(int(table.step[j])), _cell(table.T[j]), _cell(p["x"][j]), _cell(p["y"][j]),
+                    _cell(p["z"][j]), _cell(p["psi"][j], True), _cell(p["theta"][j], True),
+                    _cell(table.phi[j], True), *(_cell(v) for v in table.rho[j])])
+    boundaries = buf.getvalue()
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(ACTUATOR_RANGE_COLUMNS)
+    for k in range(table.t0.size):
+        ok = bool(table.ok[k])
+        pairs = [c for i in range(6) for c in (table.rho_min[k, i], table.rho_max[k, i])]
+        w.writerow([str(k), _cell(table.t0[k]), _cell(table.t1[k]), _cell(table.step_phi[k], True),
+                    "ok" if ok else "failed", *(_cell(v) if ok else "" for v in pairs)])
+    return boundaries, buf.getvalue()
+
+
+def write_actuators(path, result, funcs, law: str = "optimal") -> None:
+    """``--actuators``: the boundary table to ``path`` and the certified per-step
+    brackets to :func:`actuator_ranges_path` (each written atomically)."""
+    from critera.solver.actuators import actuator_table
+
+    boundaries, ranges = actuator_texts(actuator_table(funcs, result, law))
+    write_atomic(path, boundaries)
+    write_atomic(actuator_ranges_path(path), ranges)

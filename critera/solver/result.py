@@ -141,6 +141,8 @@ class TrajectorySamples:
     crit_opt: np.ndarray
     feasible_opt: np.ndarray
     laws: list[LawSamples] = field(default_factory=list)
+    #: the smooth law at the same samples (None when not computed)
+    smooth: LawSamples | None = None
 
 
 @dataclass
@@ -159,6 +161,8 @@ class Result:
     det_min: float | None = None
     seed: int | None = None
     backend: str = "numpy"
+    #: the smooth φ law of a trajectory (:class:`critera.solver.smooth.SmoothLaw`), None for a pose
+    smooth: object | None = None
     #: the sampling behind the comparisons of a trajectory (for plots; not in the JSON)
     samples: TrajectorySamples | None = field(default=None, repr=False, compare=False)
 
@@ -179,6 +183,7 @@ class Result:
             "pose": None if self.pose is None else self.pose.to_json(),
             "steps": None if self.steps is None else [s.to_json() for s in self.steps],
             "comparisons": [c.to_json() for c in self.comparisons],
+            "smooth_law": None if self.smooth is None else self.smooth.to_json(),
             "reason": self.reason,
             "det_min": self.det_min,
             "seed": self.seed,

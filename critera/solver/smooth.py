@@ -1,0 +1,503 @@
+"""The smooth φ law: one φ per step, inside the certified ranges, of least total variation.
+
+The trajectory solver certifies, on each step ``k``, three nested φ-intervals
+(:class:`critera.solver.result.TrajectoryStep`): ``phi_range`` (criterion ≤
+``upper_bound``), ``optimal_range`` (criterion ≤ ``lower_bound + accuracy``: ε-optimal)
+and ``feasible_range`` (feasible on the whole step, criterion ≤ ``feasible_upper``).
+The optimal law takes the solver's φ of each step and may jitter from step to step
+inside ranges that overlap.  :func:`smooth_law` picks instead, in every ε-optimal
+range, the values that minimise the total variation
+
+    TV = Σ_k |φ_{k+1} − φ_k|        (over consecutive certified steps)
+
+optionally under a rate limit, using the feasible ranges only where the limit forces
+it.  A failed step breaks the law into independent segments (no term across it).
+
+**Rate limit.**  The law is piecewise constant, so it "moves" only at step
+boundaries.  The jump between step ``k`` (duration ``d_k``) and step ``k + 1`` is
+bounded by
+
+    |φ_{k+1} − φ_k| ≤ δ_k = rate_max · (d_k + d_{k+1}) / 2,
+
+the distance between the two step centres times the rate: the polyline through the
+step centres, which a controller interpolating the setpoints follows, has slope
+≤ ``rate_max`` (radians per unit T).
+
+**Exact minimum of the total variation (taut string).**  Let ``J_k = [a_k, b_k]`` be
+the interval allowed at step ``k`` and ``f_k(x)`` the least TV of
+``φ_0 … φ_k`` with ``φ_k = x`` under the jump bounds.  Claim: on its domain ``R_k``
+(the values reachable at step ``k``, an interval) ``f_k(x) = c_k + dist(x, I_k)`` for
+a number ``c_k`` and an interval ``I_k ⊆ R_k``.  True for ``k = 0``
+(``R_0 = I_0 = J_0``, ``c_0 = 0``).  Step: for ``y`` with ``|y − x| ≤ δ_k`` for some
+``x ∈ R_k`` (that is ``y ∈ R_k ⊕ [−δ_k, δ_k]``),
+``min_x c_k + dist(x, I_k) + |y − x| = c_k + dist(y, I_k)`` — ``≥`` by the triangle
+inequality, and ``=`` at ``x = clip(y, R_k)`` (``y`` itself, or the end of ``R_k``
+between ``I_k`` and ``y``, within ``δ_k`` of ``y``).  So on
+``R_{k+1} = (R_k ⊕ [−δ_k, δ_k]) ∩ J_{k+1}``, ``f_{k+1}(y) = c_k + dist(y, I_k)``: if
+``I_k`` meets ``R_{k+1}`` this is ``c_k + dist(y, I_k ∩ R_{k+1})`` (for intervals the
+projection of a point of ``R_{k+1}`` on ``I_k`` stays in ``R_{k+1}``), else it is
+``c_k + gap + dist(y, {e})`` with ``e`` the end of ``R_{k+1}`` nearest to ``I_k`` and
+``gap`` their distance.  Hence the forward pass: *keep the running intersection
+``I``; when the next range misses it, pay the gap and move to the nearest end*; the
+minimum is ``c_{K−1}``, reached for any ``φ_{K−1} ∈ I_{K−1}``.  The backward pass
+picks ``φ_k`` in the set of minimisers of ``dist(x, I_k) + |φ_{k+1} − x|`` over
+``x ∈ R_k``, ``|φ_{k+1} − x| ≤ δ_k`` (an interval ``W_k``), so that
+``f_k(φ_k) + |φ_{k+1} − φ_k| = f_{k+1}(φ_{k+1})`` at every step and the sum telescopes
+to ``c_{K−1}``: the law is exact, in O(K).  Without a rate limit (``δ = ∞``,
+``R_k = J_k``) it is the classic lazy rule.  Among the minimisers, each ``φ_k`` is the
+point of ``W_k`` nearest the solver's φ of the step (which keeps it in ``phi_range``,
+with the tightest bound, whenever possible, and spreads the moves over several
+boundaries).
+
+**Rate limit and the feasible ranges.**  With ``rate_max`` the ε-optimal ranges may
+admit no law at all.  Then, on each run of certified steps:
+
+1. A forward pass over the *feasible* ranges (``R_{k+1} = (R_k ⊕ δ_k) ∩ F_{k+1}``,
+   restarted at ``F_{k+1}`` when empty) finds the boundaries where no law inside the
+   feasible ranges meets the rate; there the limit is dropped (reported in
+   ``SmoothLaw.rate_not_met``; the jump still counts in the TV).  Their number is
+   the least possible: feasibility of a run of steps is inherited by its sub-runs,
+   so breaking as late as possible is optimal (the usual exchange argument).
+2. The taut string above with ``J_k = O_k`` (the ε-optimal ranges).  If it goes
+   through, the law is exact and every step stays ε-optimal.
+3. Otherwise the law minimises, exactly, ``W · Σ_k dist(φ_k, O_k) + TV`` over
+   ``φ_k ∈ F_k`` under the jump bounds (:data:`EXCURSION_WEIGHT` ``W`` = 1000: one
+   radian outside the ε-optimal ranges weighs as much as 1000 radians of motion, so
+   in practice the least total angle outside them first, then the least TV).  The
+   cost-to-come is convex and piecewise linear; it is propagated exactly (pieces of
+   slopes in increasing order: the inf-convolution with the bounded ``|·|`` inserts
+   two pieces of slope ∓1, the restriction clips, the penalty adds ∓W outside
+   ``O_k``; equal slopes are fused), and the backward pass clips ``φ_{k+1}`` to the
+   set where the slope of ``f_k`` crosses [−1, 1] and to the jump bound.  Cost:
+   O(K · P), P the number of pieces (about 4 × the number of jump bounds that fit
+   in a feasible range; 0.4 s for 10,000 steps with P ≈ 130).  P is capped at
+   :data:`MAX_PIECES` by fusing the outermost pieces, which keeps the law certified
+   and the rate met but makes the optimum approximate (``SmoothLaw.exact`` False).
+
+What this does not do: the criterion cost of leaving an ε-optimal range is counted
+by the *angle* outside it, not by the bound reached there (``feasible_upper``), and
+not by the number of such steps.  When the solver's own law meets the rate, no step
+leaves its ε-optimal range and the total variation is ≤ the optimal law's (always so
+without a rate limit).  Each step reports where its φ ended up: ``"optimal"`` (in
+the ε-optimal range; bound ``upper_bound`` inside ``phi_range``, ``lower_bound +
+accuracy`` elsewhere) or ``"feasible"`` (bound ``feasible_upper``).
+
+**Angles.**  For a problem 2π-periodic in φ (neither the criterion nor the load
+uses φ itself) the law runs on the unwrapped angle: the ranges of each step are
+shifted by the multiple of 2π that ``numpy.unwrap`` gives the solver's φ, so that a
+law crossing ±π is not charged 2π.  The values reported are always in the
+coordinates of the step's certified ranges (inside them, exactly), and differences
+— total variation, rates — are then taken modulo 2π (in (−π, π]).
+
+Missing ranges: ``optimal_range`` None means ``phi_range``; ``feasible_range`` None
+means ``optimal_range``, with ``feasible_upper`` None meaning ``upper_bound``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: a boundary meets the rate when |Δφ| ≤ δ·(1 + RATE_RTOL) + RATE_ATOL (the rounding of
+#: the passes and of the unwrapping; 1e-12 rad is far below any machine's resolution)
+RATE_RTOL = 1e-9
+RATE_ATOL = 1e-12
+
+TWO_PI = 2.0 * math.pi
+_INF = math.inf
+
+
+@dataclass
+class SmoothStep:
+    """One step of the smooth law.  ``phi`` lies in ``[lo, hi]``, the certified range
+    (``range``: ``"optimal"`` or ``"feasible"``) on which ``C ≤ bound`` holds for the
+    whole step; all None on a failed step."""
+
+    t0: float
+    t1: float
+    phi: float | None
+    range: str | None
+    bound: float | None
+    lo: float | None = None
+    hi: float | None = None
+
+    def to_json(self) -> dict:
+        def num(x):
+            return None if x is None or not math.isfinite(x) else float(x)
+
+        return {"t0": float(self.t0), "t1": float(self.t1), "phi": num(self.phi),
+                "range": self.range, "bound": num(self.bound)}
+
+
+@dataclass
+class SmoothLaw:
+    """The smooth law of a trajectory (see the module docstring).
+
+    ``rate_max`` (rad per unit T) is None without a limit.  ``total_variation`` and
+    ``optimal_total_variation`` (rad) are the TV of this law and of the solver's law,
+    over consecutive certified steps.  ``max_rate`` is the largest
+    ``|Δφ| / ((d_k + d_{k+1})/2)`` of this law (None without any boundary);
+    ``rate_not_met`` the indices ``k`` of the boundaries (between steps ``k`` and
+    ``k + 1``) where even the feasible ranges cannot meet the limit.
+    ``periodic``: differences were taken modulo 2π.  ``exact``: the law minimises
+    its objective exactly (False only when the fallback fused pieces, see
+    :data:`MAX_PIECES`; the law is then still certified and meets the rate where
+    reported).  Rates are checked to within ``RATE_RTOL`` (relative) and
+    ``RATE_ATOL`` rad.
+    """
+
+    steps: list[SmoothStep]
+    rate_max: float | None
+    total_variation: float
+    optimal_total_variation: float
+    max_rate: float | None
+    rate_not_met: list[int] = field(default_factory=list)
+    periodic: bool = False
+    exact: bool = True
+
+    @property
+    def rate_met(self) -> bool:
+        return not self.rate_not_met
+
+    @property
+    def phi(self) -> np.ndarray:
+        """φ of every step (nan on failed steps)."""
+        return np.array([np.nan if s.phi is None else s.phi for s in self.steps], float)
+
+    @property
+    def n_feasible(self) -> int:
+        """Number of steps whose φ is outside the ε-optimal range (in the feasible range)."""
+        return sum(s.range == "feasible" for s in self.steps)
+
+    def to_json(self) -> dict:
+        def deg(x):
+            return None if x is None or not math.isfinite(x) else math.degrees(x)
+
+        return {
+            "rate_max_deg": deg(self.rate_max),
+            "total_variation_deg": math.degrees(self.total_variation),
+            "optimal_total_variation_deg": math.degrees(self.optimal_total_variation),
+            "max_rate_deg": deg(self.max_rate),
+            "rate_met": self.rate_met,
+            "rate_not_met_at": [float(self.steps[k].t1) for k in self.rate_not_met],
+            "feasible_steps": self.n_feasible,
+            "periodic": self.periodic,
+            "exact": self.exact,
+            "steps": [s.to_json() for s in self.steps],
+        }
+
+
+# -- ranges of the steps -------------------------------------------------------------
+
+
+def _ranges(steps, accuracy):
+    """Arrays over the steps: ok, φ, phi_range, optimal and feasible ranges and bounds."""
+    K = len(steps)
+    ok = np.zeros(K, bool)
+    a = {name: np.full(K, np.nan) for name in
+         ("phi", "p_lo", "p_hi", "o_lo", "o_hi", "f_lo", "f_hi", "ub", "ob", "fb")}
+    for k, s in enumerate(steps):
+        if s.status != "ok" or s.phi is None or s.phi_range is None:
+            continue
+        ok[k] = True
+        p = (float(s.phi_range[0]), float(s.phi_range[1]))
+        o = p if s.optimal_range is None else (float(s.optimal_range[0]), float(s.optimal_range[1]))
+        f = o if s.feasible_range is None else (float(s.feasible_range[0]), float(s.feasible_range[1]))
+        if s.optimal_range is not None and o != p and accuracy is None:
+            raise ValueError("smooth_law needs the accuracy to bound the criterion on optimal_range")
+        # the ranges all contain φ: their hull is covered by them (bounds by membership)
+        o = (min(o[0], p[0]), max(o[1], p[1]))
+        f = (min(f[0], o[0]), max(f[1], o[1]))
+        ub = float(s.upper_bound)
+        a["phi"][k] = min(max(float(s.phi), p[0]), p[1])
+        a["p_lo"][k], a["p_hi"][k] = p
+        a["o_lo"][k], a["o_hi"][k] = o
+        a["f_lo"][k], a["f_hi"][k] = f
+        a["ub"][k] = ub
+        a["ob"][k] = ub if accuracy is None else float(s.lower_bound) + float(accuracy)
+        a["fb"][k] = ub if s.feasible_upper is None else float(s.feasible_upper)
+    return ok, a
+
+
+def _segments(ok: np.ndarray) -> list[tuple[int, int]]:
+    """``(start, stop)`` of the runs of consecutive ok steps."""
+    edges = np.diff(np.concatenate([[0], ok.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist()))
+
+
+def _diff(x: np.ndarray, periodic: bool) -> np.ndarray:
+    """Consecutive differences (modulo 2π into (−π, π] when periodic)."""
+    d = np.diff(x)
+    if periodic:
+        d = d - TWO_PI * np.ceil((d - math.pi) / TWO_PI)
+    return d
+
+
+# -- the passes ------------------------------------------------------------------------
+
+
+def _rate_breaks(f_lo, f_hi, delta):
+    """The boundaries where no law inside the feasible ranges meets the rate (forward
+    reachable sets, restarted after each such boundary)."""
+    breaks = []
+    r_lo, r_hi = f_lo[0], f_hi[0]
+    for k, d in enumerate(delta):
+        lo, hi = max(r_lo - d, f_lo[k + 1]), min(r_hi + d, f_hi[k + 1])
+        if lo > hi:
+            breaks.append(k)
+            lo, hi = f_lo[k + 1], f_hi[k + 1]
+        r_lo, r_hi = lo, hi
+    return breaks
+
+
+def _taut_string(j_lo, j_hi, delta, target):
+    """The law of least total variation through the intervals ``J_k`` under the jump
+    bounds ``delta`` (the forward pass and the backward choice of the module
+    docstring); None when some ``R_k`` is empty (no law inside the ``J_k``).  Scalar
+    loops over plain floats: about a microsecond per step."""
+    n = len(j_lo)
+    R = [None] * n
+    I = [None] * n
+    R[0] = I[0] = (j_lo[0], j_hi[0])
+    for k in range(n - 1):
+        d = delta[k]
+        r_lo, r_hi = max(R[k][0] - d, j_lo[k + 1]), min(R[k][1] + d, j_hi[k + 1])
+        if r_lo > r_hi:
+            return None
+        R[k + 1] = (r_lo, r_hi)
+        i_lo, i_hi = I[k]
+        lo, hi = max(i_lo, r_lo), min(i_hi, r_hi)
+        if lo <= hi:
+            I[k + 1] = (lo, hi)
+        elif r_lo > i_hi:
+            I[k + 1] = (r_lo, r_lo)
+        else:
+            I[k + 1] = (r_hi, r_hi)
+    x = [0.0] * n
+    x[n - 1] = min(max(target[n - 1], I[n - 1][0]), I[n - 1][1])
+    for k in range(n - 2, -1, -1):
+        y, d = x[k + 1], delta[k]
+        (i_lo, i_hi), (r_lo, r_hi) = I[k], R[k]
+        if y > i_hi:
+            w_lo, w_hi = max(i_hi, y - d), min(y, r_hi)
+        elif y < i_lo:
+            w_lo, w_hi = max(y, r_lo), min(i_lo, y + d)
+        else:
+            w_lo = w_hi = y
+        if w_lo > w_hi:  # rounding only
+            w_lo = w_hi = min(max(y, r_lo), r_hi)
+        x[k] = min(max(target[k], w_lo), w_hi)
+    return x
+
+
+#: weight of the angle outside the ε-optimal ranges against the total variation
+EXCURSION_WEIGHT = 1000.0
+#: most pieces kept in the cost-to-come of :func:`_penalised` (beyond: outermost fused)
+MAX_PIECES = 4096
+
+
+def _penalised(o_lo, o_hi, f_lo, f_hi, delta, target, weight=EXCURSION_WEIGHT,
+               max_pieces=MAX_PIECES):
+    """The law minimising ``weight · Σ dist(φ_k, O_k) + Σ |φ_{k+1} − φ_k|`` over
+    ``φ_k ∈ F_k`` under the jump bounds ``delta`` (see the module docstring).
+
+    ``f_k``, the least cost of ``φ_0 … φ_k`` ending at ``x``, is convex and piecewise
+    linear, kept as its breakpoints ``P`` (domain ends included) and the slopes ``S``
+    of its pieces (increasing); values are never needed.  The inf-convolution with
+    ``|·|`` on ``[−δ, δ]`` shifts the breakpoints left of the slope −1 crossing by −δ
+    and those right of the +1 crossing by +δ and inserts pieces of slopes ∓1 of
+    length δ; the restriction to ``F_{k+1}`` clips ``P``; the penalty splits at the
+    ends of ``O_{k+1}`` and adds ∓weight to the slopes outside; empty pieces are
+    dropped and equal slopes fused.  The backward pass needs of ``f_k`` only its
+    domain and the interval ``[a_k, b_k]`` where its slope crosses [−1, 1]:
+    ``φ_k = clip(clip(φ_{k+1}, a_k, b_k), φ_{k+1} ± δ_k, domain)``.
+
+    Returns ``(law, exact)``, ``law`` None when a domain is empty (only by rounding:
+    the breaks make every run feasible).  Beyond ``max_pieces`` pieces the pieces next
+    to the outermost ones are fused into them (the far ends get the steepest slopes:
+    an over-estimate of the cost far from the ε-optimal ranges): the domains, hence
+    feasibility and the rate, stay exact, the optimum becomes approximate (``exact``
+    False).
+    """
+    n = len(f_lo)
+    span = (max(f_hi) - min(f_lo)) + 1.0
+    dl = [min(d, span) for d in delta]  # an infinite bound acts like one wider than all F
+    dom = [None] * n
+    ab = [None] * n
+    exact = True
+
+    def penalise(P, S, lo, hi):
+        """Split at the ends of ``[lo, hi]``, add ∓weight outside, drop empty pieces,
+        fuse equal slopes."""
+        cuts = [v for v in (lo, hi) if P[0] < v < P[-1]]
+        if cuts:
+            idx = P.searchsorted(cuts)
+            S = np.insert(S, idx - 1, S[idx - 1])
+            P = np.insert(P, idx, cuts)
+        S = S - weight * (P[1:] <= lo) + weight * (P[:-1] >= hi)
+        keep = P[1:] > P[:-1]
+        ends, S = P[1:][keep], S[keep]
+        if S.size > 1:
+            change = S[1:] != S[:-1]
+            ends = np.concatenate((ends[:-1][change], ends[-1:]))
+            S = S[np.concatenate(([True], change))]
+        return np.concatenate((P[:1], ends)), S
+
+    def record(k, P, S):
+        dom[k] = (float(P[0]), float(P[-1]))
+        ab[k] = (float(P[S.searchsorted(-1.0, "left")]), float(P[S.searchsorted(1.0, "right")]))
+
+    P, S = penalise(np.array([f_lo[0], f_hi[0]], float), np.zeros(1), o_lo[0], o_hi[0])
+    record(0, P, S)
+    for k in range(n - 1):
+        d = dl[k]
+        i = S.searchsorted(-1.0, "left")
+        j = S.searchsorted(1.0, "right")
+        P = np.concatenate((P[:i + 1] - d, P[i:j + 1], P[j:] + d))
+        S = np.concatenate((S[:i], [-1.0], S[i:j], [1.0], S[j:]))
+        lo, hi = max(P[0], f_lo[k + 1]), min(P[-1], f_hi[k + 1])
+        if lo > hi:
+            return None, exact
+        P, S = penalise(np.clip(P, lo, hi), S, o_lo[k + 1], o_hi[k + 1])
+        if S.size > max_pieces:
+            exact = False
+            cut = S.size - max_pieces
+            kl, kr = (cut + 1) // 2, cut // 2
+            P = np.concatenate((P[:1], P[kl + 1:P.size - kr - 1], P[-1:]))
+            S = np.concatenate((S[:1], S[kl + 1:S.size - kr - 1], S[-1:]))
+        record(k + 1, P, S)
+    # the last step: a minimiser of f (slope crossing 0), the nearest to the solver's φ
+    a0 = float(P[S.searchsorted(0.0, "left")])
+    b0 = float(P[S.searchsorted(0.0, "right")])
+    x = [0.0] * n
+    x[n - 1] = min(max(target[n - 1], a0), b0)
+    for k in range(n - 2, -1, -1):
+        y, d = x[k + 1], dl[k]
+        a, b = ab[k]
+        v = min(max(y, a), b)
+        lo, hi = max(y - d, dom[k][0]), min(y + d, dom[k][1])
+        x[k] = min(max(v, lo), hi) if lo <= hi else min(max(v, dom[k][0]), dom[k][1])
+    return x, exact
+
+
+def smooth_law(steps, rate_max: float | None = None, accuracy: float | None = None,
+               periodic: bool = False) -> SmoothLaw:
+    """The smooth law through the certified ranges of ``steps`` (see the module docstring).
+
+    ``rate_max``: radians per unit T (None: no limit; 0: constant φ wherever possible).
+    ``accuracy``: the ε of the solve, needed for the bound on ``optimal_range`` (a
+    :class:`ValueError` if a step has an ``optimal_range`` wider than its ``phi_range``
+    and ``accuracy`` is None).  ``periodic``: the problem is 2π-periodic in φ (angles
+    unwrapped, differences modulo 2π).
+    """
+    if rate_max is not None and not (math.isfinite(rate_max) and rate_max >= 0):
+        raise ValueError(f"rate_max must be a finite number >= 0, got {rate_max}")
+    K = len(steps)
+    ok, a = _ranges(steps, accuracy)
+    dur = np.array([s.t1 - s.t0 for s in steps], float)
+    phi_out = np.full(K, np.nan)
+    rate_not_met: list[int] = []
+    exact = True
+    for s, e in _segments(ok):
+        sl = slice(s, e)
+        shift = np.zeros(e - s)
+        if periodic:
+            m = np.rint((np.unwrap(a["phi"][sl]) - a["phi"][sl]) / TWO_PI)
+            shift = m * TWO_PI
+        o_lo, o_hi = (a["o_lo"][sl] + shift).tolist(), (a["o_hi"][sl] + shift).tolist()
+        f_lo, f_hi = (a["f_lo"][sl] + shift).tolist(), (a["f_hi"][sl] + shift).tolist()
+        target = (a["phi"][sl] + shift).tolist()
+        if rate_max is None:
+            x = _taut_string(o_lo, o_hi, [_INF] * (e - s - 1), target)
+        else:
+            delta = (rate_max * 0.5 * (dur[s:e - 1] + dur[s + 1:e])).tolist()
+            for k in _rate_breaks(f_lo, f_hi, delta):
+                delta[k] = _INF
+                rate_not_met.append(s + k)
+            x = _taut_string(o_lo, o_hi, delta, target)
+            if x is None:  # the ε-optimal ranges cannot meet the rate: use the feasible ones
+                x, ex = _penalised(o_lo, o_hi, f_lo, f_hi, delta, target)
+                if x is None:  # only by rounding at a boundary that barely meets the rate
+                    x, ex = _penalised(o_lo, o_hi, f_lo, f_hi, [_INF] * len(delta), target)
+                exact = exact and ex
+        x = np.array(x)
+        # back in the step's own coordinates, exactly inside the range it was in (a
+        # hair outside the ε-optimal range, from the rounding of the passes, is inside)
+        base = x - shift
+        tol = 1e-12 * np.maximum(1.0, np.abs(x))
+        in_p = (x >= a["p_lo"][sl] + shift - tol) & (x <= a["p_hi"][sl] + shift + tol)
+        in_o = (x >= np.array(o_lo) - tol) & (x <= np.array(o_hi) + tol)
+        phi_out[sl] = np.where(in_p, np.clip(base, a["p_lo"][sl], a["p_hi"][sl]),
+                               np.where(in_o, np.clip(base, a["o_lo"][sl], a["o_hi"][sl]),
+                                        np.clip(base, a["f_lo"][sl], a["f_hi"][sl])))
+
+    # what each φ got: which range it lies in and the bound that holds there
+    in_p = ok & (phi_out >= a["p_lo"]) & (phi_out <= a["p_hi"])
+    in_o = ok & (phi_out >= a["o_lo"]) & (phi_out <= a["o_hi"])
+    bound = np.where(in_p, a["ub"], np.where(in_o, a["ob"], a["fb"]))
+    out_steps = []
+    for k, st in enumerate(steps):
+        if not ok[k]:
+            out_steps.append(SmoothStep(st.t0, st.t1, None, None, None))
+        elif in_o[k]:
+            out_steps.append(SmoothStep(st.t0, st.t1, float(phi_out[k]), "optimal", float(bound[k]),
+                                        float(a["o_lo"][k]), float(a["o_hi"][k])))
+        else:
+            out_steps.append(SmoothStep(st.t0, st.t1, float(phi_out[k]), "feasible", float(bound[k]),
+                                        float(a["f_lo"][k]), float(a["f_hi"][k])))
+
+    # totals over the boundaries inside the segments
+    inner = ok[:-1] & ok[1:] if K else np.zeros(0, bool)
+    jump = np.abs(_diff(phi_out, periodic))[inner] if K > 1 else np.zeros(0)
+    jump_opt = np.abs(_diff(a["phi"], periodic))[inner] if K > 1 else np.zeros(0)
+    mean_dur = (0.5 * (dur[:-1] + dur[1:]))[inner] if K > 1 else np.zeros(0)
+    max_rate = float(np.max(jump / mean_dur)) if jump.size else None
+    if rate_max is not None and jump.size:
+        # a boundary kept by the passes may still miss the rate by rounding: report it
+        limit = rate_max * mean_dur
+        bad = np.flatnonzero(inner)[jump > limit * (1 + RATE_RTOL) + RATE_ATOL].tolist()
+        rate_not_met = sorted(set(rate_not_met) | set(bad))
+    return SmoothLaw(out_steps, rate_max, float(jump.sum()), float(jump_opt.sum()), max_rate,
+                     rate_not_met, periodic, exact)
+
+
+def is_periodic(problem) -> bool:
+    """True when the problem is 2π-periodic in φ: neither its criterion nor its load
+    uses φ itself (the kinematics depend on φ through cos φ and sin φ only)."""
+    exprs = [problem.criterion.expr, *problem.wrench.exprs.values()]
+    return not any(getattr(sym, "name", None) == "phi"
+                   for e in exprs for sym in getattr(e, "free_symbols", ()))
+
+
+def law_phi(result, law: str = "optimal") -> np.ndarray:
+    """φ per step of the law ``law`` (``"optimal"``: the solver's; ``"smooth"``:
+    :attr:`Result.smooth`), nan on failed steps."""
+    steps = result.steps or []
+    if law == "smooth":
+        if result.smooth is None:
+            raise ValueError("this result has no smooth law")
+        return result.smooth.phi
+    if law != "optimal":
+        raise ValueError(f"unknown law {law!r} (optimal or smooth)")
+    return np.array([s.phi if s.status == "ok" and s.phi is not None else np.nan for s in steps],
+                    float)
+
+
+def sample_law(funcs, samples, phi_steps: np.ndarray, label: str):
+    """A per-step law (``phi_steps``, nan on failed steps) at the times of ``samples``
+    (a :class:`critera.solver.result.TrajectorySamples`): its point criterion and
+    feasibility, for the plots (sampled, not certified)."""
+    from critera.solver.compare import _evaluate
+    from critera.solver.result import LawSamples
+
+    phi = np.asarray(phi_steps, float)[samples.step] if samples.T.size else np.zeros(0)
+    good = np.isfinite(phi)
+    crit = np.full(phi.shape, np.nan)
+    feas = np.zeros(phi.shape, bool)
+    if good.any():
+        c, f = _evaluate(funcs, phi[good], samples.T[good])
+        crit[good] = np.where(np.isfinite(c), c, np.nan)
+        feas[good] = f
+    return LawSamples(label, phi, crit, feas)
