@@ -90,7 +90,14 @@ class TrajectoryStep:
             "reason": self.reason,
             "boxes": int(self.boxes),
             "dropped_width": float(self.dropped_width),
+            "optimal_range": _range(self.optimal_range),
+            "feasible_range": _range(self.feasible_range),
+            "feasible_upper": _num(self.feasible_upper),
         }
+
+
+def _range(r):
+    return None if r is None else [float(v) for v in r]
 
 
 @dataclass
