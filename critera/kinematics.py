@@ -349,7 +349,8 @@ class IntervalContext:
         from critera.intervals.linalg import det_enclosure
 
         lo, hi = det_enclosure(*self.M_arrays)
-        if self.cells is not None and self.mean_value and self.det_min > 0:
+        if (self.cells is not None and self.mean_value and self.det_min > 0
+                and getattr(self.B, "prepare_trig_forms", None) is not None):
             m = self.det_min
             undecided = ~((lo >= m) | (hi <= -m) | ((lo > -m) & (hi < m)))
             idx = np.flatnonzero(undecided)
