@@ -163,7 +163,10 @@ def _rel(path) -> str:
 
 def solve(problem, accuracy: float | None = None, det_min: float | None = None,
           seed: int | None = None, backend: str | None = None, progress=None,
-          phi_rate_max: float | None = None):
+          phi_rate_max: float | None = None, *, workers: int | None = None,
+          scheduler: str | None = None, checkpoint: str | None = None, resume: bool = False,
+          max_boxes: int | None = None, time_limit: float | None = None,
+          chunk_steps: int | None = None):
     """Solve a pose or a trajectory problem; return a :class:`critera.solver.result.Result`.
 
     ``progress``, if given, is called with each progress event the solver
@@ -173,6 +176,13 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
     the comparisons of the ``[[compare]]`` laws (sampled along the path), the
     smooth φ law in ``Result.smooth`` (:func:`critera.solver.smooth.smooth_law`)
     and, in ``Result.samples``, the sampling behind them (for plots).
+
+    Long paths (:mod:`critera.solver.chunks`): ``workers`` runs the chunks on a local
+    Dask cluster of that many processes, ``scheduler`` ("tcp://host:port") on an
+    existing one (both need ``pip install "critera[distributed]"``); ``checkpoint``
+    appends each certified chunk to a JSON-lines file, ``resume`` skips the chunks it
+    holds; ``max_boxes`` and ``time_limit`` stop the run with status ``partial``
+    (as does Ctrl-C: ``Result.stopped`` says why, ``Result.interrupted`` is True).
     """
     import time
 
@@ -187,8 +197,14 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
         from critera.solver.compare import compare_trajectory
         from critera.solver.trajectory import solve_trajectory
 
-        status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
-                                                 progress=progress)
+        from critera.solver.chunks import CHUNK_STEPS, run_chunks
+
+        options = dict(chunk_steps=chunk_steps or CHUNK_STEPS, checkpoint=checkpoint,
+                       resume=resume, max_boxes=max_boxes, time_limit=time_limit)
+        with _dask_client(workers, scheduler) as client:
+            status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
+                                                     progress=progress, client=client, **options)
+        stop = run_chunks.last_stop
         comparisons, samples = compare_trajectory(funcs, steps)
         from critera.solver.smooth import is_periodic, sample_law, smooth_law
 
@@ -197,7 +213,8 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
         samples.smooth = sample_law(funcs, samples, smooth.phi, "smooth law")
         return Result(kind="trajectory", status=status, elapsed_s=time.perf_counter() - t0,
                       steps=steps, comparisons=comparisons, samples=samples, reason=reason,
-                      smooth=smooth, **common)
+                      smooth=smooth, stopped=None if stop is None else stop.reason,
+                      interrupted=bool(stop and stop.signal), **common)
 
     from critera.solver.compare import compare_pose
     from critera.solver.pose import solve_pose
@@ -213,3 +230,37 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
         reason=reason,
         **common,
     )
+
+
+class _dask_client:
+    """A Dask client for the chunks: a local cluster of ``workers`` processes, or the
+    scheduler at ``scheduler``; None (in process) when neither is given."""
+
+    def __init__(self, workers, scheduler):
+        self.workers, self.scheduler = workers, scheduler
+        self.client = self.cluster = None
+
+    def __enter__(self):
+        if not self.workers and not self.scheduler:
+            return None
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            from critera.errors import CriteraError
+
+            raise CriteraError('--workers / --scheduler need Dask: pip install "critera[distributed]"'
+                               ) from None
+        if self.scheduler:
+            self.client = Client(self.scheduler)
+        else:
+            self.cluster = LocalCluster(n_workers=int(self.workers), threads_per_worker=1,
+                                        processes=True, dashboard_address=None)
+            self.client = Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False

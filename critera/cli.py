@@ -223,10 +223,24 @@ def _check_plot(path: str | None) -> None:
 @click.option("--phi-rate-max-deg", type=float, default=None,
               help="Largest rate of the smooth φ law, degrees per unit T (overrides "
                    "[trajectory] phi_rate_max_deg).")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Run the chunks of a trajectory on a local Dask cluster of N processes.")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
+              help="Run the chunks on an existing dask.distributed cluster.")
+@click.option("--checkpoint", type=click.Path(), default=None,
+              help="Append each certified chunk to this JSON-lines file as it finishes.")
+@click.option("--resume", is_flag=True, help="Skip the chunks the --checkpoint file holds.")
+@click.option("--max-boxes", type=click.IntRange(min=1), default=None,
+              help="Stop (status partial) when a chunk's frontier exceeds this many boxes.")
+@click.option("--time-limit", type=float, default=None,
+              help="Stop (status partial) after this many seconds.")
+@click.option("--chunk-steps", type=click.IntRange(min=1), default=None,
+              help="Nominal steps per chunk (default 200).")
 @click.option("--quiet", is_flag=True, help="No progress bar and no summary on the terminal.")
 @handle_errors
 def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot_out,
-          actuators_out, law, phi_rate_max_deg, quiet):
+          actuators_out, law, phi_rate_max_deg, workers, scheduler, checkpoint, resume,
+          max_boxes, time_limit, chunk_steps, quiet):
     """Solve a problem with certified bounds (exit 1 if infeasible or failed).
 
     On a terminal a progress bar shows the steps certified; the summary (and the
@@ -251,17 +265,38 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
     if phi_rate_max_deg is not None and phi_rate_max_deg < 0:
         raise option_error("--phi-rate-max-deg",
                            f"must be >= 0 (degrees per unit T), got {phi_rate_max_deg:g}")
+    _check_output("--checkpoint", checkpoint)
+    _finite("--time-limit", time_limit)
+    if time_limit is not None and time_limit <= 0:
+        raise option_error("--time-limit", f"must be > 0 seconds, got {time_limit:g}")
+    if resume and not checkpoint:
+        raise option_error("--resume", "needs --checkpoint FILE (the file to resume from)")
+    if workers and scheduler:
+        raise option_error("--workers", "give --workers or --scheduler, not both")
     prob = load_problem(problem)
     for option, value in (("--csv", csv_out), ("--plot", plot_out), ("--actuators", actuators_out),
-                          ("--law", law), ("--phi-rate-max-deg", phi_rate_max_deg)):
+                          ("--law", law), ("--phi-rate-max-deg", phi_rate_max_deg),
+                          ("--workers", workers), ("--scheduler", scheduler),
+                          ("--checkpoint", checkpoint), ("--chunk-steps", chunk_steps)):
         if value is not None and prob.kind != "trajectory":
             raise option_error(option, f"for trajectory problems only; {problem} is a pose problem")
     law = law or "optimal"
     # validate every override (with the messages of the file's settings) before solving
     prob = prob.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed, dt=dt)
     rate = None if phi_rate_max_deg is None else math.radians(phi_rate_max_deg)
-    with progress_callback(_console(stderr=True), enabled=not quiet) as progress:
-        result = api_solve(prob, backend=backend, progress=progress, phi_rate_max=rate)
+    import signal
+
+    # SIGTERM stops like Ctrl-C: what is certified is kept and written (status partial)
+    previous = signal.getsignal(signal.SIGTERM)
+    signal.signal(signal.SIGTERM, _sigterm)
+    try:
+        with progress_callback(_console(stderr=True), enabled=not quiet) as progress:
+            result = api_solve(prob, backend=backend, progress=progress, phi_rate_max=rate,
+                               workers=workers, scheduler=scheduler, checkpoint=checkpoint,
+                               resume=resume, max_boxes=max_boxes, time_limit=time_limit,
+                               chunk_steps=chunk_steps)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     errors = []
     outputs = [("--json", json_out, write_json, result.to_json()),
                ("--csv", csv_out, functools.partial(write_csv, law=law), result)]
@@ -289,7 +324,16 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
             print_pose_result(con, result)
     for exc in errors:
         _report(exc)
+    if result.stopped:
+        written = [p for _, p, _, _ in outputs if p]
+        click.echo(f"stopped: {result.stopped}; the steps certified so far are kept"
+                   + (f" ({', '.join(written)} written, status partial)" if written else
+                      " (status partial)"), err=True)
     sys.exit(EXIT_BAD_INPUT if errors else result.exit_code)
+
+
+def _sigterm(signum, frame):
+    raise KeyboardInterrupt
 
 
 @main.command()

@@ -347,6 +347,9 @@ class _ThinTimeCache:
         self.row: dict[float, int] = {}
         self.table: dict[str, np.ndarray] = {}
 
+    def clear(self) -> None:
+        self.row, self.table = {}, {}
+
     def attach(self, ictx, times: np.ndarray, cell_pose) -> None:
         """Give ``ictx`` (cells at the thin ``times``) the cached forms, prepared forms
         and det polynomials of its times (computed here for the new ones)."""

@@ -168,6 +168,8 @@ class Result:
     det_min: float | None = None
     seed: int | None = None
     backend: str = "numpy"
+    stopped: str | None = None  # why the run stopped early (interrupt or a limit), or None
+    interrupted: bool = False  # stopped by Ctrl-C / SIGTERM (exit code 130)
     #: the smooth φ law of a trajectory (:class:`critera.solver.smooth.SmoothLaw`), None for a pose
     smooth: object | None = None
     #: the sampling behind the comparisons of a trajectory (for plots; not in the JSON)
@@ -175,6 +177,8 @@ class Result:
 
     @property
     def exit_code(self) -> int:
+        if self.interrupted:
+            return 130
         return 0 if self.status == "ok" else 1
 
     def to_json(self) -> dict:
@@ -195,4 +199,5 @@ class Result:
             "det_min": self.det_min,
             "seed": self.seed,
             "backend": self.backend,
+            "stopped": self.stopped,
         }

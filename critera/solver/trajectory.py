@@ -428,6 +428,9 @@ class TrajectorySolver:
                 kr = live[F.r_step]
                 if not kr.all():
                     F.keep(kr, kr[F.c_owner])
+            limits = getattr(self, "limits", None)
+            if limits is not None:
+                limits.check(F.n_ranges + F.n_cells)
             if self.progress is not None:
                 done_now = int(np.sum(~live))
                 self.progress(TrajectoryProgress(
@@ -845,25 +848,41 @@ def step_grid(T0: float, T1: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
-                     width_min: float | None = None):
+                     width_min: float | None = None, **options):
     """Solve the trajectory problem of ``funcs.problem``.
 
     Returns ``(status, steps, reason)``: ``steps`` (:class:`TrajectoryStep`) tile
     ``[T0, T1]`` in order; a step that could not be certified is halved down to
     ``dt_min`` and appears as its pieces; ``status`` is ``"ok"`` (every step
-    certified), ``"partial"`` (some failed) or ``"infeasible"`` (all failed).
+    certified), ``"partial"`` (some failed, or the run stopped early) or
+    ``"infeasible"`` (all failed).  The steps are solved in chunks of a fixed
+    number of nominal steps (:mod:`critera.solver.chunks`: memory stays flat, chunks
+    can run on Dask workers, be checkpointed and resumed); ``options`` go there.
     """
+    from critera.solver.chunks import run_chunks
+
+    return run_chunks(funcs, accuracy, seed, progress, width_min, **options)
+
+
+def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=None,
+                limits=None) -> list[TrajectoryStep]:
+    """Certify the nominal steps ``[t0[j], t1[j]]`` (one chunk) with the halving of
+    SPEC §2; returns their steps (failed pieces of a step merged, reasons written),
+    sorted.  ``limits`` (:class:`critera.solver.chunks.Limits`) may stop the work by
+    raising :class:`LimitReached`."""
     from critera.errors import CriteraError
     from critera.intervals.rounding import check_environment
 
     if not check_environment():
         raise CriteraError("floating-point arithmetic is not round-to-nearest with gradual "
                            "underflow in this process: interval bounds would not be rigorous")
-    problem = funcs.problem
-    tr = problem.trajectory
+    tr = funcs.problem.trajectory
     solver = TrajectorySolver(funcs, accuracy, seed, width_min, progress)
-    t0, t1 = step_grid(tr.T0, tr.T1, tr.dt)
-    solver.steps_total = t0.size
+    solver.limits = limits
+    thin = getattr(funcs, "_thin_times", None)
+    if thin is not None:
+        thin.clear()  # per-time data of the previous chunk: memory stays flat
+    solver.steps_total = len(t0)
     finished: list[TrajectoryStep] = []
     # the queue of steps: (t0, t1, candidate φ, times at which no φ keeps the legs
     # within limits, known from the parent: such a step fails without a solve)
@@ -905,14 +924,24 @@ def solve_trajectory(funcs, accuracy: float, seed: int = 0, progress=None,
     finished.sort(key=lambda s: s.t0)
     finished = _merge_failed(solver, finished, tr.T0, tr.dt)
     _sampled_values(funcs, finished)
-    n_failed = sum(s.status != "ok" for s in finished)
+    return finished
+
+
+class LimitReached(Exception):
+    """A resource limit (``--max-boxes``, ``--time-limit``) stopped the solve."""
+
+
+def summarise(steps) -> tuple[str, str | None]:
+    """``(status, reason)`` of a list of steps (see :func:`solve_trajectory`)."""
+    n_failed = sum(s.status != "ok" for s in steps)
     if n_failed == 0:
-        return "ok", finished, None
-    status = "infeasible" if n_failed == len(finished) else "partial"
-    spans = _failed_spans(finished)
-    reason = (f"{n_failed} of {len(finished)} steps failed (T in "
-              + ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in spans) + ")")
-    return status, finished, reason
+        return "ok", None
+    status = "infeasible" if n_failed == len(steps) else "partial"
+    spans = _failed_spans(steps)
+    reason = (f"{n_failed} of {len(steps)} steps failed (T in "
+              + ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in spans[:20])
+              + (", …" if len(spans) > 20 else "") + ")")
+    return status, reason
 
 
 def _merge_failed(solver, steps, T0, dt):

@@ -1,0 +1,284 @@
+"""Long tool paths: the steps solved in chunks — in process or on Dask workers —,
+checkpointed as they finish, resumable, interruptible, within resource limits.
+
+A *chunk* is a fixed run of ``chunk_steps`` nominal steps (the last one shorter),
+solved on its own by :func:`critera.solver.trajectory.solve_chunk` (halving
+included).  The chunking does not depend on how the chunks are run, so a serial run,
+a run on N Dask workers and a resumed run give the same steps.  Memory is that of one
+chunk (per worker) however long the path.
+
+Stopping early — Ctrl-C / SIGTERM (:class:`KeyboardInterrupt`), ``--time-limit``,
+``--max-boxes`` — keeps every chunk already certified; the steps of the chunks not
+finished are reported as failed with the reason (``not solved: …``), so the steps
+still tile ``[T0, T1]`` and the status is ``partial``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from critera.solver.result import TrajectoryStep
+
+CHUNK_STEPS = 200
+CHECKPOINT_FORMAT = 1
+
+
+@dataclass
+class Limits:
+    """Resource limits of one run: ``max_boxes`` live boxes in a chunk's frontier,
+    ``time_limit`` seconds of wall time from ``start``."""
+
+    max_boxes: int | None = None
+    time_limit: float | None = None
+    start: float = 0.0
+
+    def check(self, live_boxes: int) -> None:
+        from critera.solver.trajectory import LimitReached
+
+        if self.max_boxes is not None and live_boxes > self.max_boxes:
+            raise LimitReached(f"the frontier reached --max-boxes {self.max_boxes} "
+                               f"({live_boxes} live boxes)")
+        if self.time_limit is not None and time.perf_counter() - self.start > self.time_limit:
+            raise LimitReached(f"the run reached --time-limit {self.time_limit:g} s")
+
+
+@dataclass
+class Interrupted:
+    """Why a run stopped early (kept with the result)."""
+
+    reason: str
+    signal: bool  # True for Ctrl-C / SIGTERM (exit code 130)
+
+
+def plan_chunks(n_steps: int, chunk_steps: int = CHUNK_STEPS) -> list[tuple[int, int]]:
+    """``[(start, stop), …]``: the nominal steps of each chunk."""
+    chunk_steps = max(1, int(chunk_steps))
+    return [(i, min(i + chunk_steps, n_steps)) for i in range(0, n_steps, chunk_steps)]
+
+
+# -- checkpoints --------------------------------------------------------------------
+
+def input_hashes(problem, accuracy: float, seed: int, width_min, chunk_steps: int,
+                 backend: str) -> dict[str, str]:
+    """A hash per input of the run: the robot, the criterion, the tool path, the load,
+    the comparison laws and the settings (every value that changes the steps)."""
+    from critera import __version__
+
+    def h(obj) -> str:
+        return hashlib.sha256(repr(obj).encode()).hexdigest()[:16]
+
+    r = problem.robot
+    tr = problem.trajectory
+    table = tr.table
+    path = ({k: str(v) for k, v in sorted(tr.exprs.items())} if table is None else
+            hashlib.sha256(b"".join(np.ascontiguousarray(table.coord(k)).tobytes()
+                                    for k in ("x", "y", "z", "psi", "theta"))
+                           + np.ascontiguousarray(table.T).tobytes()).hexdigest())
+    return {
+        "robot": h((r.base.tolist(), r.platform.tolist(), r.leg_min.tolist(), r.leg_max.tolist(),
+                    sorted(map(str, r.tables.items())))),
+        "criterion": h(str(problem.criterion.expr)),
+        "trajectory": h((path, tr.T0, tr.T1, tr.dt, tr.dt_min)),
+        "wrench": h(sorted((k, str(v)) for k, v in problem.wrench.exprs.items())),
+        "settings": h((float(accuracy), float(problem.det_min), int(seed), width_min,
+                       int(chunk_steps), backend, __version__,
+                       sorted(map(str, getattr(problem, "extra", {}).items())))),
+    }
+
+
+class Checkpoint:
+    """A JSON-lines file: a header with the input hashes, then one line per certified
+    chunk, each flushed and fsync'd as soon as the chunk is done (a killed run loses at
+    most the chunks in flight)."""
+
+    def __init__(self, path, hashes: dict, n_chunks: int, resume: bool):
+        from critera.errors import InputError
+
+        self.path = str(path)
+        self.hashes = hashes
+        self.done: dict[int, list[TrajectoryStep]] = {}
+        if resume and os.path.exists(self.path):
+            with open(self.path, encoding="utf-8") as f:
+                lines = f.read().splitlines()
+            if lines:
+                try:
+                    head = json.loads(lines[0])
+                except json.JSONDecodeError:
+                    raise InputError("--resume: the checkpoint's first line is not JSON",
+                                     self.path) from None
+                if head.get("critera_checkpoint") != CHECKPOINT_FORMAT:
+                    raise InputError("--resume: not a critera checkpoint", self.path)
+                changed = [k for k, v in hashes.items() if head.get("inputs", {}).get(k) != v]
+                if changed:
+                    raise InputError(
+                        "--resume: the checkpoint was written for other inputs: "
+                        + ", ".join(changed) + " changed since", self.path)
+                for k, line in enumerate(lines[1:], start=2):
+                    try:
+                        rec = json.loads(line)
+                    except json.JSONDecodeError:
+                        break  # a line cut by a kill: that chunk is solved again
+                    self.done[int(rec["chunk"])] = [_step_from_json(d) for d in rec["steps"]]
+                self._fh = open(self.path, "a", encoding="utf-8")
+                return
+        self._fh = open(self.path, "w", encoding="utf-8")
+        self._write({"critera_checkpoint": CHECKPOINT_FORMAT, "inputs": hashes,
+                     "chunks": n_chunks})
+
+    def _write(self, obj) -> None:
+        self._fh.write(json.dumps(obj) + "\n")
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def add(self, index: int, steps) -> None:
+        self.done[index] = steps
+        self._write({"chunk": index, "steps": [s.to_json() for s in steps]})
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def _step_from_json(d: dict) -> TrajectoryStep:
+    def rng(v):
+        return None if v is None else (float(v[0]), float(v[1]))
+
+    return TrajectoryStep(d["t0"], d["t1"], d["phi"], rng(d["phi_range"]), d["lower_bound"],
+                          d["upper_bound"], d["status"], d["reason"], d.get("boxes", 0),
+                          d.get("dropped_width", 0.0), d.get("value"), rng(d.get("optimal_range")),
+                          rng(d.get("feasible_range")), d.get("feasible_upper"))
+
+
+# -- running the chunks ---------------------------------------------------------------
+
+_WORKER_FUNCS: dict = {}
+
+
+def _chunk_task(problem_bytes: bytes, backend, accuracy, seed, width_min, t0, t1):
+    """Solve one chunk in a worker process (the problem's compiled functions are
+    cached per process)."""
+    from critera.evaluation import ProblemFunctions
+    from critera.solver.trajectory import solve_chunk
+
+    key = hashlib.sha256(problem_bytes).hexdigest() + str(backend)
+    funcs = _WORKER_FUNCS.get(key)
+    if funcs is None:
+        funcs = _WORKER_FUNCS[key] = ProblemFunctions(pickle.loads(problem_bytes), backend=backend)
+    return solve_chunk(funcs, accuracy, seed, width_min, np.asarray(t0), np.asarray(t1))
+
+
+def _serial(funcs, accuracy, seed, width_min, chunks, t0, t1, progress, limits):
+    """Solve the chunks in this process, in order; ``progress(size)`` gives the event
+    callback of a chunk of ``size`` nominal steps (or None)."""
+    from critera.solver.trajectory import solve_chunk
+
+    for index, (a, b) in chunks:
+        cb = progress(b - a) if progress is not None else None
+        yield index, solve_chunk(funcs, accuracy, seed, width_min, t0[a:b], t1[a:b], cb, limits)
+
+
+def _dask(client, funcs, accuracy, seed, width_min, chunks, t0, t1, limits):
+    from distributed import as_completed
+
+    blob = pickle.dumps(funcs.problem)
+    backend = funcs.backend.name
+    problem_future = client.scatter(blob, broadcast=True)
+    futures = {}
+    for index, (a, b) in chunks:
+        fut = client.submit(_chunk_task, problem_future, backend, accuracy, seed, width_min,
+                            t0[a:b].tolist(), t1[a:b].tolist(), key=f"critera-chunk-{index}-"
+                            + hashlib.sha256(blob).hexdigest()[:8], pure=False)
+        futures[fut] = index
+    try:
+        for fut in as_completed(list(futures)):
+            if limits is not None:
+                limits.check(0)
+            yield futures[fut], fut.result()
+    finally:
+        for fut in futures:
+            fut.cancel()
+
+
+def run_chunks(funcs, accuracy: float, seed: int = 0, progress=None, width_min=None, *,
+               chunk_steps: int = CHUNK_STEPS, client=None, checkpoint: str | None = None,
+               resume: bool = False, max_boxes: int | None = None,
+               time_limit: float | None = None):
+    """Solve every chunk (see the module docstring); returns ``(status, steps, reason)``
+    and, on the function attribute ``run_chunks.last_stop``, the :class:`Interrupted`
+    record of an early stop (or None)."""
+    from critera.solver.events import TrajectoryProgress
+    from critera.solver.trajectory import LimitReached, step_grid, summarise
+
+    problem = funcs.problem
+    tr = problem.trajectory
+    t0, t1 = step_grid(tr.T0, tr.T1, tr.dt)
+    chunks = list(enumerate(plan_chunks(t0.size, chunk_steps)))
+    t_start = time.perf_counter()
+    limits = Limits(max_boxes, time_limit, t_start) if (max_boxes or time_limit) else None
+    ckpt = None
+    if checkpoint:
+        hashes = input_hashes(problem, accuracy, seed, width_min, chunk_steps, funcs.backend.name)
+        ckpt = Checkpoint(checkpoint, hashes, len(chunks), resume)
+    done: dict[int, list] = dict(ckpt.done) if ckpt else {}
+    todo = [c for c in chunks if c[0] not in done]
+    n_done_steps = sum(b - a for i, (a, b) in chunks if i in done)
+    total = t0.size
+
+    def chunk_progress(size):
+        def cb(event):  # the chunk's counts, shifted to the whole path
+            progress(TrajectoryProgress(
+                n_done_steps + event.steps_done, total + event.steps_total - size,
+                event.steps_failed, event.live_ranges, event.live_cells,
+                event.boxes_evaluated, event.round, time.perf_counter() - t_start))
+        return cb
+
+    stop = None
+    try:
+        if client is None:
+            runner = _serial(funcs, accuracy, seed, width_min, todo, t0, t1,
+                             chunk_progress if progress else None, limits)
+        else:
+            runner = _dask(client, funcs, accuracy, seed, width_min, todo, t0, t1, limits)
+        for index, steps in runner:
+            done[index] = steps
+            if ckpt is not None:
+                ckpt.add(index, steps)
+            a, b = chunks[index][1]
+            n_done_steps += b - a
+            if progress is not None:
+                progress(TrajectoryProgress(n_done_steps, total, 0, 0, 0, 0, 0,
+                                            time.perf_counter() - t_start))
+    except KeyboardInterrupt:
+        stop = Interrupted("interrupted (Ctrl-C or SIGTERM)", True)
+    except LimitReached as exc:
+        stop = Interrupted(str(exc), False)
+    finally:
+        if ckpt is not None:
+            ckpt.close()
+    steps: list[TrajectoryStep] = []
+    for index, (a, b) in chunks:
+        if index in done:
+            steps += done[index]
+        else:
+            why = f"not solved: {stop.reason}" if stop else "not solved"
+            steps += [TrajectoryStep(float(t0[k]), float(t1[k]), None, None, None, None, "failed",
+                                     f"T in [{t0[k]:.6g}, {t1[k]:.6g}]: {why}")
+                      for k in range(a, b)]
+    run_chunks.last_stop = stop
+    status, reason = summarise(steps)
+    if stop is not None:
+        status = "partial"
+        solved = sum(b - a for i, (a, b) in chunks if i in done)
+        _, failed_reason = summarise([s for i, _ in chunks if i in done for s in done[i]])
+        reason = (f"{stop.reason}: {solved} of {total} nominal steps solved"
+                  + (f"; among them {failed_reason}" if failed_reason else ""))
+    return status, steps, reason
+
+
+run_chunks.last_stop = None

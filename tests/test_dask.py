@@ -1,0 +1,76 @@
+"""Chunks on a dask.distributed cluster: a scheduler and two workers started here on
+127.0.0.1 (random ports), the circle solved through them, the same steps as in
+process, and everything shut down."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from critera.api import load_problem, solve  # noqa: E402
+
+CIRCLE = Path(__file__).resolve().parents[1] / "examples" / "paper" / "circle_eps50.toml"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, CRITERA_PLUGINS="")
+    bindir = Path(sys.executable).parent
+    dask = str(bindir / "dask") if (bindir / "dask").exists() else "dask"
+    logs = tmp_path_factory.mktemp("dask")
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], env=env, stdout=open(logs / "s.log", "w"),
+                              stderr=subprocess.STDOUT)]
+    try:
+        for i in range(2):
+            procs.append(subprocess.Popen(
+                [dask, "worker", address, "--nthreads", "1", "--nworkers", "1",
+                 "--no-dashboard", "--host", "127.0.0.1", "--local-directory", str(logs)],
+                env=env, stdout=open(logs / f"w{i}.log", "w"), stderr=subprocess.STDOUT))
+        client = None
+        t = time.time()
+        while time.time() - t < 90:
+            try:
+                client = distributed.Client(address, timeout=5)
+                client.wait_for_workers(2, timeout=60)
+                break
+            except Exception:  # the scheduler is still starting
+                time.sleep(0.5)
+        assert client is not None, "the Dask cluster did not start"
+        client.close()
+        yield address
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_distributed_run_equals_the_serial_run(cluster):
+    problem = load_problem(CIRCLE)
+    serial = solve(problem, chunk_steps=20)
+    remote = solve(problem, chunk_steps=20, scheduler=cluster)
+    assert remote.status == serial.status == "ok"
+    a, b = serial.to_json(), remote.to_json()
+    for d in (a, b):
+        d.pop("elapsed_s")
+    assert a == b
