@@ -201,6 +201,7 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
 
         options = dict(chunk_steps=chunk_steps or CHUNK_STEPS, checkpoint=checkpoint,
                        resume=resume, max_boxes=max_boxes, time_limit=time_limit)
+        run_chunks.last_stop = None
         with _dask_client(workers, scheduler) as client:
             status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
                                                      progress=progress, client=client, **options)

@@ -401,7 +401,7 @@ def fake_trajectory_solver(monkeypatch):
 
     calls = {"failed": (), "progress": 0, "widen": False}
 
-    def solve_trajectory(funcs, accuracy, seed=0, progress=None):
+    def solve_trajectory(funcs, accuracy, seed=0, progress=None, **options):
         if progress is not None:
             progress(TrajectoryProgress(3, 10, 0, 5, 20, 100, 1, 0.01))
             calls["progress"] += 1
