@@ -296,6 +296,17 @@ class TrajectorySolver:
         ctx = self.funcs.point_context(P.ravel(), T.ravel())
         ok = self.funcs.feasible_point(ctx).reshape(T.shape)
         c = self.funcs.criterion_point(ctx).reshape(T.shape)
+        bad = ok & ~np.isfinite(c)
+        if bad.any() and not (ok & np.isfinite(c)).any():
+            # feasible poses exist but the criterion is a number at none of them: it is
+            # undefined there (a domain error of the criteria file), not a hard problem
+            from critera.errors import CriteraError
+
+            k = np.argwhere(bad)[0]
+            raise CriteraError(
+                f"the criterion is not a finite number at any sampled feasible pose (e.g. "
+                f"T = {T[k[0], k[1]]:.6g}, φ = {np.degrees(P[k[0], k[1]]):.6g}°: "
+                f"{c[k[0], k[1]]}); check its domain ({self.problem.criterion.filename or 'criterion'})")
         c = np.where(ok & np.isfinite(c), c, np.inf)
         return c.max(axis=1)
 
