@@ -150,10 +150,12 @@ class ProblemFunctions:
         out = self.criterion.point(_QuantityEnv(self.registry, ctx, "point"))
         return np.broadcast_to(np.asarray(out, float), (ctx.n,))
 
-    def feasible_point(self, ctx: PointContext) -> np.ndarray:
+    def feasible_point(self, ctx: PointContext, exclude: tuple[str, ...] = ()) -> np.ndarray:
+        """Every enabled constraint (but those named in ``exclude``) holds, per pose."""
         ok = np.ones(ctx.n, dtype=bool)
         for c in self.constraints:
-            ok &= np.asarray(c.point(ctx), dtype=bool)
+            if c.name not in exclude:
+                ok &= np.asarray(c.point(ctx), dtype=bool)
         return ok
 
     def evaluate(self, phi: float, T: float | None = None) -> PointEvaluation:

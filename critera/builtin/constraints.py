@@ -1,4 +1,5 @@
-"""Built-in constraints: the workspace (leg-length limits) and the singularity distance.
+"""Built-in constraints: the workspace (leg-length limits), the singularity distance
+and the criterion's domain.
 
 Classification is rigorous: ``1`` only if the interval enclosure proves the
 constraint on the whole box, ``-1`` only if it proves the violation on the whole
@@ -72,9 +73,79 @@ def _sing_explain(ctx, k):
     return f"singularity: |det M| = {abs(ctx.det[k]):.4g} < det_min {ctx.det_min:g}"
 
 
+# -- the criterion's domain ---------------------------------------------------------
+
+_CONDITIONS: dict = {}
+
+
+def _conditions(problem):
+    """The domain conditions of the problem's criterion (cached per expression)."""
+    from critera.intervals.domain import conditions
+    from critera.plugin.manager import get_registry
+
+    expr = problem.criterion.expr
+    if expr not in _CONDITIONS:
+        if len(_CONDITIONS) > 64:
+            _CONDITIONS.clear()
+        _CONDITIONS[expr] = conditions(expr, get_registry().function_table())
+    return _CONDITIONS[expr]
+
+
+def _env(ctx, mode):
+    from critera.evaluation import _QuantityEnv
+    from critera.plugin.manager import get_registry
+
+    return _QuantityEnv(get_registry(), ctx, mode)
+
+
+def _values(ctx, cond, mode):
+    if mode == "point":
+        return np.broadcast_to(np.asarray(cond.compiled.point(_env(ctx, "point")), float), (ctx.n,))
+    iv = cond.compiled.interval(_env(ctx, "interval"), ctx.B)
+    B = ctx.B
+    return B.interval(np.broadcast_to(np.asarray(iv.lo, float), (ctx.n,)).copy(),
+                      np.broadcast_to(np.asarray(iv.hi, float), (ctx.n,)).copy())
+
+
+def _dom_point(ctx):
+    from critera.intervals.domain import holds
+
+    ok = np.ones(ctx.n, bool)
+    for cond in _conditions(ctx.problem):
+        ok &= holds(cond, _values(ctx, cond, "point"))
+    return ok
+
+
+def _dom_classify(ictx):
+    from critera.intervals.domain import classify
+
+    out = np.full(ictx.n, compare.TRUE, np.int8)
+    for cond in _conditions(ictx.problem):
+        out = np.minimum(out, classify(cond, _values(ictx, cond, "interval")))
+    return out
+
+
+def _dom_explain(ctx, k):
+    from critera.intervals.domain import describe, holds
+
+    for cond in _conditions(ctx.problem):
+        v = _values(ctx, cond, "point")
+        if not holds(cond, v)[k]:
+            return "criterion_domain: " + describe(cond, float(v[k]))
+    return "criterion_domain: the criterion is defined here"
+
+
+def _dom_enabled(problem) -> bool:
+    return bool(_conditions(problem))
+
+
 @hookimpl
 def register_constraints(register):
     register(Constraint("workspace", _ws_point, _ws_classify, _ws_explain,
                         "every leg length within [leg_min, leg_max]"))
     register(Constraint("singularity", _sing_point, _sing_classify, _sing_explain,
                         "|det M| ≥ det_min"))
+    register(Constraint("criterion_domain", _dom_point, _dom_classify, _dom_explain,
+                        "the criterion is defined (log, sqrt, division, tan: their "
+                        "arguments in their domains); enabled when it has such operations",
+                        enabled=_dom_enabled))

@@ -24,6 +24,10 @@ MAX_EXPONENT = 10_000
 #: Largest size (bits of numerator plus denominator) of an exact number; this
 #: keeps every integer printable (Python refuses str() of ints over 4300 digits).
 MAX_NUMBER_BITS = 14_000
+#: Largest (bits of a number) × (denominator of a fractional exponent): sympy
+#: factors the number (raised to the numerator) to simplify a root, which can take
+#: minutes for a few hundred digits (``(10^80+7)^(-20/149)``).
+MAX_ROOT_BITS = 2048
 
 
 class DSLValueError(ValueError):
@@ -37,7 +41,8 @@ def number_bits(expr) -> int:
     if expr.is_Pow:
         base, exp = expr.args
         if base.is_Rational and exp.is_Rational:
-            return int(number_bits(base) * abs(exp))
+            bits = number_bits(base) * abs(exp)
+            return max(1, int(bits)) if bits else 0
         return 0
     if expr.is_Mul:
         return sum(number_bits(a) for a in expr.args)
@@ -46,6 +51,12 @@ def number_bits(expr) -> int:
 
 def checked_pow(base, exponent):
     """``base ** exponent``, refusing powers sympy could not evaluate in reasonable time."""
+    check_pow(base, exponent)
+    return sympy.Pow(base, exponent)
+
+
+def check_pow(base, exponent) -> None:
+    """Raise :class:`DSLValueError` where ``base ** exponent`` would take sympy too long."""
     if exponent.is_Rational:
         if abs(exponent) > MAX_EXPONENT:
             raise DSLValueError(
@@ -61,7 +72,20 @@ def checked_pow(base, exponent):
             raise DSLValueError(
                 f"the exponent {exponent} has too large a denominator for a numeric base"
             )
-    return sympy.Pow(base, exponent)
+        if exponent.q > 1 and bits * exponent.q > MAX_ROOT_BITS:
+            raise DSLValueError(
+                f"this root of a number is too costly to compute exactly (the number's bits "
+                f"times the exponent's denominator {exponent.q} exceed {MAX_ROOT_BITS})"
+            )
+    elif base.is_number and base not in (sympy.S.Zero, sympy.S.One, sympy.S.NegativeOne):
+        # sympy may split the number out of the exponent (2^(10^300 + p) squared
+        # becomes 2^(2*10^300) * 2^(2p)) and compute that power exactly
+        for part in (exponent.as_coeff_Add()[0], exponent.as_coeff_Mul()[0]):
+            if part.is_Rational and abs(part) > MAX_EXPONENT:
+                raise DSLValueError(
+                    f"the number {part} in the exponent is too large (at most "
+                    f"{MAX_EXPONENT} in absolute value)"
+                )
 
 
 def _sqr(x):

@@ -22,6 +22,7 @@ them, and an unknown one is called "another symbol".
 from __future__ import annotations
 
 import functools
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Iterable
@@ -39,6 +40,20 @@ from critera.errors import InputError
 
 #: Largest source accepted (characters); larger input is refused up front.
 MAX_SOURCE_CHARS = 1_000_000
+#: Most tokens (numbers, names, operators, brackets, separators) in one source,
+#: counted up front: parsing and building cost up to ~0.1 ms per token, so this
+#: keeps any accepted file well under a second.
+MAX_TOKENS = 10_000
+#: Deepest nesting of parentheses, checked while counting tokens (the expression
+#: builder's own limit, :data:`critera.dsl.transformer.MAX_DEPTH`, also counts
+#: calls, signs and powers).
+MAX_PAREN_DEPTH = 200
+#: Most lines in one source (comments and blank lines cost the lexer time too).
+MAX_LINES = 100_000
+
+_SCAN = re.compile(
+    r"#[^\n]*|[A-Za-z_][A-Za-z0-9_]*|(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|\*\*|:=|\S"
+)
 
 GRAMMAR_PACKAGE = "critera.grammars"
 _GRAMMAR_DIR = Path(__file__).resolve().parents[2] / "grammars"
@@ -184,7 +199,44 @@ def check_source(text: str, filename: str, what: str = "file") -> str:
         )
     if text.startswith("\ufeff"):
         text = text[1:]
+    lines = text.count("\n") + 1
+    if lines > MAX_LINES:
+        raise InputError(
+            f"the {what} has too many lines ({lines}; at most {MAX_LINES} are accepted)",
+            filename, MAX_LINES + 1, 1, text=text,
+        )
+    _check_tokens(text, filename, what)
     return text
+
+
+def _check_tokens(text: str, filename: str, what: str) -> None:
+    """Refuse a source of more than :data:`MAX_TOKENS` tokens, at the first one too many."""
+    count = depth = 0
+    for m in _SCAN.finditer(text):
+        token = m.group()
+        if token.startswith("#"):
+            continue
+        count += 1
+        if token == "(":
+            depth += 1
+            if depth > MAX_PAREN_DEPTH:
+                line = text.count("\n", 0, m.start()) + 1
+                column = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+                raise InputError(
+                    f"the expression is nested too deeply (more than {MAX_PAREN_DEPTH} levels "
+                    "of parentheses, calls, signs or powers)",
+                    filename, line, column, text=text,
+                )
+        elif token == ")":
+            depth = max(0, depth - 1)
+        if count > MAX_TOKENS:
+            line = text.count("\n", 0, m.start()) + 1
+            column = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+            raise InputError(
+                f"the {what} is too long (more than {MAX_TOKENS} numbers, names, operators "
+                "and brackets)",
+                filename, line, column, text=text,
+            )
 
 
 # --------------------------------------------------------------------------- parsing

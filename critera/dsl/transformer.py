@@ -31,8 +31,15 @@ from typing import Any, Mapping
 
 import sympy
 from lark import Token, Tree
+from mpmath.ctx_mp import MPContext
 
-from critera.dsl.functions import MAX_NUMBER_BITS, DSLValueError, checked_pow, number_bits
+from critera.dsl.functions import (
+    MAX_NUMBER_BITS,
+    DSLValueError,
+    check_pow,
+    checked_pow,
+    number_bits,
+)
 from critera.errors import InputError, did_you_mean
 from critera.plugin.specs import DSLFunction
 
@@ -43,6 +50,11 @@ MAX_EXPR_NODES = 100_000
 #: Longest number literal accepted (characters) and largest |decimal exponent|.
 MAX_NUMBER_CHARS = 1000
 MAX_NUMBER_EXPONENT = 1000
+#: Deepest nesting of functions (and of powers with a non-integer exponent) in a
+#: constant, i.e. a part of an expression without symbols: sympy evaluates such
+#: constants numerically (to compare, order and print them) at a cost that grows
+#: exponentially with this depth (``exp(-exp(-exp(...(1))))``).
+MAX_CONSTANT_DEPTH = 8
 
 CONSTANTS: dict[str, sympy.Expr] = {"Pi": sympy.pi, "E": sympy.E}
 
@@ -115,6 +127,7 @@ class ExprBuilder:
 
     def __init__(self, ns: Namespace):
         self.ns = ns
+        self._constants: dict = {}  # expression -> _ConstInfo, or None (not constant)
 
     # ------------------------------------------------------------------ walk
 
@@ -193,6 +206,7 @@ class ExprBuilder:
     def _r_pow(self, node, vals):
         base, op, exponent = vals
         try:
+            self._precheck(sympy.Pow, (base, exponent), op)
             result = checked_pow(base, exponent)
         except DSLValueError as e:
             raise self.ns.error(str(e), op.line, op.column) from None
@@ -244,7 +258,10 @@ class ExprBuilder:
         n = len(args)
         if n < f.min_args or (f.max_args is not None and n > f.max_args):
             raise ns.error(_arity_message(name, f, n), name_tok.line, name_tok.column)
+        head = _BUILTIN_HEADS.get(id(f))
         try:
+            if head is not None:
+                self._precheck(head[0], tuple(args) + head[1:], name_tok)
             result = f.build(*args)
         except DSLValueError as e:
             raise ns.error(f"{name}(): {e}", name_tok.line, name_tok.column) from None
@@ -286,7 +303,14 @@ class ExprBuilder:
                 tok.line, tok.column,
             )
         frac = Fraction(text)
-        return sympy.Rational(frac.numerator, frac.denominator)
+        value = sympy.Rational(frac.numerator, frac.denominator)
+        if _beyond_float(value):
+            raise self.ns.error(
+                f"the number {text} is beyond the floating-point range (at most about 1.8e308 "
+                "in magnitude): critera computes the criterion in floating point",
+                tok.line, tok.column,
+            )
+        return value
 
     def _lookup(self, tok: Token):
         ns = self.ns
@@ -342,11 +366,242 @@ class ExprBuilder:
                 "bits)",
                 tok.line, tok.column,
             )
+        if any(_beyond_float(a) for a in (value, *args)):
+            raise ns.error(
+                "a number here is beyond the floating-point range (at most about 1.8e308 in "
+                "magnitude): critera computes the criterion in floating point",
+                tok.line, tok.column,
+            )
+        if value.is_Mul:
+            self._check_log_multiple(value, tok)
+        if not value.is_Rational:
+            self._check_constant(value, tok)
         return value
+
+    def _check_log_multiple(self, value, tok: Token) -> None:
+        """Refuse ``c*log(x)`` (numbers c, x) that sympy would turn into ``x^c`` (it does,
+        inside any ``exp``): ``c`` is held to the limits of a power of ``x``."""
+        c, rest = value.as_coeff_Mul()
+        if not c.is_Rational or c in (sympy.S.One, sympy.S.NegativeOne):
+            return
+        for f in sympy.Mul.make_args(rest):
+            if f.func is sympy.log and f.args[0].is_Rational:
+                try:
+                    checked_pow(f.args[0], abs(c))
+                except DSLValueError as e:
+                    x = str(f.args[0])
+                    x = x if len(x) <= 24 else f"a number of {len(x)} characters"
+                    raise self.ns.error(
+                        f"this multiple of log({x}) is too large ({e})",
+                        tok.line, tok.column,
+                    ) from None
+
+    def _precheck(self, head, args, tok: Token) -> None:
+        """:meth:`_check_constant` of ``head(*args)`` before sympy evaluates it (building
+        ``exp(10^300*log(2))`` computes 2^(10^300))."""
+        memo = self._constants
+        if head is sympy.Pow:
+            check_pow(*args)  # its own, more precise messages first
+        if all(_constant_info(a, memo) is not None for a in args):
+            try:
+                node = head(*args, evaluate=False)
+            except Exception:  # pragma: no cover - left to the evaluating build
+                return
+            self._check_constant(node, tok)
+
+    def _check_constant(self, value, tok: Token) -> None:
+        """Refuse a constant that sympy could not evaluate in reasonable time.
+
+        A constant built with functions or powers must stay within the range of
+        floating-point numbers (sympy needs about log2|x| bits to reduce
+        ``sin(x)`` or to order ``1 + exp(x)``; ``exp(exp(100))`` hangs it), and
+        must not nest more than :data:`MAX_CONSTANT_DEPTH` functions.
+        """
+        info = _constant_info(value, self._constants)
+        if info is None:
+            return
+        ns = self.ns
+        if info.depth > MAX_CONSTANT_DEPTH:
+            raise ns.error(
+                f"this constant nests functions too deeply (more than {MAX_CONSTANT_DEPTH} "
+                "levels of functions or non-integer powers in a part without symbols)",
+                tok.line, tok.column,
+            )
+        if info.huge_angle:
+            raise ns.error(
+                f"the angle here is too large (a constant whose sine, cosine or tangent is "
+                f"taken must be at most {MAX_CONSTANT_ANGLE:g} in magnitude)",
+                tok.line, tok.column,
+            )
+        if info.not_real:
+            raise ns.error(
+                "the value here is not a real number (square root or logarithm of a "
+                "negative number?)",
+                tok.line, tok.column,
+            )
+        if info.out_of_range:
+            raise ns.error(
+                "the value here is out of the floating-point range (a constant that is not "
+                "a plain number, such as exp(1000), must lie between about 1e-308 and "
+                "1.8e308 in magnitude, or be 0)",
+                tok.line, tok.column,
+            )
+
+
+_FLOAT_MAX_EXACT = sympy.Rational(int(1.7976931348623157e308))
+
+
+def _beyond_float(e) -> bool:
+    """A rational number larger in magnitude than the largest float."""
+    return bool(e.is_Rational and abs(e) > _FLOAT_MAX_EXACT)
 
 
 def _is_bad(e) -> bool:
     return any(e is b for b in _BAD_VALUES)
+
+
+@dataclass(frozen=True)
+class _ConstInfo:
+    """What :func:`_constant_info` knows of a constant: an estimate of its value (an
+    mpmath number of 53 bits, whose exponent cannot overflow; None: unknown), its
+    depth of functions, and whether it is out of the floating-point range or
+    certainly not real."""
+
+    value: Any
+    depth: int
+    out_of_range: bool = False
+    not_real: bool = False
+    huge_angle: bool = False
+
+
+_M = MPContext()  # a private context: sympy's own mpmath settings are left alone
+_M.prec = 53
+_FLOAT_MAX = _M.mpf(1.7976931348623157e308)
+_FLOAT_TINY = _M.mpf(2.2250738585072014e-308)
+#: Below this (negative) estimate a constant is taken as certainly negative.
+_NEGATIVE = -1e-6
+_EXP_MAX = 1e5  # |x| beyond which exp(x) is out of range without computing it
+#: Largest |x| of a constant x whose sine, cosine or tangent is taken: beyond it
+#: the float estimate means nothing and sympy needs log2|x| bits to reduce x.
+MAX_CONSTANT_ANGLE = 1e15
+_TRIG = (sympy.sin, sympy.cos, sympy.tan)
+_MP_FUNCTIONS = {
+    sympy.exp: _M.exp, sympy.sin: _M.sin, sympy.cos: _M.cos, sympy.tan: _M.tan,
+    sympy.atan: _M.atan, sympy.Abs: abs,
+}
+
+
+def _in_range(v) -> bool:
+    return v == 0 or _FLOAT_TINY <= abs(v) <= _FLOAT_MAX
+
+
+def _estimate(e, vals: list) -> tuple[Any, bool]:
+    """(estimate of node ``e`` from its arguments' estimates, certainly not real?).
+
+    None for an unknown head, for a complex value and where the arguments are
+    out of range; a negative number to a non-integer power and the logarithm of
+    a negative number are flagged as not real.
+    """
+    if any(v is None for v in vals):
+        return None, False
+    M = _M
+    try:
+        if e.is_Add:
+            return M.fsum(vals), False
+        if e.is_Mul:
+            return M.fprod(vals), False
+        if e.is_Pow:
+            b, x = vals
+            if b < 0 and x != M.floor(x):
+                return None, b < _NEGATIVE
+            if b == 0:
+                return (None if x <= 0 else M.zero), False
+            if abs(x * M.log(abs(b))) > _EXP_MAX:
+                return M.inf, False
+            return M.power(b, x), False
+        if e.func is sympy.log:
+            if vals[0] <= 0:
+                return None, vals[0] < _NEGATIVE
+            return M.log(vals[0]), False
+        if e.func is sympy.exp and abs(vals[0]) > _EXP_MAX:
+            return (M.inf if vals[0] > 0 else M.mpf(2) ** -400000), False
+        f = _MP_FUNCTIONS.get(e.func)
+        if f is not None:
+            return f(vals[0]), False
+        if e.func is sympy.Max:
+            return max(vals), False
+        if e.func is sympy.Min:
+            return min(vals), False
+    except (ValueError, ZeroDivisionError, OverflowError, TypeError):
+        return None, False
+    return None, False
+
+
+def _constant_info(expr, memo: dict) -> _ConstInfo | None:
+    """The :class:`_ConstInfo` of ``expr``, or None when it has a symbol (iterative, memoised).
+
+    A node is out of range when its estimate is (and it is not a plain number),
+    or when it is a function of a constant out of range.
+    """
+    if expr in memo:
+        return memo[expr]
+    stack = [(expr, False)]
+    while stack:
+        e, ready = stack.pop()
+        if e in memo:
+            continue
+        if not e.args:
+            if e.is_Rational:
+                memo[e] = _ConstInfo(_M.mpf(int(e.p)) / int(e.q), 0)
+            elif e is sympy.pi:
+                memo[e] = _ConstInfo(_M.pi, 0)
+            elif e is sympy.E:
+                memo[e] = _ConstInfo(_M.e, 0)
+            elif e.free_symbols:
+                memo[e] = None
+            else:  # another constant atom
+                memo[e] = _ConstInfo(None, 0)
+            continue
+        if not ready:
+            stack.append((e, True))
+            stack.extend((a, False) for a in e.args if a not in memo)
+            continue
+        infos = [memo[a] for a in e.args]
+        if any(i is None for i in infos):
+            memo[e] = None
+            continue
+        function = not (e.is_Add or e.is_Mul or (e.is_Pow and e.args[1].is_Integer))
+        depth = max(i.depth for i in infos) + function
+        out = any(i.out_of_range for i in infos)
+        not_real = any(i.not_real for i in infos)
+        huge = any(i.huge_angle for i in infos)
+        vals = [i.value for i in infos]
+        if function and any(v is not None and not _in_range(v) for v in vals):
+            out = True  # a function of a number beyond the range (atan(10^1000))
+        if e.func in _TRIG and vals[0] is not None and abs(vals[0]) > MAX_CONSTANT_ANGLE:
+            huge = True
+        value = None
+        if not (out or huge):
+            value, bad = _estimate(e, vals)
+            not_real = not_real or bad
+            if value is not None and not _in_range(value):
+                out = True
+        memo[e] = _ConstInfo(value, depth, out, not_real, huge)
+    return memo[expr]
+
+
+def _builtin_heads() -> dict:
+    """id of a built-in DSLFunction -> (sympy head, extra arguments) it builds."""
+    from critera.dsl.functions import BUILTIN_FUNCTIONS
+
+    heads = {"Max": (sympy.Max,), "Min": (sympy.Min,), "abs": (sympy.Abs,),
+             "sqrt": (sympy.Pow, sympy.Rational(1, 2)), "sqr": (sympy.Pow, sympy.Integer(2)),
+             "exp": (sympy.exp,), "log": (sympy.log,), "sin": (sympy.sin,), "cos": (sympy.cos,),
+             "tan": (sympy.tan,), "atan": (sympy.atan,), "pow": (sympy.Pow,)}
+    return {id(f): heads[f.name] for f in BUILTIN_FUNCTIONS if f.name in heads}
+
+
+_BUILTIN_HEADS = _builtin_heads()
 
 
 def _is_imaginary(e) -> bool:

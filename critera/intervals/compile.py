@@ -80,7 +80,10 @@ def _p_const(value: Fraction | str):
     elif value == "E":
         v = np.e
     else:
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # a rational beyond the float range (1e400)
+            v = np.inf if value > 0 else -np.inf
     return lambda env: v
 
 

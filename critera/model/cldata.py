@@ -155,12 +155,13 @@ def _build_table(points: _Points, filename: str, text: str, ignored: dict, info:
         T = t
         info["T"] = "the t column"
     else:
-        seg = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+        with np.errstate(over="ignore", invalid="ignore"):
+            seg = np.linalg.norm(np.diff(pos, axis=0), axis=1)
         turn = _axis_angles(axis[1:], axis[:-1])
         length, angle = float(seg.sum()), float(turn.sum())
         if length > 0:
             still = seg == 0  # only the axis turns there (duplicates are gone)
-            if np.any(still):
+            if np.any(still) and angle > 0:
                 # an axis-only move advances T like the path's mean length per radian of turn
                 seg = np.where(still, turn * (length / angle), seg)
                 info["T"] = "cumulative path length, normalised to [0, 1] (axis-only moves: by their angle)"
@@ -172,7 +173,15 @@ def _build_table(points: _Points, filename: str, text: str, ignored: dict, info:
         else:  # pragma: no cover - duplicates were dropped, so something moves
             raise InputError("the tool path does not move (same position and axis everywhere)",
                              filename, int(lines[0]), 1, text=text)
-        s = np.concatenate([[0.0], np.cumsum(seg)])
+        with np.errstate(over="ignore", invalid="ignore"):
+            s = np.concatenate([[0.0], np.cumsum(seg)])
+        if not np.isfinite(s[-1]):  # coordinates near the float range: the length overflows
+            k = int(np.flatnonzero(~np.isfinite(s))[0])
+            raise InputError(
+                "the tool path's length up to this point is not a finite number (coordinates "
+                "too large): T cannot be computed from it",
+                filename, int(lines[k]), 1, text=text,
+            )
         T = s / s[-1]
         T[-1] = 1.0
     bad = np.flatnonzero(np.diff(T) <= 0)

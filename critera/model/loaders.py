@@ -15,6 +15,7 @@ files; ``content_kind`` tells a referenced file of the wrong kind.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import re
 from pathlib import Path
@@ -304,7 +305,10 @@ class _Ctx:
         return self.src.value(path, index)
 
     def resolve(self, value: str) -> Path:
-        p = Path(value).expanduser()
+        try:
+            p = Path(value).expanduser()
+        except RuntimeError:  # '~someone' who does not exist: taken literally
+            p = Path(value)
         if not p.is_absolute():
             p = Path(os.path.normpath(self.path.parent / p))
         return p
@@ -350,7 +354,10 @@ def _setting(ctx: _Ctx, data: dict, key: str, default=None):
         return default
     value = data[key]
     if key != "seed" and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an integer beyond the float range
+            value = math.inf
     err = setting_error(key, value)
     if err:
         raise ctx.err(err, ctx.at_value(key))
@@ -428,9 +435,15 @@ def _check_kind(ctx: _Ctx, table: tuple, key: str, what: str, path: Path, value:
 def _existing_file(ctx: _Ctx, table: tuple, key: str, what: str) -> Path:
     value = _string(ctx, _lookup(ctx, table), table, key)
     path = ctx.resolve(value)
-    if path.is_dir():
+    try:
+        is_dir, exists = path.is_dir(), path.exists()
+    except (OSError, ValueError) as exc:  # a name too long, a NUL byte ...
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ctx.err(f"{what} '{value}' cannot be opened: {reason}",
+                      ctx.at_value(*table, key)) from None
+    if is_dir:
         raise ctx.err(f"{what} '{value}' is a directory, not a file", ctx.at_value(*table, key))
-    if not path.exists():
+    if not exists:
         hint = ""
         if key == "criterion" and re.search(r"[()+*/^ ]", value):
             hint = " ('criterion' is the path of a criteria file, not an expression)"
@@ -563,6 +576,9 @@ def _trajectory(ctx: _Ctx) -> Trajectory:
                         f"its knots span [{format_number(lo)}, {format_number(hi)}] ('{d['file']}')",
                         ctx.at_value(*table, "T", index=(i,)),
                     )
+    err = pm.steps_error(T0, T1, dt)
+    if err:
+        raise ctx.err(err, ctx.at_value(*table, "dt" if "dt" in d else "file"))
     traj = dataclasses.replace(traj, T0=T0, T1=T1, dt=dt, dt_min=dt_min,
                                phi_rate_max=_rate_setting(ctx, d))
     placement = _placement(ctx)
@@ -610,9 +626,17 @@ def _wrench(ctx: _Ctx) -> Wrench:
     return Wrench.constant(values)
 
 
+#: Most [[compare]] tables of a problem file (each law is sampled along the whole path).
+MAX_COMPARE = 100
+
+
 def _compare(ctx: _Ctx) -> list[CompareLaw]:
     laws = []
-    for i, d in enumerate(ctx.data.get("compare", [])):
+    tables = ctx.data.get("compare", [])
+    if len(tables) > MAX_COMPARE:
+        raise ctx.err(f"too many [[compare]] tables ({len(tables)}; at most {MAX_COMPARE})",
+                      ctx.src.table(("compare", MAX_COMPARE)))
+    for i, d in enumerate(tables):
         table = ("compare", i)
         _check_keys(ctx, d, table, COMPARE_KEYS)
         has_deg, has_expr = "phi_deg" in d, "phi" in d

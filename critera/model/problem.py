@@ -29,6 +29,18 @@ DEFAULT_BACKEND = "numpy"
 DEFAULT_T = (0.0, 1.0)
 DEFAULT_DT = 0.01
 DEFAULT_DT_MIN = 1e-4
+#: Most nominal steps of a trajectory ((T_end - T_start) / dt).
+MAX_STEPS = 10_000_000
+
+
+def steps_error(T0: float, T1: float, dt: float) -> str | None:
+    """Why ``[T0, T1]`` with steps of ``dt`` is too many steps, or None."""
+    n = (T1 - T0) / dt
+    if math.isfinite(n) and n <= MAX_STEPS:
+        return None
+    many = f"{n:.3g}" if math.isfinite(n) else "too many"
+    return (f"T = [{format_number(T0)}, {format_number(T1)}] with dt = {format_number(dt)} "
+            f"makes {many} steps; at most {MAX_STEPS} are accepted")
 
 
 @dataclass(frozen=True)
@@ -188,6 +200,8 @@ def setting_error(name: str, value: Any) -> str | None:
             return f"'seed' must be an integer, got {got}"
         if value < 0:
             return f"'seed' must be >= 0, got {value}"
+        if value >= 2**64:
+            return "'seed' must be below 2^64"
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return f"'{name}' must be a number, got {_type_name(value)}"
@@ -273,5 +287,9 @@ class Problem:
                     f"({format_number(self.trajectory.dt_min)}) of the problem file",
                     "<command line>",
                 )
-            changes["trajectory"] = dataclasses.replace(self.trajectory, dt=dt)
+            tr = self.trajectory
+            err = steps_error(tr.T0, tr.T1, dt)
+            if err:
+                raise InputError(f"--dt: {err}", "<command line>")
+            changes["trajectory"] = dataclasses.replace(tr, dt=dt)
         return dataclasses.replace(self, **changes)

@@ -99,9 +99,13 @@ def check_number(value: Any, what: str, src: TomlSource, filename: str, path, in
     """``value`` as a finite float, or an :class:`InputError` at its position."""
     if not _is_number(value):
         raise src.error(f"{what} must be a number, got {_type_name(value)}", filename, src.value(path, index))
-    f = float(value)
+    try:
+        f = float(value)
+    except OverflowError:  # an integer beyond the float range
+        f = math.inf
     if not math.isfinite(f):
-        raise src.error(f"{what} must be a finite number, got {value}", filename, src.value(path, index))
+        got = value if isinstance(value, float) else "an integer beyond the float range"
+        raise src.error(f"{what} must be a finite number, got {got}", filename, src.value(path, index))
     return f
 
 

@@ -323,14 +323,27 @@ def decode_error(exc: tomllib.TOMLDecodeError, filename: str, text: str) -> Inpu
     return InputError(f"TOML syntax error: {msg}", filename, line, col, text=text)
 
 
+#: Largest file read (bytes); a larger one — or an endless one such as
+#: ``/dev/zero`` — is refused after reading this much.
+MAX_FILE_BYTES = 64 * 2**20
+#: Largest TOML file (characters): robot and problem files are a few hundred.
+MAX_TOML_CHARS = 262_144
+
+
 def read_text(path: Path, what: str = "file") -> str:
     """Read a UTF-8 text file (a leading byte-order mark is dropped).
 
-    A missing, unreadable or non-UTF-8 file is an :class:`InputError`; for
-    text that is not UTF-8 it points at the first byte that cannot be decoded.
+    A missing, unreadable, non-UTF-8 or too large (:data:`MAX_FILE_BYTES`) file
+    is an :class:`InputError`; for text that is not UTF-8 it points at the
+    first byte that cannot be decoded.
     """
     try:
-        text = Path(path).read_bytes().decode("utf-8")
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise InputError(f"{what} is too large (more than {MAX_FILE_BYTES // 2**20} MiB)",
+                             str(path))
+        text = data.decode("utf-8")
         return text[1:] if text.startswith("\ufeff") else text
     except FileNotFoundError:
         raise InputError(f"{what} not found", str(path)) from None
@@ -363,10 +376,18 @@ def _not_utf8(path: Path, what: str, exc: UnicodeDecodeError) -> InputError:
 def read_toml(path: Path, what: str = "TOML file") -> tuple[dict[str, Any], str, TomlSource]:
     """Read and parse a TOML file: (data, text, source positions)."""
     text = read_text(path, what)
+    if len(text) > MAX_TOML_CHARS:
+        raise InputError(f"the {what} is too large ({len(text)} characters; at most "
+                         f"{MAX_TOML_CHARS} are accepted)", str(path))
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise decode_error(exc, str(path), text) from None
+    except ValueError:  # not a TOMLDecodeError: an integer of more than 4300 digits
+        m = re.search(r"[0-9_]{4300,}", text)
+        line, col = offset_to_linecol(text, m.start()) if m else (None, None)
+        raise InputError("TOML syntax error: this integer has too many digits (at most 4300)",
+                         str(path), line, col, text=text) from None
     except RecursionError:
         line, col = offset_to_linecol(text, _too_deep(text))
         raise InputError(

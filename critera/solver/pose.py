@@ -22,6 +22,7 @@ import numpy as np
 from critera.intervals import compare
 from critera.solver.bisection import multisect, split_max_width
 from critera.solver.bounding import Bounder
+from critera.solver.domain import check_defined, unbounded_reason
 from critera.solver.events import PoseProgress
 from critera.solver.frontier import Frontier
 from critera.solver.result import PoseAnswer
@@ -45,6 +46,11 @@ class BBOutcome:
     iterations: int
     violated_width: np.ndarray  # width discarded as certainly violated, per constraint
     undecided_width: np.ndarray  # width dropped as undecided, per constraint
+    #: a feasible box narrower than width_min whose criterion enclosure had no finite
+    #: lower bound (where the criterion may be unbounded below), or None
+    unbounded_box: tuple[float, float] | None = None
+    #: per constraint index: the first sliver dropped with that constraint undecided
+    slivers: dict | None = None
 
 
 def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFinder,
@@ -62,6 +68,8 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
     dropped = 0.0
     violated_w, undecided_w = np.zeros(k), np.zeros(k)
     open_lb = math.inf
+    unbounded_box = None
+    slivers: dict[int, tuple[float, float]] = {}
     it = 0
     seeds = finder.seeds(frontier.lo, frontier.hi)
     while len(frontier) and it < max_iterations:
@@ -98,10 +106,19 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
         thin_undecided = thin & (st == compare.UNDECIDED)
         if thin_undecided.any():
             dropped += float(w[thin_undecided].sum())
-            undecided_w += (b.undecided[:n][thin_undecided] * w[thin_undecided, None]).sum(axis=0)
+            und = b.undecided[:n][thin_undecided]
+            undecided_w += (und * w[thin_undecided, None]).sum(axis=0)
+            for c in np.flatnonzero(und.any(axis=0)):
+                if int(c) not in slivers:
+                    j = int(np.flatnonzero(thin_undecided)[np.argmax(und[:, c])])
+                    slivers[int(c)] = (float(lo[j]), float(hi[j]))
         thin_feasible = thin & (st == compare.TRUE)
         if thin_feasible.any():  # bracket will not close: keep its bound honestly
             open_lb = min(open_lb, float(L[thin_feasible].min()))
+            infinite = thin_feasible & ~np.isfinite(L)
+            if unbounded_box is None and infinite.any():
+                j = int(np.flatnonzero(infinite)[0])
+                unbounded_box = (float(lo[j]), float(hi[j]))
         keep = rest & ~thin
         # few survivors: cut them finer (a batch costs about the same for 16 or 256 boxes)
         k_cut = int(np.clip(BATCH_TARGET // max(1, int(keep.sum())), sections, MAX_SECTIONS))
@@ -116,6 +133,11 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
             break
     left_open = len(frontier) > 0  # iteration or frontier limit: what is left is unproved
     lower = -math.inf if left_open else min(lb_settled, open_lb)
+    # the criterion at the best certified point is a value of the feasible set: a lower
+    # bound above it (possible when the minimum lies in a dropped sliver, where the
+    # criterion can change by more than ε across width_min) is lowered to it
+    if math.isfinite(lower):  # (+inf: nothing was bounded, no lower bound at all)
+        lower = min(lower, best)
     if best_range is None:
         # infeasible only if every box was proved infeasible (no sliver dropped, none left)
         status = "not_closed" if (left_open or dropped > 0) else "infeasible"
@@ -124,7 +146,7 @@ def branch_and_bound(frontier: Frontier, bounder: Bounder, finder: UpperBoundFin
     else:
         status = "ok"
     return BBOutcome(status, best, best_range, lower, dropped, bounder.evaluated, it,
-                     violated_w, undecided_w)
+                     violated_w, undecided_w, unbounded_box, slivers)
 
 
 def _no_feasible_reason(out: BBOutcome, names: list[str], problem, width_min: float) -> str:
@@ -147,6 +169,31 @@ def _no_feasible_reason(out: BBOutcome, names: list[str], problem, width_min: fl
     return f"no φ could be proved feasible: {why}"
 
 
+#: φ samples of the up-front domain check (spread over the workspace φ-ranges).
+DOMAIN_SAMPLES = 721
+
+
+def _check_defined(funcs, lo: np.ndarray, hi: np.ndarray) -> None:
+    """:func:`~critera.solver.domain.check_defined` at DOMAIN_SAMPLES φ of the ranges."""
+    w = hi - lo
+    total = float(w.sum())
+    if total > 0:
+        u = (np.arange(DOMAIN_SAMPLES) + 0.5) / DOMAIN_SAMPLES * total
+        cum = np.cumsum(w)
+        k = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
+        phi = lo[k] + np.clip(u - (cum - w)[k], 0.0, w[k])
+    else:
+        phi = 0.5 * (lo + hi)
+    with np.errstate(all="ignore"):
+        ctx = funcs.point_context(phi)
+        # feasible by every constraint but the criterion's own domain
+        ok = funcs.feasible_point(ctx, exclude=("criterion_domain",))
+        c = funcs.criterion_point(ctx)
+    c = np.broadcast_to(np.asarray(c, float), phi.shape)
+    check_defined(np.broadcast_to(ok, phi.shape), c, phi, None,
+                  funcs.problem.criterion.filename)
+
+
 def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = None,
                progress=None) -> tuple[str, PoseAnswer | None, str | None]:
     """Solve the pose problem of ``funcs.problem``; return (status, answer, reason).
@@ -167,6 +214,7 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
     lo, hi, leg_reason = workspace_ranges(funcs)
     if lo.size == 0:
         return "infeasible", None, leg_reason
+    _check_defined(funcs, lo, hi)
     lo, hi = split_max_width(lo, hi, INITIAL_MAX_WIDTH)
     bounder = Bounder(funcs)
 
@@ -202,4 +250,16 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
             answer.lower_bound = None
             reason = ("no lower bound was proved: the search stopped (iteration or box limit) "
                       "or every box that was not discarded was an undecided sliver")
+            if out.unbounded_box is not None:
+                a, b = out.unbounded_box
+                with np.errstate(all="ignore"):
+                    c = float(funcs.criterion_point(funcs.point_context(0.5 * (a + b)))[0])
+                reason = unbounded_reason(a, b, c)
+        names = [c.name for c in bounder.constraints]
+        if "criterion_domain" in names and (out.slivers or {}).get(names.index("criterion_domain")):
+            a, b = out.slivers[names.index("criterion_domain")]
+            reason += (f"; where the criterion is defined was undecided on slivers narrower than "
+                       f"width_min near φ ≈ {math.degrees(0.5 * (a + b)):.6g}° (dropped, "
+                       f"{out.dropped_width:.3g} rad in all): the criterion may be unbounded or "
+                       "undefined there")
     return out.status, answer, reason

@@ -38,6 +38,7 @@ from critera.intervals import compare
 from critera.solver.arcs import intersect_arc_sets, workspace_arcs
 from critera.solver.bisection import split_max_width
 from critera.solver.bounding import Bounder
+from critera.solver.domain import check_defined
 from critera.solver.events import TrajectoryProgress
 from critera.solver.result import TrajectoryStep
 
@@ -199,6 +200,7 @@ class TrajectorySolver:
         self.width_min = self.problem.width_min if width_min is None else width_min
         self.bounder = Bounder(funcs)
         self.k = len(self.bounder.constraints)
+        self._domain = any(c.name == "criterion_domain" for c in self.bounder.constraints)
         self.progress = progress
         self.t_start = time.perf_counter()
         self.steps_done = 0
@@ -296,17 +298,10 @@ class TrajectorySolver:
         ctx = self.funcs.point_context(P.ravel(), T.ravel())
         ok = self.funcs.feasible_point(ctx).reshape(T.shape)
         c = self.funcs.criterion_point(ctx).reshape(T.shape)
-        bad = ok & ~np.isfinite(c)
-        if bad.any() and not (ok & np.isfinite(c)).any():
-            # feasible poses exist but the criterion is a number at none of them: it is
-            # undefined there (a domain error of the criteria file), not a hard problem
-            from critera.errors import CriteraError
-
-            k = np.argwhere(bad)[0]
-            raise CriteraError(
-                f"the criterion is not a finite number at any sampled feasible pose (e.g. "
-                f"T = {T[k[0], k[1]]:.6g}, φ = {np.degrees(P[k[0], k[1]]):.6g}°: "
-                f"{c[k[0], k[1]]}); check its domain ({self.problem.criterion.filename or 'criterion'})")
+        # feasible poses exist but the criterion is a number at none of them: it is
+        # undefined there (a domain error of the criteria file), not a hard problem
+        check_defined(self.funcs.feasible_point(ctx, exclude=("criterion_domain",)).reshape(T.shape)
+                      if self._domain else ok, c, P, T, self.problem.criterion.filename)
         c = np.where(ok & np.isfinite(c), c, np.inf)
         return c.max(axis=1)
 

@@ -109,7 +109,8 @@ def test_source_too_large(symbols):
 def test_deep_nesting_is_refused_cleanly(symbols, text):
     with pytest.raises(InputError) as ei:
         parse_criterion(text, "deep.crit", symbols)
-    assert "nested too deeply" in ei.value.message or "unexpected end of file" in ei.value.message
+    msg = ei.value.message
+    assert "nested too deeply" in msg or "unexpected end of file" in msg or "too long" in msg
 
 
 def test_nesting_within_the_limit_is_fine(symbols):

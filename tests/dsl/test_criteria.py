@@ -339,6 +339,17 @@ def _bad(e) -> bool:
     return e.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I)
 
 
+CONSTANT_LIMITS = ("out of the floating-point range", "nests functions too deeply",
+                   "the angle here is too large", "too costly to compute exactly",
+                   "is too large")
+
+
+def _has_constant_function(e) -> bool:
+    """A part without symbols built with a function or a power (the limits' domain)."""
+    return any(sub.is_number and not sub.is_Rational and sub.args
+               for sub in sympy.preorder_traversal(e))
+
+
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(expr_pairs())
 def test_random_expressions_match_sympy(pair):
@@ -346,8 +357,11 @@ def test_random_expressions_match_sympy(pair):
     try:
         got = parse_criterion(text, "gen.crit", _SYMBOLS).expr
     except InputError as err:
-        # only a division by zero or a non-real constant may be refused
-        assert _bad(expected) or "division by zero" in err.message, (text, err)
+        # only a division by zero or a non-real constant may be refused, or a constant
+        # beyond the limits that keep sympy's numeric evaluation fast (exp(710), …)
+        assert _bad(expected) or "division by zero" in err.message or (
+            any(m in err.message for m in CONSTANT_LIMITS) and _has_constant_function(expected)
+        ), (text, err)
         return
     assert got == expected, text
     # printed by sympy (in the DSL's spelling) and parsed again: the same value

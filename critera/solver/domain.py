@@ -1,0 +1,63 @@
+"""Criteria undefined or unbounded on part of the feasible set (issue 6).
+
+The interval backends follow IEEE 1788's set-based semantics: ``log``, ``sqrt`` and
+``/`` enclose the values at the points of a box where they are defined, and a box on
+which the criterion is defined nowhere gets an empty enclosure — which the bounder
+treats as *unknown* (``[-inf, +inf]``), never as a reason to discard the box.  So a
+criterion such as ``log(rho1 - 58.5)`` is still certified where it is bounded, and
+where its enclosure stays ``-inf`` on the thinnest boxes no lower bound is claimed.
+
+This module turns the two ways such a criterion stops a solve into clear messages:
+:func:`check_defined` (the criterion is a number at no sampled feasible pose: a
+domain error of the criteria file, raised before any search) and
+:func:`unbounded_reason` (why no lower bound was proved, naming where).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from critera.errors import CriteraError
+
+
+class CriterionDomainError(CriteraError):
+    """The criterion is not a finite number at any sampled feasible pose."""
+
+
+def check_defined(feasible: np.ndarray, value: np.ndarray, phi: np.ndarray,
+                  T: np.ndarray | None, filename: str | None) -> None:
+    """Raise :class:`CriterionDomainError` when some sampled poses are feasible and the
+    criterion is a finite number at none of them (``feasible``, ``value``, ``phi`` and
+    ``T`` are arrays of the same shape; ``T`` None for a pose problem).
+
+    Sampling cannot prove the criterion undefined everywhere, so nothing is claimed
+    about the unsampled poses: the message says what was seen and where.
+    """
+    feasible = np.asarray(feasible, bool)
+    value = np.asarray(value, float)
+    bad = feasible & ~np.isfinite(value)
+    if not bad.any() or (feasible & np.isfinite(value)).any():
+        return
+    k = tuple(np.argwhere(bad)[0])
+    where = f"φ = {math.degrees(float(np.asarray(phi)[k])):.6g}°"
+    if T is not None:
+        where = f"T = {float(np.asarray(T)[k]):.6g}, {where}"
+    raise CriterionDomainError(
+        f"the criterion is not a finite number at any sampled feasible pose (e.g. {where}: "
+        f"{value[k]}); check its domain ({filename or 'criterion'}): a logarithm or square "
+        "root of a negative quantity, a division by zero, or a constant out of range?")
+
+
+def unbounded_reason(phi_lo: float, phi_hi: float, sampled: float | None) -> str:
+    """Why no lower bound exists: the enclosure was ``-inf`` (or empty) on a feasible box
+    ``[phi_lo, phi_hi]`` narrower than ``width_min``; ``sampled`` is the point value at
+    its middle (None where not a finite number)."""
+    mid = math.degrees(0.5 * (phi_lo + phi_hi))
+    seen = (f"; sampled there: {sampled:.6g}" if sampled is not None and math.isfinite(sampled)
+            else "; the criterion is not a number there")
+    return (f"no lower bound was proved: the criterion's enclosure is unbounded below or "
+            f"undefined on a feasible φ-interval narrower than width_min at φ ≈ {mid:.6g}° "
+            f"(width {phi_hi - phi_lo:.3g} rad){seen} — the criterion may be unbounded below "
+            "there (a division by a quantity that crosses 0, a logarithm of one that reaches 0)")

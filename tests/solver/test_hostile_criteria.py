@@ -1,0 +1,214 @@
+"""Criteria that are unbounded or undefined on some boxes (issue 6, item 6).
+
+``1/det`` (singular poses), ``log(rho1-56)`` and ``sqrt(rho1-56)`` (legs shorter
+than 56), ``1/tau1`` (a leg force through zero), ``tan(phi*10)`` (poles inside the
+φ-range) and constants near the ends of the float range: the solvers must answer —
+a Result (ok, partial or infeasible; its JSON written) or a CriteraError with a
+domain message — never crash with another exception and never run on: each solve
+has :data:`BOUND_S` seconds (SIGALRM), on the SPEC pose and on the first five steps
+of the circle.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import shutil
+import signal
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from critera.api import load_problem, solve
+from critera.errors import CriteraError
+from critera.evaluation import ProblemFunctions
+
+ROOT = Path(__file__).resolve().parents[2]
+
+#: Seconds one solve may take (they take well under 2 s here).
+BOUND_S = 60
+
+CRITERIA = [
+    "1/det",
+    "log(rho1-56)",
+    "sqrt(rho1-56)",
+    "1/(tau1)",
+    "tan(phi*10)",
+    "Max(abs(tau1), 1/det*1e12)",
+    "log(abs(tau1))",
+    "tau1*1e300",         # near the top of the float range
+    "tau1*1e-400 + 1",    # a rational below it (enclosed, not rounded to 0)
+    "1e308*abs(tau2)/1e308",
+]
+
+
+class _Timeout(Exception):
+    pass
+
+
+@contextmanager
+def bounded(seconds: float):
+    def handler(signum, frame):
+        raise _Timeout(f"still running after {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+@pytest.fixture(scope="module")
+def tree(tmp_path_factory):
+    root = tmp_path_factory.mktemp("criteria")
+    shutil.copytree(ROOT / "examples", root / "examples")
+    shutil.copytree(ROOT / "criteria_files", root / "criteria_files")
+    return root
+
+
+def _problem(tree: Path, source: str, criterion: str, n: int):
+    crit = tree / "criteria_files" / f"hostile{n}.crit"
+    crit.write_text(criterion + "\n")
+    text = (tree / "examples" / "paper" / source).read_text()
+    text = text.replace("max_abs_tau.crit", crit.name)
+    path = tree / "examples" / "paper" / f"hostile{n}_{source}"
+    path.write_text(text)
+    problem = load_problem(path)
+    if problem.trajectory is not None:  # the first five steps of the path
+        problem = dataclasses.replace(
+            problem, trajectory=dataclasses.replace(problem.trajectory, T0=0.0, T1=0.05))
+    return problem
+
+
+def _check_answer(problem, accuracy: float) -> str:
+    """Solve; the Result's status, or 'error' for a CriteraError with a domain message."""
+    t0 = time.perf_counter()
+    try:
+        with bounded(BOUND_S):
+            result = solve(problem, accuracy=accuracy)
+    except CriteraError as err:
+        message = str(err)
+        assert "not a finite number" in message or "domain" in message, message
+        return "error"
+    assert time.perf_counter() - t0 < BOUND_S
+    assert result.status in ("ok", "partial", "infeasible"), result.status
+    if result.status != "ok":
+        assert result.reason, result
+    data = result.to_json()
+    json.dumps(data, allow_nan=False)  # the JSON written by `critera solve` is valid
+    if result.kind == "pose" and result.status == "ok":
+        lo, hi = result.pose.lower_bound, result.pose.upper_bound
+        assert math.isfinite(lo) and math.isfinite(hi) and lo <= hi
+    for s in result.steps or []:
+        if s.status == "ok":
+            assert math.isfinite(s.lower_bound) and s.lower_bound <= s.upper_bound, s
+    return result.status
+
+
+@pytest.mark.parametrize("criterion", CRITERIA)
+def test_pose(tree, criterion):
+    problem = _problem(tree, "pose.toml", criterion, CRITERIA.index(criterion))
+    _check_answer(problem, accuracy=10.0)
+
+
+@pytest.mark.parametrize("criterion", CRITERIA)
+def test_trajectory(tree, criterion):
+    problem = _problem(tree, "circle_eps50.toml", criterion, CRITERIA.index(criterion))
+    assert problem.trajectory.n_steps == 5
+    _check_answer(problem, accuracy=10.0)
+
+
+def _point_values(funcs, phi, T=None):
+    with np.errstate(all="ignore"):
+        ctx = funcs.point_context(phi, T)
+        return ctx, funcs.criterion_point(ctx)
+
+
+def test_pose_criterion_defined_on_part_of_the_workspace(tree):
+    """sqrt(rho1 - 58.5) + … is defined where leg 1 is at least 58.5: the answer is
+    certified there (every φ of its range has ρ₁ > 58.5 and C ≤ UB, by sampling) and LB
+    holds at every sampled feasible φ where the criterion is defined."""
+    problem = _problem(tree, "pose.toml", "sqrt(rho1 - 58.5)*10 + abs(tau2)/1000", 200)
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=0.5)
+    assert result.status == "ok", result.reason
+    p = result.pose
+    funcs = ProblemFunctions(problem)
+    assert [c.name for c in funcs.constraints][-1] == "criterion_domain"
+    a, b = p.phi_range
+    ctx, c = _point_values(funcs, np.linspace(a, b, 201))
+    assert np.all(ctx.rho[:, 0] >= 58.5)
+    assert np.all(np.isfinite(c)) and np.all(c <= p.upper_bound)
+    # the lower bound, at 0.001° over the whole circle (outside the dropped slivers)
+    phi = np.radians(np.arange(-180.0, 180.0, 0.001))
+    ctx, c = _point_values(funcs, phi)
+    ws = np.all((ctx.rho >= 55) & (ctx.rho <= 59), axis=1) & (np.abs(ctx.det) >= problem.det_min)
+    defined = ws & (ctx.rho[:, 0] >= 58.5)
+    assert defined.sum() > 1000 and (ws & ~defined).sum() > 1000  # both parts occur
+    assert np.all(c[defined] >= p.lower_bound), float(c[defined].min())
+    assert p.upper_bound - p.lower_bound <= 0.5
+
+
+def test_pose_criterion_defined_nowhere_is_a_domain_error(tree):
+    problem = _problem(tree, "pose.toml", "log(-abs(tau1) - 1)", 201)
+    with bounded(BOUND_S), pytest.raises(CriteraError, match="not a finite number"):
+        solve(problem, accuracy=10.0)
+
+
+@pytest.mark.parametrize("criterion,where", [
+    ("1/tau1", lambda ctx: ctx.tau[:, 0]),            # τ₁ crosses 0 there
+    ("log(rho1 - 58.5)", lambda ctx: ctx.rho[:, 0] - 58.5),  # ρ₁ comes down to 58.5
+])
+def test_pose_unbounded_criterion_says_where(tree, criterion, where):
+    """Unbounded below near one φ: partial, and the reason names the place."""
+    problem = _problem(tree, "pose.toml", criterion, 202 + len(criterion))
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=0.5)
+    assert result.status == "partial"
+    assert "may be unbounded" in result.reason, result.reason
+    deg = float(result.reason.split("near φ ≈ ")[1].split("°")[0])
+    funcs = ProblemFunctions(problem)
+    phi = np.radians(deg + np.array([-1e-3, 1e-3]))
+    ctx, _ = _point_values(funcs, phi)
+    g = where(ctx)
+    assert g[0] * g[1] < 0  # the quantity changes sign there
+    assert result.pose.dropped_width > 0
+
+
+def test_trajectory_criterion_defined_on_part_of_the_workspace(tree):
+    problem = _problem(tree, "circle_eps50.toml", "log(rho1 - 57.5) + abs(tau1)/100", 203)
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=10.0)
+    funcs = ProblemFunctions(problem)
+    ok = [s for s in result.steps if s.status == "ok"]
+    assert ok, result.reason
+    for s in ok:
+        a, b = s.phi_range
+        P, T = np.meshgrid(np.linspace(a, b, 5), np.linspace(s.t0, s.t1, 11))
+        ctx, c = _point_values(funcs, P.ravel(), T.ravel())
+        assert np.all(ctx.rho[:, 0] > 57.5), s
+        assert np.all(np.isfinite(c)) and np.all(c <= s.upper_bound), s
+
+
+@pytest.mark.parametrize("criterion", ["log(-abs(tau1)-1)", "exp(abs(tau1) + 1000)"])
+def test_undefined_everywhere_is_a_domain_error(tree, criterion):
+    """A criterion that is a number at no sampled feasible pose (outside its domain, or
+    overflowing): a clear message, at once (trajectory)."""
+    problem = _problem(tree, "circle_eps50.toml", criterion, 100 + len(criterion))
+    t0 = time.perf_counter()
+    with bounded(BOUND_S), pytest.raises(CriteraError, match="not a finite number"):
+        solve(problem, accuracy=10.0)
+    assert time.perf_counter() - t0 < BOUND_S
+
+
+def test_numbers_beyond_the_float_range_are_refused(tree):
+    from critera.errors import InputError
+
+    with pytest.raises(InputError, match="beyond the floating-point range"):
+        _problem(tree, "pose.toml", "tau1*1e400", 102)
