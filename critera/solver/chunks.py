@@ -159,6 +159,36 @@ def _step_from_json(d: dict) -> TrajectoryStep:
 
 _WORKER_FUNCS: dict = {}
 
+#: glibc's malloc parameters in a worker (see :func:`_tune_malloc`).
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+TRIM_THRESHOLD = 64 * 2**20
+MMAP_THRESHOLD = 32 * 2**20
+_MALLOC_TUNED = False
+
+
+def _tune_malloc() -> None:
+    """Undo the Dask nanny's ``MALLOC_TRIM_THRESHOLD_=65536`` in this worker process.
+
+    With it glibc hands freed memory back to the system at once and maps every array
+    over 128 kB afresh: the solver's numpy temporaries then cost page faults, and a
+    chunk takes about 1.5× as long (sys time 5× the serial run's).  The thresholds
+    are set back to glibc's dynamic maxima (heap trimmed beyond 64 MiB free, arrays
+    over 32 MiB mapped).  A no-op where glibc is not the C library.
+    """
+    global _MALLOC_TUNED
+    if _MALLOC_TUNED:
+        return
+    _MALLOC_TUNED = True
+    try:
+        import ctypes
+        import ctypes.util
+
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD)
+        libc.mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)
+    except (OSError, AttributeError):  # not glibc (macOS, musl): nothing to undo
+        pass
+
 
 def _chunk_task(problem_bytes: bytes, backend, accuracy, seed, width_min, t0, t1):
     """Solve one chunk in a worker process (the problem's compiled functions are
@@ -166,6 +196,7 @@ def _chunk_task(problem_bytes: bytes, backend, accuracy, seed, width_min, t0, t1
     from critera.evaluation import ProblemFunctions
     from critera.solver.trajectory import solve_chunk
 
+    _tune_malloc()
     key = hashlib.sha256(problem_bytes).hexdigest() + str(backend)
     funcs = _WORKER_FUNCS.get(key)
     if funcs is None:
