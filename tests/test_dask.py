@@ -74,3 +74,20 @@ def test_distributed_run_equals_the_serial_run(cluster):
     for d in (a, b):
         d.pop("elapsed_s")
     assert a == b
+
+
+def test_workers_undo_the_nannys_malloc_trimming(cluster):
+    """The nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536 (slow numpy temporaries);
+    a worker that ran a chunk has reset glibc's thresholds (see chunks._tune_malloc)."""
+    import distributed
+
+    problem = load_problem(CIRCLE)
+    solve(problem, chunk_steps=50, scheduler=cluster)
+    with distributed.Client(cluster, timeout=10) as client:
+        # a lambda travels by value (this test module is not importable on the workers)
+        states = client.run(lambda: (
+            __import__("critera.solver.chunks", fromlist=["chunks"])._MALLOC_TUNED,
+            __import__("os").environ.get("MALLOC_TRIM_THRESHOLD_")))
+    assert len(states) == 2
+    assert any(tuned for tuned, _ in states.values())  # the workers that ran a chunk
+    assert all(env == "65536" for _, env in states.values())  # the setting it undoes
