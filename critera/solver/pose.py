@@ -186,9 +186,7 @@ def _check_defined(funcs, lo: np.ndarray, hi: np.ndarray) -> None:
         phi = 0.5 * (lo + hi)
     with np.errstate(all="ignore"):
         ctx = funcs.point_context(phi)
-        # feasible by every constraint but the criterion's own domain
-        ok = funcs.feasible_point(ctx, exclude=("criterion_domain",))
-        c = funcs.criterion_point(ctx)
+        ok, c = funcs.feasible_point(ctx), funcs.criterion_point(ctx)
     c = np.broadcast_to(np.asarray(c, float), phi.shape)
     check_defined(np.broadcast_to(ok, phi.shape), c, phi, None,
                   funcs.problem.criterion.filename)

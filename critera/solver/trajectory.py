@@ -28,6 +28,8 @@ stays open) is halved and solved again in the next round, down to ``dt_min``.
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import time
 from dataclasses import dataclass
@@ -47,6 +49,9 @@ T_SAMPLES_INITIAL = 3  # thin T samples whose workspace arcs are intersected
 SCAN_GRID = 128  # point scan: φ per step (over the initial ranges)
 SCAN_T = 3  # point scan: T samples per step
 TIME_SAMPLES = 5  # time samples (ends included) bounding a range's criterion from below
+DEAD_ROUNDS = 6  # bisection rounds proving every φ infeasible at a time (dead times)
+DEAD_MAX_BOXES = 20_000  # … at most this many boxes per round
+DEAD_TIMES_PER_BATCH = 64  # times bounded together
 MIN_CELL_FRACTION = 2.0**-14  # cells are not split below this fraction of their step
 MAX_POINTS_PER_STEP = 6  # live candidate points per step
 MAX_ITERATIONS = 400
@@ -201,6 +206,8 @@ class TrajectorySolver:
         self.bounder = Bounder(funcs)
         self.k = len(self.bounder.constraints)
         self._domain = any(c.name == "criterion_domain" for c in self.bounder.constraints)
+        #: dead times found by constraint_dead_times: time -> the constraints (names)
+        self.dead_reason: dict[float, str] = {}
         self.progress = progress
         self.t_start = time.perf_counter()
         self.steps_done = 0
@@ -220,14 +227,7 @@ class TrajectorySolver:
         # neighbouring steps share an end: one arc computation per distinct time
         uniq, inv = np.unique(Ts.ravel(), return_inverse=True)
         inv = inv.reshape(Ts.shape)
-        n = uniq.size
-        phi = B.interval(np.zeros(n), np.zeros(n))
-        ictx = funcs.interval_context(phi, B.interval(uniq.copy(), uniq.copy()))
-        U, V, W = ictx.box_forms()
-        r = self.problem.robot
-        res = workspace_arcs(*(np.broadcast_to(a, (n, 6)) for a in
-                               (U.lo[:, 6, :], U.hi[:, 6, :], V.lo[:, 6, :], V.hi[:, 6, :],
-                                W.lo[:, 6, :], W.hi[:, 6, :])), r.leg_min, r.leg_max)
+        res = self._arcs_at(uniq)
         out = []
         self.dead_times = []
         for j in range(t0.size):
@@ -237,6 +237,76 @@ class TrajectorySolver:
             arcs = intersect_arc_sets(sets)
             out.append(np.asarray(arcs, float).reshape(-1, 2))
         return out
+
+    def _arcs_at(self, times: np.ndarray) -> list:
+        """The workspace arcs at each time (a superset of the φ with every leg within its
+        limits; ``.arcs`` of each result, empty where no φ has)."""
+        funcs = self.funcs
+        B = funcs.backend
+        n = times.size
+        phi = B.interval(np.zeros(n), np.zeros(n))
+        ictx = funcs.interval_context(phi, B.interval(times.copy(), times.copy()))
+        U, V, W = ictx.box_forms()
+        r = self.problem.robot
+        return workspace_arcs(*(np.broadcast_to(a, (n, 6)) for a in
+                                (U.lo[:, 6, :], U.hi[:, 6, :], V.lo[:, 6, :], V.hi[:, 6, :],
+                                 W.lo[:, 6, :], W.hi[:, 6, :])), r.leg_min, r.leg_max)
+
+    def constraint_dead_times(self, times: np.ndarray, rounds: int = DEAD_ROUNDS,
+                              max_boxes: int = DEAD_MAX_BOXES) -> dict[float, str]:
+        """The times at which every φ is proved to violate some constraint.
+
+        At each time the φ outside the workspace arcs break the leg limits; the arcs
+        are cut into boxes of INITIAL_MAX_WIDTH bounded at that time, the undecided
+        ones bisected for up to ``rounds`` rounds (at most ``max_boxes`` boxes per
+        round).  A time whose boxes are all proved infeasible is dead: a constant φ
+        over any piece of the path containing it is infeasible, so such pieces fail
+        without a solve.  Returns ``{time: names of the constraints that ruled the
+        boxes out}`` (a time with workspace arcs empty is left to ``initial_ranges``).
+        """
+        times = np.unique(np.asarray(times, float))
+        if times.size == 0 or not self.k:
+            return {}
+        if times.size > DEAD_TIMES_PER_BATCH:
+            out: dict[float, str] = {}
+            for i in range(0, times.size, DEAD_TIMES_PER_BATCH):
+                out.update(self.constraint_dead_times(times[i:i + DEAD_TIMES_PER_BATCH],
+                                                      rounds, max_boxes))
+            return out
+        res = self._arcs_at(times)
+        lo, hi, owner = [], [], []
+        for i, r in enumerate(res):
+            arcs = np.asarray(r.arcs, float).reshape(-1, 2)
+            if arcs.size == 0:
+                continue
+            a, b = split_max_width(arcs[:, 0], arcs[:, 1], INITIAL_MAX_WIDTH)
+            lo.append(a)
+            hi.append(b)
+            owner.append(np.full(a.size, i))
+        if not lo:
+            return {}
+        lo, hi, owner = np.concatenate(lo), np.concatenate(hi), np.concatenate(owner)
+        alive = np.ones(times.size, bool)  # no box of this time proved feasible-or-unknown yet
+        used = np.zeros((times.size, self.k), bool)
+        for _ in range(rounds + 1):
+            if lo.size == 0 or lo.size > max_boxes:
+                break
+            T = times[owner]
+            b = self.bounder(lo, hi, T, T.copy())
+            false = b.status == compare.FALSE
+            np.logical_or.at(used, (owner[false], b.violated[false]), True)
+            feasible = b.status == compare.TRUE
+            alive[owner[feasible]] = False  # some φ is feasible at that time
+            und = ~false & ~feasible & alive[owner]
+            mid = 0.5 * (lo[und] + hi[und])
+            lo = np.concatenate([lo[und], mid])
+            hi = np.concatenate([mid, hi[und]])
+            owner = np.concatenate([owner[und], owner[und]])
+        if lo.size:  # undecided boxes left: those times are not proved dead
+            alive[np.unique(owner)] = False
+        names = [c.name for c in self.bounder.constraints]
+        return {float(times[i]): " and ".join(n for n, u in zip(names, used[i]) if u)
+                for i in np.flatnonzero(alive) if np.asarray(res[i].arcs).size and used[i].any()}
 
     def scan(self, step_lo, step_hi, t0, t1):
         """Point-arithmetic candidates per step (uncertified proposals): on a grid over
@@ -300,8 +370,10 @@ class TrajectorySolver:
         c = self.funcs.criterion_point(ctx).reshape(T.shape)
         # feasible poses exist but the criterion is a number at none of them: it is
         # undefined there (a domain error of the criteria file), not a hard problem
-        check_defined(self.funcs.feasible_point(ctx, exclude=("criterion_domain",)).reshape(T.shape)
-                      if self._domain else ok, c, P, T, self.problem.criterion.filename)
+        # (first round only: the nominal steps of the chunk; a halving round sees only
+        # the pieces that failed, where an undefined criterion is what failed them)
+        if self.round <= 1:
+            check_defined(ok, c, P, T, self.problem.criterion.filename)
         c = np.where(ok & np.isfinite(c), c, np.inf)
         return c.max(axis=1)
 
@@ -904,6 +976,29 @@ def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=N
             (q, _StepOutcome("infeasible", math.inf, None, -math.inf, 0.0, 0, np.zeros(k),
                              tuple(t for t in q[3] if q[0] <= t <= q[1]))) for q in known]
         queue = []
+        # failed pieces to be halved with no dead time yet: test their time samples
+        probe = [i for i, (q, o) in enumerate(pairs) if o.status != "ok" and not o.dead_times
+                 and 0.5 * (q[1] - q[0]) >= tr.dt_min * (1 - 1e-9)]
+        if probe:
+            ts = np.concatenate([_sample_times(pairs[i][0][0], pairs[i][0][1]) for i in probe])
+            found = solver.constraint_dead_times(ts)
+            # a piece dead at all its samples is probably dead throughout: test the
+            # middles of the pieces its halving would end with (each of them, and so
+            # every piece between, then fails without a solve)
+            dense = [i for i in probe if all(float(t) in found for t in
+                                              _sample_times(pairs[i][0][0], pairs[i][0][1]))]
+            if dense:
+                found.update(solver.constraint_dead_times(np.concatenate(
+                    [_finest_middles(pairs[i][0][0], pairs[i][0][1], tr.dt_min) for i in dense])))
+            solver.dead_reason.update(found)
+            if found:
+                known_t = np.array(sorted(found))
+                for i in probe:
+                    q, o = pairs[i]
+                    hit = known_t[(known_t >= q[0]) & (known_t <= q[1])]
+                    if hit.size:
+                        pairs[i] = (q, dataclasses.replace(
+                            o, dead_times=tuple(float(t) for t in hit)))
         for q, o in pairs:
             a, b = q[0], q[1]
             if o.status == "ok":
@@ -931,6 +1026,22 @@ def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=N
     finished = _merge_failed(solver, finished, tr.T0, tr.dt)
     _sampled_values(funcs, finished)
     return finished
+
+
+def _sample_times(a: float, b: float) -> np.ndarray:
+    """The TIME_SAMPLES times of a piece ``[a, b]`` (ends included, as its time samples)."""
+    ts = a + (b - a) * np.arange(TIME_SAMPLES) / (TIME_SAMPLES - 1)
+    ts[-1] = b
+    return ts
+
+
+def _finest_middles(a: float, b: float, dt_min: float) -> np.ndarray:
+    """The middles of the pieces that halving ``[a, b]`` down to ``dt_min`` ends with."""
+    levels = 0
+    while (b - a) / 2 ** (levels + 1) >= dt_min * (1 - 1e-9):
+        levels += 1
+    m = 2 ** levels
+    return a + (b - a) * (np.arange(m) + 0.5) / m
 
 
 class LimitReached(Exception):
@@ -1010,9 +1121,15 @@ def _failure_reason(solver, o: _StepOutcome, a: float, b: float, dead=()) -> str
     names = [c.name for c in solver.bounder.constraints]
     where = f"T in [{a:.6g}, {b:.6g}]"
     if dead:
+        by = [t for t in dead if t in solver.dead_reason]
+        if len(by) == len(dead):  # every φ violates one of these constraints there
+            t = by[0]
+            return (f"{where}: {solver.dead_reason[t]}: violated for every φ at T = {t:.6g}"
+                    f" (every φ with the legs within limits)")
         legs = _workspace_legs(solver.funcs, a, b)
+        t = next(t for t in dead if t not in solver.dead_reason)
         return (f"{where}: workspace: no φ keeps every leg within its limits at T = "
-                f"{dead[0]:.6g}" + (f": {legs}" if legs else ""))
+                f"{t:.6g}" + (f": {legs}" if legs else ""))
     if o.status == "not_closed" and o.best_range is not None:
         return (f"{where}: the bracket [{o.lower:.6g}, {o.best:.6g}] did not close to accuracy "
                 f"{solver.eps:g} (width_min {solver.width_min:g} rad, dt_min reached)")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import shutil
 
 import pytest
@@ -316,6 +318,11 @@ def expr_pairs(draw, depth=0):
         return f"-({t})", -e
     if op in ("abs", "sin", "exp", "sqr"):
         t, e = draw(expr_pairs(depth + 1))
+        if op in ("sin", "exp") and not e.free_symbols and not (e.is_Rational and abs(e) <= 700):
+            # sympy itself can take minutes to build sin or exp of a nested constant
+            # (sin(exp(exp(...)))): the expected value could not be computed; the limits
+            # that refuse such constants are fuzzed in tests/test_hostile.py
+            op = "abs"
         f = {"abs": sympy.Abs, "sin": sympy.sin, "exp": sympy.exp, "sqr": lambda a: a**2}[op]
         return f"{op}({t})", f(e)
     ta, ea = draw(expr_pairs(depth + 1))
@@ -344,6 +351,11 @@ CONSTANT_LIMITS = ("out of the floating-point range", "nests functions too deepl
                    "is too large")
 
 
+#: a function of a number, or a power, in the source (which the limits may refuse even
+#: where the whole expression simplifies to a plain number: (exp(710))^(0) is 1)
+_CONSTANT_CALL = re.compile(r"(exp|log|sin|cos|tan|atan|sqrt|abs|Max|Min|pow)\(|\^")
+
+
 def _has_constant_function(e) -> bool:
     """A part without symbols built with a function or a power (the limits' domain)."""
     return any(sub.is_number and not sub.is_Rational and sub.args
@@ -360,7 +372,8 @@ def test_random_expressions_match_sympy(pair):
         # only a division by zero or a non-real constant may be refused, or a constant
         # beyond the limits that keep sympy's numeric evaluation fast (exp(710), …)
         assert _bad(expected) or "division by zero" in err.message or (
-            any(m in err.message for m in CONSTANT_LIMITS) and _has_constant_function(expected)
+            any(m in err.message for m in CONSTANT_LIMITS)
+            and (_has_constant_function(expected) or _CONSTANT_CALL.search(text) is not None)
         ), (text, err)
         return
     assert got == expected, text

@@ -155,10 +155,13 @@ def test_pose_criterion_defined_on_part_of_the_workspace(tree):
     assert p.upper_bound - p.lower_bound <= 0.5
 
 
-def test_pose_criterion_defined_nowhere_is_a_domain_error(tree):
+def test_pose_criterion_defined_nowhere_is_infeasible(tree):
+    """Outside its domain at every φ: certified infeasible, the reason naming the domain."""
     problem = _problem(tree, "pose.toml", "log(-abs(tau1) - 1)", 201)
-    with bounded(BOUND_S), pytest.raises(CriteraError, match="not a finite number"):
-        solve(problem, accuracy=10.0)
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=10.0)
+    assert result.status == "infeasible"
+    assert "criterion_domain" in result.reason, result.reason
 
 
 @pytest.mark.parametrize("criterion,where", [
@@ -196,15 +199,24 @@ def test_trajectory_criterion_defined_on_part_of_the_workspace(tree):
         assert np.all(np.isfinite(c)) and np.all(c <= s.upper_bound), s
 
 
-@pytest.mark.parametrize("criterion", ["log(-abs(tau1)-1)", "exp(abs(tau1) + 1000)"])
-def test_undefined_everywhere_is_a_domain_error(tree, criterion):
-    """A criterion that is a number at no sampled feasible pose (outside its domain, or
-    overflowing): a clear message, at once (trajectory)."""
-    problem = _problem(tree, "circle_eps50.toml", criterion, 100 + len(criterion))
+def test_trajectory_criterion_defined_nowhere_is_infeasible(tree):
+    """Every step fails by the criterion's domain, at once (dead times: no halving solves)."""
+    problem = _problem(tree, "circle_eps50.toml", "log(-abs(tau1)-1)", 100)
     t0 = time.perf_counter()
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=10.0)
+    assert result.status == "infeasible"
+    assert all("criterion_domain: violated for every φ" in s.reason for s in result.steps), \
+        result.steps[0].reason
+    assert time.perf_counter() - t0 < BOUND_S
+
+
+@pytest.mark.parametrize("source", ["pose.toml", "circle_eps50.toml"])
+def test_criterion_never_finite_is_a_domain_error(tree, source):
+    """A criterion that overflows at every sampled feasible pose: a clear message."""
+    problem = _problem(tree, source, "exp(abs(tau1) + 1000)", 120 + len(source))
     with bounded(BOUND_S), pytest.raises(CriteraError, match="not a finite number"):
         solve(problem, accuracy=10.0)
-    assert time.perf_counter() - t0 < BOUND_S
 
 
 def test_numbers_beyond_the_float_range_are_refused(tree):
