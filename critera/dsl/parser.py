@@ -210,33 +210,26 @@ def check_source(text: str, filename: str, what: str = "file") -> str:
 
 
 def _check_tokens(text: str, filename: str, what: str) -> None:
-    """Refuse a source of more than :data:`MAX_TOKENS` tokens, at the first one too many."""
+    """Refuse a source of more than :data:`MAX_TOKENS` tokens, or nested deeper than
+    :data:`MAX_PAREN_DEPTH` parentheses, at the first token too many."""
+    from critera.model.tomlsource import offset_to_linecol
+
     count = depth = 0
     for m in _SCAN.finditer(text):
         token = m.group()
         if token.startswith("#"):
             continue
         count += 1
-        if token == "(":
-            depth += 1
-            if depth > MAX_PAREN_DEPTH:
-                line = text.count("\n", 0, m.start()) + 1
-                column = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
-                raise InputError(
-                    f"the expression is nested too deeply (more than {MAX_PAREN_DEPTH} levels "
-                    "of parentheses, calls, signs or powers)",
-                    filename, line, column, text=text,
-                )
-        elif token == ")":
-            depth = max(0, depth - 1)
-        if count > MAX_TOKENS:
-            line = text.count("\n", 0, m.start()) + 1
-            column = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
-            raise InputError(
-                f"the {what} is too long (more than {MAX_TOKENS} numbers, names, operators "
-                "and brackets)",
-                filename, line, column, text=text,
-            )
+        depth = depth + 1 if token == "(" else max(0, depth - 1) if token == ")" else depth
+        if depth > MAX_PAREN_DEPTH:
+            message = (f"the expression is nested too deeply (more than {MAX_PAREN_DEPTH} levels "
+                       "of parentheses, calls, signs or powers)")
+        elif count > MAX_TOKENS:
+            message = (f"the {what} is too long (more than {MAX_TOKENS} numbers, names, "
+                       "operators and brackets)")
+        else:
+            continue
+        raise InputError(message, filename, *offset_to_linecol(text, m.start()), text=text)
 
 
 # --------------------------------------------------------------------------- parsing
