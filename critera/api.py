@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from critera.dsl.printer import dsl_str
 from critera.evaluation import PointEvaluation, ProblemFunctions
 from critera.model.loaders import (
     detect_kind,
@@ -50,7 +51,7 @@ def check_file(path) -> dict:
     kind = detect_kind(path)
     if kind == "criteria":
         c = load_criterion(path)
-        out = {"kind": "criteria file", "criterion": str(c.expr),
+        out = {"kind": "criteria file", "criterion": dsl_str(c.expr),
                "symbols used": _names(c.symbols_used)}
         out["definitions"] = _definitions(c.definitions)
         return out

@@ -30,11 +30,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from decimal import Decimal, localcontext
-
 import numpy as np
 import sympy
-from sympy.printing.str import StrPrinter
 
 from critera.intervals import compare
 from critera.intervals.compile import CompiledExpression, compile_expression
@@ -54,25 +51,10 @@ class Condition:
 _WORDS = {"pos": "> 0", "nonneg": "≥ 0", "nonzero": "≠ 0", "base": "> 0"}
 
 
-class _Printer(StrPrinter):
-    """sympy's printer, writing 117/2 as 58.5 (a rational with a finite decimal form)."""
-
-    def _print_Rational(self, expr):
-        q = int(expr.q)
-        k = 0
-        while q % 2 == 0 or q % 5 == 0:
-            q //= 2 if q % 2 == 0 else 5
-            k += 1
-        if q != 1 or k > 20:
-            return super()._print_Rational(expr)
-        with localcontext() as ctx:  # exact: p / (2^a 5^b) has at most len(p) + 3k digits
-            ctx.prec = len(str(abs(int(expr.p)))) + 3 * k + 5
-            text = f"{Decimal(int(expr.p)) / Decimal(int(expr.q)):f}"
-        return text.rstrip("0").rstrip(".") if "." in text else text
-
-
 def _short(e, n: int = 60) -> str:
-    s = _Printer().doprint(e)
+    from critera.dsl.printer import dsl_str
+
+    s = dsl_str(e)
     return s if len(s) <= n else s[: n - 1] + "…"
 
 

@@ -10,10 +10,10 @@ import pytest
 import sympy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from sympy.printing.str import StrPrinter
 
 from critera.dsl import ParsedCriterion, parse_criterion, parse_expression
 from critera.dsl.parser import get_parser
+from critera.dsl.printer import dsl_str
 from critera.errors import InputError
 from helpers import make_symbols
 
@@ -255,23 +255,6 @@ def test_grammar_files_are_listed_as_package_data():
 
 
 # ----------------------------------------------------------------- round trips
-
-
-class DSLPrinter(StrPrinter):
-    """Prints sympy expressions in the DSL's spelling (Pi, E, abs)."""
-
-    def _print_Pi(self, expr):
-        return "Pi"
-
-    def _print_Exp1(self, expr):
-        return "E"
-
-    def _print_Abs(self, expr):
-        return f"abs({self._print(expr.args[0])})"
-
-
-def dsl_str(expr) -> str:
-    return DSLPrinter().doprint(expr)
 
 
 @pytest.mark.parametrize(
