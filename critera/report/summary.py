@@ -41,8 +41,15 @@ def print_pose_result(con, result) -> None:
         table.add_row("value at φ (point)", _f(a.value, 10))
     if a is not None:
         table.add_row("boxes evaluated", str(a.boxes))
-        table.add_row("width dropped as undecided", f"{a.dropped_width:.3g} rad")
+        by = ", ".join(f"{n} {w:.3g}" for n, w in (a.dropped_by or {}).items())
+        table.add_row("width dropped as undecided",
+                      f"{a.dropped_width:.3g} rad" + (f" ({by})" if by else ""))
     table.add_row("time", f"{result.elapsed_s * 1000:.1f} ms")
+    near = (a.dropped_near or {}).get("criterion_domain") if a is not None else None
+    if result.status == "ok" and near is not None:
+        table.add_row("note", f"where the criterion is defined was undecided on slivers near "
+                              f"φ ≈ {_deg(near)} (dropped): it may be unbounded or undefined "
+                              "there; the bounds hold outside them")
     if result.reason:
         table.add_row("reason", result.reason)
     con.print(table)

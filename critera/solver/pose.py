@@ -238,8 +238,11 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
     phi = 0.5 * (phi_lo + phi_hi)
     ctx = funcs.point_context(phi)
     value = float(funcs.criterion_point(ctx)[0])
+    names = [c.name for c in bounder.constraints]
+    dropped_by = {n: float(w) for n, w in zip(names, out.undecided_width) if w > 0}
+    dropped_near = {names[i]: 0.5 * (a + b) for i, (a, b) in (out.slivers or {}).items()}
     answer = PoseAnswer(phi, (phi_lo, phi_hi), value, out.lower_bound, out.upper_bound, out.boxes,
-                        out.dropped_width, out.iterations)
+                        out.dropped_width, out.iterations, dropped_by, dropped_near)
     reason = None
     if out.status == "not_closed":
         reason = (f"the bracket [{out.lower_bound:.6g}, {out.upper_bound:.6g}] did not close to "
@@ -253,7 +256,6 @@ def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = 
                 with np.errstate(all="ignore"):
                     c = float(funcs.criterion_point(funcs.point_context(0.5 * (a + b)))[0])
                 reason = unbounded_reason(a, b, c)
-        names = [c.name for c in bounder.constraints]
         if "criterion_domain" in names and (out.slivers or {}).get(names.index("criterion_domain")):
             a, b = out.slivers[names.index("criterion_domain")]
             reason += (f"; where the criterion is defined was undecided on slivers narrower than "

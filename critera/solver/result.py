@@ -33,6 +33,11 @@ class PoseAnswer:
     boxes: int
     dropped_width: float = 0.0
     iterations: int = 0
+    #: per constraint left undecided on the dropped slivers: the width (rad) it was
+    #: undecided on (a sliver undecided for two counts for both) and the φ (rad) of the
+    #: first such sliver
+    dropped_by: dict | None = None
+    dropped_near: dict | None = None
 
     def to_json(self) -> dict:
         return {
@@ -43,6 +48,8 @@ class PoseAnswer:
             "upper_bound": _num(self.upper_bound),
             "boxes": int(self.boxes),
             "dropped_width": float(self.dropped_width),
+            "dropped_by": {k: float(v) for k, v in (self.dropped_by or {}).items()},
+            "dropped_near_phi": {k: float(v) for k, v in (self.dropped_near or {}).items()},
         }
 
 

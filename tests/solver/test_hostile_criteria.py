@@ -224,3 +224,27 @@ def test_numbers_beyond_the_float_range_are_refused(tree):
 
     with pytest.raises(InputError, match="beyond the floating-point range"):
         _problem(tree, "pose.toml", "tau1*1e400", 102)
+
+
+def test_pose_reports_the_domain_undecided_on_dropped_slivers(tree):
+    """log(rho1 - 58.5) at ε 10: ok, but the slivers where ρ₁ reaches 58.5 were dropped with
+    the domain undecided; the JSON says so and where (ρ₁ crosses 58.5 there)."""
+    problem = _problem(tree, "pose.toml", "log(rho1 - 58.5)", 300)
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=10.0)
+    assert result.status == "ok"
+    data = result.to_json()["pose"]
+    assert data["dropped_by"].get("criterion_domain", 0) > 0
+    near = data["dropped_near_phi"]["criterion_domain"]
+    ctx, _ = _point_values(ProblemFunctions(problem), np.array([near - 1e-5, near + 1e-5]))
+    assert (ctx.rho[0, 0] - 58.5) * (ctx.rho[1, 0] - 58.5) < 0
+    # the summary's note
+    import io
+
+    from rich.console import Console
+
+    from critera.report.summary import print_pose_result
+
+    buf = io.StringIO()
+    print_pose_result(Console(file=buf, width=200), result)
+    assert "may be unbounded or undefined" in buf.getvalue()
