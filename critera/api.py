@@ -59,12 +59,12 @@ def check_file(path) -> dict:
         if maple_kind(path) == "wrench":
             w, parsed = read_wrench_file(path)
             out = {"kind": "wrench file"}
-            out.update({k: str(v) for k, v in w.exprs.items()})
+            out.update({k: dsl_str(v) for k, v in w.exprs.items()})
             names = set(w.exprs)
         else:
             t, parsed = read_trajectory_file(path)
             out = {"kind": "trajectory file"}
-            out.update({k: str(v) for k, v in t.exprs.items()})
+            out.update({k: dsl_str(v) for k, v in t.exprs.items()})
             names = {"x", "y", "z", "p", "t", "psi", "theta"}
         out["symbols used"] = _names(parsed.symbols_used)
         helpers = {k: v for k, v in parsed.assignments.items() if k not in names}
@@ -97,7 +97,7 @@ def check_file(path) -> dict:
     p = load_problem(path)
     out = {"kind": f"{p.kind} problem",
            "robot": f"{p.robot.name} ({_rel(p.robot.path)})" if p.robot.path else p.robot.name,
-           "criterion": f"{p.criterion.expr} ({_rel(p.criterion.filename)})",
+           "criterion": f"{dsl_str(p.criterion.expr)} ({_rel(p.criterion.filename)})",
            "symbols used": _names(p.criterion.symbols_used),
            "accuracy": f"{p.accuracy:g}", "det_min": f"{p.det_min:g}", "seed": str(p.seed),
            "width_min": f"{p.width_min:g} rad", "backend": p.backend}
@@ -117,6 +117,10 @@ def check_file(path) -> dict:
         if tr.table is not None:
             ignored = ", ".join(f"{k} ×{v}" for k, v in (tr.table.ignored or {}).items()) or "none"
             out["tool path"] = f"{tr.table.n} points (table, linear in T between them); ignored: {ignored}"
+    if p.placement is not None:
+        pl = p.placement
+        out["placement"] = (f"x={pl.x:g} y={pl.y:g} z={pl.z:g} rotation={pl.rotation_deg:g}° "
+                            f"about z (applied to the {'pose' if p.pose is not None else 'path'})")
     w = p.wrench
     if w.filename:
         out["wrench"] = _rel(w.filename)
@@ -135,7 +139,7 @@ def _names(names) -> str:
 
 
 def _definitions(defs: dict) -> str:
-    return "; ".join(f"{k} := {v}" for k, v in defs.items()) or "none"
+    return "; ".join(f"{k} := {dsl_str(v)}" for k, v in defs.items()) or "none"
 
 
 def _limits(arr) -> str:

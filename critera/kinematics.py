@@ -473,6 +473,34 @@ class IntervalContext:
         hi = np.broadcast_to(t.hi, (self.n, 7, 6))[:, :6, :]
         return PreconditionedSystem(lo, hi)
 
+    @property
+    def system(self):
+        """``Mᵀ`` over the boxes as a :class:`critera.intervals.linalg.PreconditionedSystem`,
+        preconditioned once and shared with σ and τ.
+
+        ``system.solve(b_lo, b_hi)`` → ``(x_lo, x_hi, ok)`` encloses every solution of
+        ``Mᵀx = b`` for every matrix of the box and every ``b`` in ``[b_lo, b_hi]``
+        (arrays (n, 6)); where ``ok`` is True the enclosure is verified, and then every
+        matrix of the box is nonsingular.  With ``A_lo, A_hi`` (matrices inside the
+        box's enclosure, e.g. at the box's centre) it solves for those matrices with the
+        box's preconditioner.  Row k of ``M⁻¹`` is the solution for ``b = e_k``.
+        """
+        return self._system
+
+    @property
+    def prepared_time_derivatives(self):
+        """The T-derivatives of the 42 forms over each box's T-cell, prepared like
+        :attr:`prepared_forms` (one row per box); None for a fixed pose or a backend
+        without ``prepare_trig_forms``."""
+        return self._prepared_dT
+
+    @property
+    def prepared_centre_forms(self):
+        """The 42 forms at the centre time of each box's T-cell, prepared (one row per
+        box): the point of a mean-value form in T.  Only for trajectory boxes
+        (``time`` not None) on a backend with ``prepare_trig_forms``."""
+        return self._prepared_centre
+
     @cached_property
     def _sigma(self):
         return self._system.solve(*self._wrench_arrays)

@@ -133,7 +133,7 @@ def test_check_shows_definitions(tmp_path):
     f.write_text("m := Max(abs(tau1), abs(tau2));\nm + rho1\n")
     proc = run("check", f)
     assert proc.returncode == 0, proc.stderr
-    assert "m := Max(Abs(tau1), Abs(tau2))" in proc.stdout
+    assert "m := Max(abs(tau1), abs(tau2))" in proc.stdout  # the DSL's spelling
     assert "rho1, tau1, tau2" in proc.stdout
 
 

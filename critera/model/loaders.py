@@ -772,6 +772,7 @@ def parse_problem(data: dict, text: str, src: TomlSource, path: Path) -> Problem
         compare=compare,
         backend=backend,
         extra=extra,
+        placement=_placement(ctx),
     )
 
 

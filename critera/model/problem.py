@@ -239,6 +239,9 @@ class Problem:
     compare: list[CompareLaw] = field(default_factory=list)
     backend: str = DEFAULT_BACKEND
     extra: dict = field(default_factory=dict)
+    #: the ``[placement]`` table (:class:`critera.model.placement.Placement`), already
+    #: applied to ``pose`` / ``trajectory``; kept for reports (None: none given)
+    placement: Any = None
 
     def __post_init__(self):
         if (self.pose is None) == (self.trajectory is None):

@@ -37,7 +37,7 @@ that contains ``cond`` at every pose of the box, rounding included:
 * ``A⁻¹ = diag(1, 1, 1, L, L, L) · M⁻¹ · diag(ρ)``, so
   ``‖A⁻¹‖_F² = Σ_kj s_k² (M⁻¹)_kj² ρ_j²`` (``s_k = 1`` or ``L``).  ``M⁻¹`` is
   enclosed over the whole box by six verified solves ``Mᵀ x = e_k`` through the
-  box's preconditioned system (``ictx._system``, a Krawczyk enclosure that also
+  box's preconditioned system (``ictx.system``, a Krawczyk enclosure that also
   proves every matrix of the box nonsingular); ``x_k`` is row ``k`` of
   ``M⁻¹``.  Upper bound from the magnitudes of that enclosure and the upper
   bounds of ``ρ_j²``; lower bound from its mignitudes and the lower bounds.
@@ -219,7 +219,7 @@ def _inverse_enclosure(ictx, A_lo=None, A_hi=None, iterations=SOLVE_ITERATIONS):
     With ``A_lo, A_hi`` (``[column, leg]`` = ``Mᵀ``, matrices that also lie in the
     box's enclosure, e.g. the box's centre) the solves are for those matrices,
     with the box's preconditioner (see ``PreconditionedSystem.solve``)."""
-    sys = ictx._system  # Mᵀ over the boxes, preconditioned once (shared with σ, τ)
+    sys = ictx.system  # Mᵀ over the boxes, preconditioned once (shared with σ, τ)
     n = ictx.n
     X_lo, X_hi = np.empty((n, 6, 6)), np.empty((n, 6, 6))
     ok = np.ones(n, bool)
@@ -353,10 +353,10 @@ def _mean_value(ictx, L, b2_hi, M_lo, M_hi, r2_lo, r2_hi, X_lo, X_hi, ok, FA, FI
     r = nudge_up(np.maximum(c - plo, phi_hi - c))
     dT = None
     if time is not None:
-        dT = ictx._prepared_dT
+        dT = ictx.prepared_time_derivatives
         if dT is None:
             return None
-        centre = ictx._prepared_centre
+        centre = ictx.prepared_centre_forms
     else:
         centre = prep
 

@@ -435,3 +435,12 @@ def test_the_examples_of_the_docs_parse():
     assert list(tab.lines) == [6, 7, 10]
     assert tab.theta[2] == tab.theta[1]
     assert parse_pose_csv(csv_text, "doc.csv").n == 2
+
+
+def test_check_shows_the_placement(tmp_path):
+    from critera.api import check_file
+
+    out = check_file(_problem(tmp_path, PAPER / "circle.mpl", placement=PLACE))
+    assert out["placement"] == "x=10 y=-5 z=1.5 rotation=90° about z (applied to the path)"
+    assert load_problem(_problem(tmp_path, PAPER / "circle.mpl")).placement is None
+    assert "placement" not in check_file(_problem(tmp_path, PAPER / "circle.mpl"))

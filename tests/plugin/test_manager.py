@@ -21,6 +21,24 @@ def test_every_hook_is_documented():
         assert re.search(rf"^### `{name}\(register\)`", text, re.M), f"{name} is not documented"
 
 
+def test_every_public_part_of_the_interval_context_is_documented():
+    """A plugin reads the boxes' enclosures from an IntervalContext: each public attribute
+    is in the table of docs/plugins.md, and the shipped plugins use no private one."""
+    from critera.kinematics import IntervalContext
+
+    text = DOC.read_text()
+    table = text[text.index("What an `IntervalContext` offers"):]
+    table = table[:table.index("\n\n", table.index("| attribute |"))]
+    public = [n for n in vars(IntervalContext) if not n.startswith("_")]
+    assert "system" in public and "prepared_centre_forms" in public
+    for name in public:
+        assert re.search(rf"`{name}(\(\))?`", table), f"IntervalContext.{name} is not documented"
+    plugins = Path(__file__).resolve().parents[2] / "plugins"
+    for module in plugins.glob("*/critera_*.py"):
+        used = set(re.findall(r"ictx\.(_[a-z]\w*)", module.read_text()))
+        assert not used, f"{module.name} reads private parts of the context: {sorted(used)}"
+
+
 def test_builtins_are_registered_through_the_hooks():
     reg = manager.load_plugins(force=True)
     assert {"tau1", "rho6", "det", "psi", "T", "Fz"} <= set(reg.quantities)
