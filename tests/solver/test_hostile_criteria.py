@@ -248,3 +248,33 @@ def test_pose_reports_the_domain_undecided_on_dropped_slivers(tree):
     buf = io.StringIO()
     print_pose_result(Console(file=buf, width=200), result)
     assert "may be unbounded or undefined" in buf.getvalue()
+
+
+@pytest.mark.parametrize("criterion,code,says", [
+    ("exp(abs(tau1) + 1000)", 2, "not a finite number"),  # no sampled value is a number
+    ("log(-abs(tau1) - 1)", 1, "criterion_domain"),        # certified infeasible
+    ("1/tau1", 1, "may be unbounded"),                       # partial, says where
+    ("tau1*1e400", 2, "beyond the floating-point range"),    # refused while reading
+])
+def test_cli_solve_of_hostile_criteria(tree, tmp_path, criterion, code, says):
+    """Through ``critera solve``: the exit code, the message on stderr or in the JSON, no
+    traceback; the JSON is written whenever a result exists."""
+    import subprocess
+    import sys
+
+    crit = tree / "criteria_files" / f"cli{abs(hash(criterion)) % 10**6}.crit"
+    crit.write_text(criterion + "\n")
+    problem = tree / "examples" / "paper" / f"{crit.stem}_pose.toml"
+    problem.write_text((tree / "examples" / "paper" / "pose.toml").read_text()
+                       .replace("max_abs_tau.crit", crit.name))
+    out = tmp_path / "out.json"
+    proc = subprocess.run([sys.executable, "-m", "critera", "solve", str(problem), "--accuracy",
+                           "10", "--json", str(out), "--quiet"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == code, (proc.stdout, proc.stderr)
+    assert "Traceback" not in proc.stderr
+    if code == 2:
+        assert says in proc.stderr and not out.exists()
+    else:
+        data = json.loads(out.read_text())
+        assert says in data["reason"]
