@@ -164,7 +164,13 @@ def print_trajectory_result(con, result, law: str = "optimal") -> None:
     summ.add_row("boxes evaluated", str(sum(s.boxes for s in steps)))
     dropped = sum(s.dropped_width for s in steps)
     if dropped:
-        summ.add_row("width dropped as undecided", f"{dropped:.3g} rad")
+        by: dict[str, float] = {}
+        for s in steps:
+            for k, v in (s.dropped_by or {}).items():
+                by[k] = by.get(k, 0.0) + v
+        names = ", ".join(f"{k} {v:.3g}" for k, v in by.items())
+        summ.add_row("width dropped as undecided",
+                     f"{dropped:.3g} rad" + (f" ({names})" if names else ""))
     _smooth_rows(summ, result, law)
     summ.add_row("time", f"{result.elapsed_s:.2f} s")
     if result.reason:

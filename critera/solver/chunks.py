@@ -152,7 +152,8 @@ def _step_from_json(d: dict) -> TrajectoryStep:
     return TrajectoryStep(d["t0"], d["t1"], d["phi"], rng(d["phi_range"]), d["lower_bound"],
                           d["upper_bound"], d["status"], d["reason"], d.get("boxes", 0),
                           d.get("dropped_width", 0.0), d.get("value"), rng(d.get("optimal_range")),
-                          rng(d.get("feasible_range")), d.get("feasible_upper"))
+                          rng(d.get("feasible_range")), d.get("feasible_upper"),
+                          d.get("dropped_by"))
 
 
 # -- running the chunks ---------------------------------------------------------------

@@ -84,6 +84,9 @@ class TrajectoryStep:
     optimal_range: tuple[float, float] | None = None
     feasible_range: tuple[float, float] | None = None
     feasible_upper: float | None = None
+    #: per constraint left undecided on the step's dropped slivers, their φ-width (rad);
+    #: None when nothing was dropped
+    dropped_by: dict | None = None
 
     def to_json(self) -> dict:
         return {
@@ -100,6 +103,8 @@ class TrajectoryStep:
             "optimal_range": _range(self.optimal_range),
             "feasible_range": _range(self.feasible_range),
             "feasible_upper": _num(self.feasible_upper),
+            "dropped_by": None if self.dropped_by is None else {
+                k: float(v) for k, v in self.dropped_by.items()},
         }
 
 

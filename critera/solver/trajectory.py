@@ -74,6 +74,8 @@ class _StepOutcome:
     optimal_range: tuple | None = None  # certified ε-optimal range (see TrajectoryStep)
     feasible_range: tuple | None = None
     feasible_upper: float | None = None
+    #: φ-width dropped as undecided with each constraint undecided (per constraint)
+    dropped_by: np.ndarray | None = None
 
 
 class _Frontier:
@@ -405,6 +407,7 @@ class TrajectorySolver:
         best_cells: list = [None] * nsteps
         lower = np.full(nsteps, np.inf)  # min L of ranges that left by bound or settled
         dropped = np.zeros(nsteps)
+        self._dropped_by = np.zeros((nsteps, k))
         violated = np.zeros((nsteps, k))
         stopped = np.zeros(nsteps, bool)  # gave up (cell cap): not closed
         boxes = np.zeros(nsteps, np.int64)
@@ -538,7 +541,8 @@ class TrajectorySolver:
             ext = extents.get(j, (None, None, None))
             out.append(_StepOutcome(status, float(best[j]), rng, min(lo_j, float(best[j])),
                                     float(dropped[j]), int(boxes[j]), violated[j],
-                                    self.dead_times[j], *ext))
+                                    self.dead_times[j], *ext,
+                                    dropped_by=self._dropped_by[j].copy()))
         return out
 
     _killed = None
@@ -826,6 +830,14 @@ class TrajectorySolver:
             R_min = _segment_min(F.c_status.astype(float), o, nr, 1.0)
             und = real_stuck & (R_min != compare.TRUE)
             np.add.at(dropped, F.r_step[und], w[und])
+            # per constraint: the ranges on a cell of which it was undecided
+            cells = np.flatnonzero(und[o] & ~F.c_active & ~F.c_deferred)  # evaluated ones
+            if cells.size and self.k:
+                hit = np.zeros((nr, self.k), bool)
+                np.logical_or.at(hit, o[cells], F.c_known[cells] == compare.UNDECIDED)
+                r_und = np.flatnonzero(und)
+                np.add.at(self._dropped_by, F.r_step[r_und],
+                          hit[r_und] * w[r_und, None])
             # feasible but its bracket will not close: keep its lower bound honestly
             open_ = real_stuck & ~und
             np.minimum.at(lower, F.r_step[open_], F.r_lb[open_])
@@ -1004,9 +1016,13 @@ def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=N
             if o.status == "ok":
                 lo, hi = o.best_range
                 phi = 0.5 * (lo + hi)
+                by = None
+                if o.dropped_by is not None and o.dropped > 0:
+                    by = {c.name: float(w) for c, w in zip(solver.bounder.constraints,
+                                                           o.dropped_by) if w > 0}
                 finished.append(TrajectoryStep(a, b, phi, (lo, hi), o.lower, o.best, "ok", None,
                                                o.boxes, o.dropped, None, o.optimal_range,
-                                               o.feasible_range, o.feasible_upper))
+                                               o.feasible_range, o.feasible_upper, by))
                 solver.steps_done += 1
                 continue
             half = 0.5 * (b - a)

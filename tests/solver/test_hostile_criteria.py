@@ -278,3 +278,21 @@ def test_cli_solve_of_hostile_criteria(tree, tmp_path, criterion, code, says):
     else:
         data = json.loads(out.read_text())
         assert says in data["reason"]
+
+
+def test_trajectory_steps_report_the_domain_undecided_on_dropped_slivers(tree):
+    problem = _problem(tree, "circle_eps50.toml", "log(rho1 - 57.5) + abs(tau1)/100", 301)
+    with bounded(BOUND_S):
+        result = solve(problem, accuracy=10.0)
+    dropped = [s for s in result.steps if s.status == "ok" and s.dropped_width > 0]
+    assert dropped
+    for s in dropped:
+        assert set(s.dropped_by) == {"criterion_domain"}, s.dropped_by
+        assert 0 < s.dropped_by["criterion_domain"] <= s.dropped_width * (1 + 1e-12)
+    clean = [s for s in result.steps if s.dropped_width == 0]
+    assert all(s.dropped_by is None for s in clean)
+    # through the checkpoint's JSON lines and back
+    from critera.solver.chunks import _step_from_json
+
+    s = dropped[0]
+    assert _step_from_json(json.loads(json.dumps(s.to_json()))).to_json() == s.to_json()
