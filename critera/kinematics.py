@@ -411,15 +411,7 @@ class IntervalContext:
         dc_lo, dc_hi = det_enclosure(np.ascontiguousarray(f_lo[:, :6, :]),
                                      np.ascontiguousarray(f_hi[:, :6, :]))
         # rows of inv(A)ᵀ: x_k solves A x = e_k, and (A⁻¹)ᵀ[k, j] = x_k[j]
-        sysA = self._system
-        X_lo, X_hi = np.empty((n, 6, 6)), np.empty((n, 6, 6))
-        ok = np.ones(n, bool)
-        for k in range(6):
-            e = np.zeros((n, 6))
-            e[:, k] = 1.0
-            x_lo, x_hi, ok_k = sysA.solve(e, e, iterations=2)
-            X_lo[:, k, :], X_hi[:, k, :] = x_lo, x_hi
-            ok &= ok_k
+        X_lo, X_hi, ok = self._system.inverse_rows(iterations=2)
         Xt = _wrap(B, X_lo, X_hi)
 
         def trace(d_lo, d_hi):  # tr(A⁻¹ ∂A) = Σ_kj (A⁻¹)ᵀ[k, j] ∂A[k, j]

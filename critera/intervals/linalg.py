@@ -813,6 +813,22 @@ class PreconditionedSystem:
         shape = self.batch + (m,)
         return x_lo.reshape(shape), x_hi.reshape(shape), ok.reshape(self.batch)
 
+    def inverse_rows(self, iterations=3, A_lo=None, A_hi=None):
+        """``(X_lo, X_hi, ok)``: ``X[..., k, :]`` encloses the solution of ``A x = e_k``,
+        i.e. row k of ``(A⁻¹)ᵀ`` (shapes batch + (m, m) and batch), with the guarantee
+        of :meth:`solve` for each of the m right-hand sides (``ok``: all verified)."""
+        m = self.m
+        X_lo, X_hi = np.empty(self.batch + (m, m)), np.empty(self.batch + (m, m))
+        ok = np.ones(self.batch, bool)
+        for k in range(m):  # m solves, each one batched over every system
+            e = np.zeros(self.batch + (m,))
+            e[..., k] = 1.0
+            x_lo, x_hi, ok_k = self.solve(e, e, iterations=iterations, A_lo=A_lo, A_hi=A_hi)
+            X_lo[..., k, :] = np.reshape(x_lo, self.batch + (m,))
+            X_hi[..., k, :] = np.reshape(x_hi, self.batch + (m,))
+            ok &= np.reshape(ok_k, self.batch)
+        return X_lo, X_hi, ok
+
     def _centre_w(self, A_lo, A_hi):
         """Batch-last ``[Ac', W']`` (2, m, m, N) of ``[A']``, as in the constructor."""
         m, n = self.m, self._n

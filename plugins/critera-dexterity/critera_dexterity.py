@@ -219,18 +219,8 @@ def _inverse_enclosure(ictx, A_lo=None, A_hi=None, iterations=SOLVE_ITERATIONS):
     With ``A_lo, A_hi`` (``[column, leg]`` = ``Mᵀ``, matrices that also lie in the
     box's enclosure, e.g. the box's centre) the solves are for those matrices,
     with the box's preconditioner (see ``PreconditionedSystem.solve``)."""
-    sys = ictx.system  # Mᵀ over the boxes, preconditioned once (shared with σ, τ)
-    n = ictx.n
-    X_lo, X_hi = np.empty((n, 6, 6)), np.empty((n, 6, 6))
-    ok = np.ones(n, bool)
-    for k in range(6):
-        e = np.zeros((n, 6))
-        e[:, k] = 1.0
-        # Mᵀ x = e_k  <=>  x = M⁻ᵀ e_k = row k of M⁻¹
-        x_lo, x_hi, ok_k = sys.solve(e, e, iterations=iterations, A_lo=A_lo, A_hi=A_hi)
-        X_lo[:, k, :] = np.reshape(x_lo, (n, 6))
-        X_hi[:, k, :] = np.reshape(x_hi, (n, 6))
-        ok &= np.reshape(ok_k, (n,))
+    # the system is Mᵀ (shared with σ, τ): Mᵀ x = e_k <=> x = M⁻ᵀ e_k = row k of M⁻¹
+    X_lo, X_hi, ok = ictx.system.inverse_rows(iterations=iterations, A_lo=A_lo, A_hi=A_hi)
     ok &= np.all(np.isfinite(X_lo) & np.isfinite(X_hi), axis=(1, 2))
     return X_lo, X_hi, ok
 

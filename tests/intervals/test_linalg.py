@@ -670,3 +670,20 @@ def test_det_spec_robot_matches_mpmath():
         d = mp_det(M)
         assert inside(lo, d, hi)
         assert float(hi - lo) <= 1e-12 * abs(float(d))
+
+
+def test_inverse_rows_contain_the_exact_inverse():
+    """X[k] encloses the solution of A x = e_k: row k of inv(A)ᵀ, checked against an exact
+    rational inverse of each sampled matrix (mpmath at 60 digits)."""
+    rng = np.random.default_rng(7)
+    n, m = 20, 6
+    mid = rng.normal(size=(n, m, m)) + 4 * np.eye(m)
+    rad = 10.0 ** rng.uniform(-9, -4, (n, 1, 1)) * np.abs(mid)
+    X_lo, X_hi, ok = PreconditionedSystem(mid - rad, mid + rad).inverse_rows()
+    assert ok.all() and X_lo.shape == X_hi.shape == (n, m, m)
+    for i in range(n):
+        for corner in (mid[i] - rad[i], mid[i] + rad[i], mid[i]):
+            with mpmath.workdps(60):
+                inv = mpmath.matrix(corner.tolist()) ** -1
+            exact = np.array([[float(inv[j, k]) for j in range(m)] for k in range(m)])  # inv.T
+            assert np.all(X_lo[i] <= exact) and np.all(exact <= X_hi[i]), i
