@@ -150,12 +150,10 @@ class ProblemFunctions:
         out = self.criterion.point(_QuantityEnv(self.registry, ctx, "point"))
         return np.broadcast_to(np.asarray(out, float), (ctx.n,))
 
-    def feasible_point(self, ctx: PointContext, exclude: tuple[str, ...] = ()) -> np.ndarray:
-        """Every enabled constraint (but those named in ``exclude``) holds, per pose."""
+    def feasible_point(self, ctx: PointContext) -> np.ndarray:
         ok = np.ones(ctx.n, dtype=bool)
         for c in self.constraints:
-            if c.name not in exclude:
-                ok &= np.asarray(c.point(ctx), dtype=bool)
+            ok &= np.asarray(c.point(ctx), dtype=bool)
         return ok
 
     def evaluate(self, phi: float, T: float | None = None) -> PointEvaluation:

@@ -99,12 +99,12 @@ def _env(ctx, mode):
 
 
 def _values(ctx, cond, mode):
+    """The condition's argument ``g`` at the poses (floats) or over the boxes (intervals), (n,)."""
+    from critera.evaluation import _bcast
+
     if mode == "point":
         return np.broadcast_to(np.asarray(cond.compiled.point(_env(ctx, "point")), float), (ctx.n,))
-    iv = cond.compiled.interval(_env(ctx, "interval"), ctx.B)
-    B = ctx.B
-    return B.interval(np.broadcast_to(np.asarray(iv.lo, float), (ctx.n,)).copy(),
-                      np.broadcast_to(np.asarray(iv.hi, float), (ctx.n,)).copy())
+    return _bcast(ctx.B, cond.compiled.interval(_env(ctx, "interval"), ctx.B), ctx.n)
 
 
 def _dom_point(ctx):

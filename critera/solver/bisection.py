@@ -30,3 +30,17 @@ def multisect(lo: np.ndarray, hi: np.ndarray, k: int) -> tuple[np.ndarray, np.nd
     left = np.concatenate([lo[:, None], cuts], axis=1)
     right = np.concatenate([cuts, hi[:, None]], axis=1)
     return left.ravel(), right.ravel()
+
+
+def spread(lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
+    """``n`` points spread evenly over the union of the intervals ``[lo, hi]`` (by
+    cumulative width, each at the middle of its share; the intervals' middles when the
+    union has no width)."""
+    w = hi - lo
+    total = float(w.sum())
+    if total <= 0:
+        return 0.5 * (lo + hi)
+    u = (np.arange(n) + 0.5) / n * total
+    cum = np.cumsum(w)
+    k = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
+    return lo[k] + np.clip(u - (cum - w)[k], 0.0, w[k])

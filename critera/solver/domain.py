@@ -1,15 +1,16 @@
 """Criteria undefined or unbounded on part of the feasible set (issue 6).
 
 The interval backends follow IEEE 1788's set-based semantics: ``log``, ``sqrt`` and
-``/`` enclose the values at the points of a box where they are defined, and a box on
-which the criterion is defined nowhere gets an empty enclosure — which the bounder
-treats as *unknown* (``[-inf, +inf]``), never as a reason to discard the box.  So a
-criterion such as ``log(rho1 - 58.5)`` is still certified where it is bounded, and
-where its enclosure stays ``-inf`` on the thinnest boxes no lower bound is claimed.
+``/`` enclose the values at the points of a box where they are defined.  Where the
+criterion is defined is the built-in constraint ``criterion_domain``
+(:mod:`critera.intervals.domain`): boxes on which it is defined nowhere are discarded,
+certified answers have it defined everywhere.  An empty or unbounded enclosure on a
+box is treated by the bounder as *unknown* (``[-inf, +inf]``): where it stays so on the
+thinnest boxes no lower bound is claimed.
 
 This module turns the two ways such a criterion stops a solve into clear messages:
-:func:`check_defined` (the criterion is a number at no sampled feasible pose: a
-domain error of the criteria file, raised before any search) and
+:func:`check_defined` (the criterion is a number at no sampled feasible pose — it
+overflows, say: an error of the criteria file, raised before the search) and
 :func:`unbounded_reason` (why no lower bound was proved, naming where).
 """
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from critera.intervals import compare
-from critera.solver.bisection import multisect, split_max_width
+from critera.solver.bisection import multisect, split_max_width, spread
 from critera.solver.bounding import Bounder
 from critera.solver.domain import check_defined, unbounded_reason
 from critera.solver.events import PoseProgress
@@ -175,15 +175,7 @@ DOMAIN_SAMPLES = 721
 
 def _check_defined(funcs, lo: np.ndarray, hi: np.ndarray) -> None:
     """:func:`~critera.solver.domain.check_defined` at DOMAIN_SAMPLES φ of the ranges."""
-    w = hi - lo
-    total = float(w.sum())
-    if total > 0:
-        u = (np.arange(DOMAIN_SAMPLES) + 0.5) / DOMAIN_SAMPLES * total
-        cum = np.cumsum(w)
-        k = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
-        phi = lo[k] + np.clip(u - (cum - w)[k], 0.0, w[k])
-    else:
-        phi = 0.5 * (lo + hi)
+    phi = spread(lo, hi, DOMAIN_SAMPLES)
     with np.errstate(all="ignore"):
         ctx = funcs.point_context(phi)
         ok, c = funcs.feasible_point(ctx), funcs.criterion_point(ctx)

@@ -28,17 +28,15 @@ stays open) is halved and solved again in the next round, down to ``dt_min``.
 
 from __future__ import annotations
 
-import dataclasses
-
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from critera.intervals import compare
 from critera.solver.arcs import intersect_arc_sets, workspace_arcs
-from critera.solver.bisection import split_max_width
+from critera.solver.bisection import split_max_width, spread
 from critera.solver.bounding import Bounder
 from critera.solver.domain import check_defined
 from critera.solver.events import TrajectoryProgress
@@ -207,7 +205,6 @@ class TrajectorySolver:
         self.width_min = self.problem.width_min if width_min is None else width_min
         self.bounder = Bounder(funcs)
         self.k = len(self.bounder.constraints)
-        self._domain = any(c.name == "criterion_domain" for c in self.bounder.constraints)
         #: dead times found by constraint_dead_times: time -> the constraints (names)
         self.dead_reason: dict[float, str] = {}
         self.progress = progress
@@ -308,7 +305,7 @@ class TrajectorySolver:
             alive[np.unique(owner)] = False
         names = [c.name for c in self.bounder.constraints]
         return {float(times[i]): " and ".join(n for n, u in zip(names, used[i]) if u)
-                for i in np.flatnonzero(alive) if np.asarray(res[i].arcs).size and used[i].any()}
+                for i in np.flatnonzero(alive & used.any(axis=1))}
 
     def scan(self, step_lo, step_hi, t0, t1):
         """Point-arithmetic candidates per step (uncertified proposals): on a grid over
@@ -321,15 +318,7 @@ class TrajectorySolver:
             lo, hi = step_lo[j], step_hi[j]
             if lo.size == 0:
                 continue
-            w = hi - lo
-            total = w.sum()
-            if total <= 0:
-                g = 0.5 * (lo + hi)
-            else:
-                u = (np.arange(SCAN_GRID) + 0.5) / SCAN_GRID * total
-                cum = np.cumsum(w)
-                kk = np.minimum(np.searchsorted(cum, u, side="right"), w.size - 1)
-                g = lo[kk] + np.clip(u - (cum - w)[kk], 0.0, w[kk])
+            g = spread(lo, hi, SCAN_GRID)
             phis.append(g)
             owners.append(np.full(g.size, j))
         if not phis:
@@ -407,7 +396,7 @@ class TrajectorySolver:
         best_cells: list = [None] * nsteps
         lower = np.full(nsteps, np.inf)  # min L of ranges that left by bound or settled
         dropped = np.zeros(nsteps)
-        self._dropped_by = np.zeros((nsteps, k))
+        dropped_by = np.zeros((nsteps, k))  # … per constraint undecided on it
         violated = np.zeros((nsteps, k))
         stopped = np.zeros(nsteps, bool)  # gave up (cell cap): not closed
         boxes = np.zeros(nsteps, np.int64)
@@ -491,7 +480,7 @@ class TrajectorySolver:
             waiting = self._wake(F, R_L, rest)
             # -- refine what is left ------------------------------------------------
             needy = self._needy_cells(F, R_L, rest & ~waiting)
-            F = self._refine(F, rest, needy, cell_min, dropped, lower, waiting)
+            F = self._refine(F, rest, needy, cell_min, dropped, dropped_by, lower, waiting)
             # steps whose cells exploded: stop them (not closed, to be halved)
             if F.n_ranges:
                 counts = np.bincount(F.r_step[F.c_owner], minlength=nsteps)
@@ -542,7 +531,7 @@ class TrajectorySolver:
             out.append(_StepOutcome(status, float(best[j]), rng, min(lo_j, float(best[j])),
                                     float(dropped[j]), int(boxes[j]), violated[j],
                                     self.dead_times[j], *ext,
-                                    dropped_by=self._dropped_by[j].copy()))
+                                    dropped_by=dropped_by[j]))
         return out
 
     _killed = None
@@ -810,8 +799,10 @@ class TrajectorySolver:
             needy[lead[lead >= 0]] = True
         return needy
 
-    def _refine(self, F, rest, needy, cell_min, dropped, lower, waiting):
-        """Split the open ranges in φ, or their open cells in T (smear heuristic)."""
+    def _refine(self, F, rest, needy, cell_min, dropped, dropped_by, lower, waiting):
+        """Split the open ranges in φ, or their open cells in T (smear heuristic); the
+        ranges that can be split in neither are dropped (their width added to
+        ``dropped`` and, per constraint undecided on one of their cells, ``dropped_by``)."""
         o = F.c_owner
         nr = F.n_ranges
         Tw = F.c_Thi - F.c_Tlo
@@ -836,8 +827,7 @@ class TrajectorySolver:
                 hit = np.zeros((nr, self.k), bool)
                 np.logical_or.at(hit, o[cells], F.c_known[cells] == compare.UNDECIDED)
                 r_und = np.flatnonzero(und)
-                np.add.at(self._dropped_by, F.r_step[r_und],
-                          hit[r_und] * w[r_und, None])
+                np.add.at(dropped_by, F.r_step[r_und], hit[r_und] * w[r_und, None])
             # feasible but its bracket will not close: keep its lower bound honestly
             open_ = real_stuck & ~und
             np.minimum.at(lower, F.r_step[open_], F.r_lb[open_])
@@ -992,13 +982,12 @@ def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=N
         probe = [i for i, (q, o) in enumerate(pairs) if o.status != "ok" and not o.dead_times
                  and 0.5 * (q[1] - q[0]) >= tr.dt_min * (1 - 1e-9)]
         if probe:
-            ts = np.concatenate([_sample_times(pairs[i][0][0], pairs[i][0][1]) for i in probe])
-            found = solver.constraint_dead_times(ts)
+            samples = np.stack([_sample_times(pairs[i][0][0], pairs[i][0][1]) for i in probe])
+            found = solver.constraint_dead_times(samples.ravel())
             # a piece dead at all its samples is probably dead throughout: test the
             # middles of the pieces its halving would end with (each of them, and so
             # every piece between, then fails without a solve)
-            dense = [i for i in probe if all(float(t) in found for t in
-                                              _sample_times(pairs[i][0][0], pairs[i][0][1]))]
+            dense = [i for i, row in zip(probe, samples) if all(float(t) in found for t in row)]
             if dense:
                 found.update(solver.constraint_dead_times(np.concatenate(
                     [_finest_middles(pairs[i][0][0], pairs[i][0][1], tr.dt_min) for i in dense])))
@@ -1009,8 +998,7 @@ def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=N
                     q, o = pairs[i]
                     hit = known_t[(known_t >= q[0]) & (known_t <= q[1])]
                     if hit.size:
-                        pairs[i] = (q, dataclasses.replace(
-                            o, dead_times=tuple(float(t) for t in hit)))
+                        pairs[i] = (q, replace(o, dead_times=tuple(float(t) for t in hit)))
         for q, o in pairs:
             a, b = q[0], q[1]
             if o.status == "ok":

@@ -50,7 +50,7 @@ def test_dead_times_are_infeasible_for_every_sampled_phi(problem):
     times = np.linspace(0.0, 0.06, 25)
     dead = solver.constraint_dead_times(times)
     assert dead, "the start of the path is dead by the criterion's domain"
-    assert all(v == "criterion_domain" or "criterion_domain" in v for v in dead.values())
+    assert all("criterion_domain" in v for v in dead.values())
     for t in dead:
         assert _infeasible_everywhere(funcs, t), t
     # not vacuous: later times have feasible φ, and are not reported

@@ -16,7 +16,6 @@ import json
 import math
 import shutil
 import signal
-import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -88,7 +87,6 @@ def _problem(tree: Path, source: str, criterion: str, n: int):
 
 def _check_answer(problem, accuracy: float) -> str:
     """Solve; the Result's status, or 'error' for a CriteraError with a domain message."""
-    t0 = time.perf_counter()
     try:
         with bounded(BOUND_S):
             result = solve(problem, accuracy=accuracy)
@@ -96,7 +94,6 @@ def _check_answer(problem, accuracy: float) -> str:
         message = str(err)
         assert "not a finite number" in message or "domain" in message, message
         return "error"
-    assert time.perf_counter() - t0 < BOUND_S
     assert result.status in ("ok", "partial", "infeasible"), result.status
     if result.status != "ok":
         assert result.reason, result
@@ -200,15 +197,13 @@ def test_trajectory_criterion_defined_on_part_of_the_workspace(tree):
 
 
 def test_trajectory_criterion_defined_nowhere_is_infeasible(tree):
-    """Every step fails by the criterion's domain, at once (dead times: no halving solves)."""
+    """Every step fails by the criterion's domain (dead times: no halving solves)."""
     problem = _problem(tree, "circle_eps50.toml", "log(-abs(tau1)-1)", 100)
-    t0 = time.perf_counter()
     with bounded(BOUND_S):
         result = solve(problem, accuracy=10.0)
     assert result.status == "infeasible"
     assert all("criterion_domain: violated for every φ" in s.reason for s in result.steps), \
         result.steps[0].reason
-    assert time.perf_counter() - t0 < BOUND_S
 
 
 @pytest.mark.parametrize("source", ["pose.toml", "circle_eps50.toml"])
