@@ -1,5 +1,6 @@
 """The shipped real-scale robots (issue 14 §2): examples/robots/genhexkins.toml (LinuxCNC's
-genhexkins default geometry) and examples/robots/mm_hexapod.toml (the paper's robot x 20,
+genhexkins default geometry), examples/robots/nategh2009.toml (the hexapod machine tool of
+Nategh & Agheli 2009, in mm) and examples/robots/mm_hexapod.toml (the paper's robot x 20,
 in mm), their example problems under examples/<robot>/, solved with default settings."""
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from critera.model.robot import load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 EX = ROOT / "examples"
-ROBOTS = ("genhexkins", "mm_hexapod")
+ROBOTS = ("genhexkins", "mm_hexapod", "nategh2009")
 CRIT = ROOT / "criteria_files" / "max_abs_tau.crit"
 
 
@@ -28,7 +29,7 @@ def test_robot_loads_with_units_and_no_threshold(name):
     text = (EX / "robots" / f"{name}.toml").read_text()
     assert "\ndet_min" not in text and "\ndet_rel_min" not in text
     r = load_robot(EX / "robots" / f"{name}.toml")
-    assert r.units == {"genhexkins": "in", "mm_hexapod": "mm"}[name]
+    assert r.units == {"genhexkins": "in", "mm_hexapod": "mm", "nategh2009": "mm"}[name]
 
 
 def test_genhexkins_is_the_header_geometry():
@@ -41,6 +42,36 @@ def test_genhexkins_is_the_header_geometry():
     # the hexapod-sim configuration homes at z = 20 with every strut at 29.7466
     legs = np.linalg.norm(np.asarray(r.platform, float) + [0, 0, 20] - np.asarray(r.base, float), axis=1)
     assert np.allclose(legs, 29.7466, atol=1e-4)
+
+
+def test_nategh2009_is_the_parametric_machine():
+    # Nategh & Agheli (2009): base joints on a 650 mm circle in pairs 40 deg apart, platform
+    # joints on a 250 mm circle in pairs 35 deg apart, pod i from U_i to S_i; Table 1's
+    # 4-decimal values must be this design rounded, and L_i0 = 604.8652 the leg minimum.
+    r = load_robot(EX / "robots" / "nategh2009.toml")
+    base_deg = [20, 100, 140, 220, 260, 340]
+    platform_deg = [42.5, 77.5, 162.5, 197.5, 282.5, 317.5]
+
+    def circle(radius, degrees):
+        t = np.radians(degrees)
+        return np.stack([radius * np.cos(t), radius * np.sin(t), 0 * t], axis=1)
+
+    assert np.allclose(np.asarray(r.base, float), circle(325.0, base_deg), atol=6e-4)
+    assert np.allclose(np.asarray(r.platform, float), circle(125.0, platform_deg), atol=6e-4)
+    assert np.all(np.asarray(r.leg_min) == 604.8652) and np.all(np.asarray(r.leg_max) == 1100.0)
+    # level and centred, every leg is at its minimum at z = 565.40 (stated in the file)
+    A, B = np.asarray(r.base, float), np.asarray(r.platform, float)
+    z = np.sqrt(604.8652 ** 2 - np.sum((B - A)[:, :2] ** 2, axis=1))
+    assert np.allclose(z, 565.40, atol=0.005)
+
+
+def test_nategh2009_pocket_is_certified_whole():
+    # the published machine's CL pocket, every step certified and every turn of the
+    # exported law proved feasible, with default settings
+    r = solve(load_problem(EX / "nategh2009" / "pocket.toml"))
+    assert r.status == "ok" and r.exit_code == 0
+    assert r.steps and all(st.status == "ok" for st in r.steps)
+    assert all(t.verdict == "feasible" for t in r.turns["optimal"])
 
 
 def test_mm_hexapod_is_the_paper_robot_times_20():

@@ -9,6 +9,7 @@ the origin); the problem files place the part in the machine with [placement].
     robot        file                               pocket (L x W, corner r)  tilt   units
     genhexkins   examples/genhexkins/pocket.apt     6 x 4 in, r 0.75 in       5 deg  inches (*)
     mm_hexapod   examples/mm_hexapod/pocket.apt     100 x 60 mm, r 15 mm      5 deg  mm
+    nategh2009   examples/nategh2009/pocket.apt     200 x 120 mm, r 25 mm     10 deg mm
 
 (*) written without a UNITS record: critera converts UNITS/INCHES to mm, and the
 genhexkins robot file is in inches.
@@ -35,6 +36,7 @@ ARC = 12  # segments per quarter-circle corner
 POCKETS = {
     "genhexkins": (6.0, 4.0, 0.75, 5.0, None, "40.0"),
     "mm_hexapod": (100.0, 60.0, 15.0, 5.0, "MM", "MMPM,1000.0"),
+    "nategh2009": (200.0, 120.0, 25.0, 10.0, "MM", "MMPM,1000.0"),
 }
 
 
