@@ -28,16 +28,15 @@ documents at most 1 ulp for both on x86-64, other common libms 1-2 ulp); every
 value they return is widened by ``_LIBM_ULPS = 16`` ulp plus an absolute
 ``2**-1000`` before use.
 
-Pure numpy; Python loops only over the legs and over a handful of arcs (this
-runs once per pose, or once per T-sample).
+Scalar code, one pose at a time; :mod:`critera.solver.arcs_many` takes the same steps
+element-wise for many poses at once (what the solvers call).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
-
-import math
 
 import numpy as np
 
@@ -324,6 +323,8 @@ class WorkspaceArcs:
     ``arcs``: the workspace arc set (intersection over the legs);
     ``legs``: the arc set of each leg; ``emptied_by``: index of the first leg
     at which the running intersection (in leg order) became empty, else None.
+    (:func:`critera.solver.arcs_many.workspace_arcs_rows` fills ``legs`` and
+    ``emptied_by`` only where ``arcs`` is empty.)
     """
 
     arcs: np.ndarray
@@ -357,7 +358,8 @@ def workspace_arcs(U_lo, U_hi, V_lo, V_hi, W_lo, W_hi, rho_min, rho_max):
     ``rho_max``: scalars or per-leg arrays ``(L,)``.
 
     Returns a :class:`WorkspaceArcs` for a 1-D input, a list of n of them for
-    a 2-D input (one per pose; intersect their ``arcs`` with
+    a 2-D input (one per pose, by the scalar code: many poses at once are
+    :func:`critera.solver.arcs_many.workspace_arcs_rows`; intersect their ``arcs`` with
     :func:`intersect_arc_sets` to get a superset of the φ feasible for all of
     them, or union them for "feasible for some").
 

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from critera.intervals import compare
-from critera.solver.arcs import intersect_arc_sets, workspace_arcs
+from critera.solver.arcs import intersect_arc_sets
+from critera.solver.arcs_many import workspace_arcs_rows
 from critera.solver.bisection import split_max_width
 
 T_SAMPLES_INITIAL = 3  # thin T samples per step whose workspace arcs are intersected
@@ -31,7 +32,7 @@ def arcs_at(funcs, times: np.ndarray) -> list:
     ictx = funcs.interval_context(phi, B.interval(times.copy(), times.copy()))
     U, V, W = ictx.box_forms()
     r = funcs.problem.robot
-    return workspace_arcs(*(np.broadcast_to(a, (n, 6)) for a in
+    return workspace_arcs_rows(*(np.broadcast_to(a, (n, 6)) for a in
                             (U.lo[:, 6, :], U.hi[:, 6, :], V.lo[:, 6, :], V.hi[:, 6, :],
                              W.lo[:, 6, :], W.hi[:, 6, :])), r.leg_min, r.leg_max)
 
