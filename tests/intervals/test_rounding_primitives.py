@@ -125,9 +125,9 @@ def test_no_other_module_moves_bounds_on_its_own():
 
     root = Path(R.__file__).resolve().parents[1]
     files = [p for p in (root / "intervals").glob("*.py") if p.name != "rounding.py"]
-    files.append(root / "kinematics.py")
+    files += sorted((root / "kinematics").glob("*.py"))
     pattern = re.compile(r"nextafter\(|2\.0 ?\*\* ?-5\d|\bdef _(up|down)\(|\* *\(1(\.0)? *\+ *2")
-    code = {p.name: [ln for ln in p.read_text().splitlines()
+    code = {str(p.relative_to(root)): [ln for ln in p.read_text().splitlines()
                      if pattern.search(ln.split("#")[0]) and not ln.lstrip().startswith(("#", "``"))]
             for p in files}
     assert {k: v for k, v in code.items() if v} == {}
