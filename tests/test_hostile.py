@@ -586,16 +586,15 @@ def test_cli_check_refuses_with_exit_2(work):
 
 def test_documented_limits_are_the_enforced_ones():
     """docs/formats.md states each limit with the value the code enforces."""
-    from critera.dsl.functions import MAX_EXPONENT, MAX_NUMBER_BITS, MAX_ROOT_BITS
-    from critera.dsl.parser import MAX_LINES, MAX_PAREN_DEPTH
-    from critera.dsl.transformer import (
-        MAX_CONSTANT_ANGLE,
-        MAX_CONSTANT_DEPTH,
+    from critera.dsl.constant_range import MAX_CONSTANT_ANGLE, MAX_CONSTANT_DEPTH
+    from critera.dsl.expr_builder import (
         MAX_DEPTH,
-        MAX_EXPR_NODES,
         MAX_NUMBER_CHARS,
         MAX_NUMBER_EXPONENT,
     )
+    from critera.dsl.expr_size import MAX_EXPR_NODES
+    from critera.dsl.functions import MAX_EXPONENT, MAX_NUMBER_BITS, MAX_ROOT_BITS
+    from critera.dsl.parser import MAX_LINES, MAX_PAREN_DEPTH
     from critera.model.loaders import MAX_COMPARE
     from critera.model.problem import MAX_STEPS
     from critera.model.tomlsource import MAX_FILE_BYTES

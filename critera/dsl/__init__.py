@@ -17,7 +17,7 @@ accepted too, and ``None`` means the built-in functions of
 
 Every problem in the input raises :class:`critera.errors.InputError` with the
 file, line, column, source line and a caret; nothing else escapes for any
-input text.  The input is never executed (see :mod:`critera.dsl.transformer`).
+input text.  The input is never executed (see :mod:`critera.dsl.expr_builder`).
 """
 
 from __future__ import annotations
@@ -28,16 +28,11 @@ from typing import Any, Iterable, Mapping
 
 import sympy
 
+from critera.dsl.expr_builder import MAX_DEPTH
 from critera.dsl.functions import BUILTIN_FUNCTIONS, function_table
+from critera.dsl.namespace import CONSTANTS, Namespace
 from critera.dsl.parser import MAX_SOURCE_CHARS, check_source, parse_tree
-from critera.dsl.transformer import (
-    CONSTANTS,
-    MAX_DEPTH,
-    Namespace,
-    build_criterion,
-    build_expression,
-    build_maple,
-)
+from critera.dsl.transformer import build_criterion, build_expression, build_maple
 from critera.errors import InputError
 
 __all__ = [

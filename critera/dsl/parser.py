@@ -45,7 +45,7 @@ MAX_SOURCE_CHARS = 1_000_000
 #: keeps any accepted file well under a second.
 MAX_TOKENS = 10_000
 #: Deepest nesting of parentheses, checked while counting tokens (the expression
-#: builder's own limit, :data:`critera.dsl.transformer.MAX_DEPTH`, also counts
+#: builder's own limit, :data:`critera.dsl.expr_builder.MAX_DEPTH`, also counts
 #: calls, signs and powers).
 MAX_PAREN_DEPTH = 200
 #: Most lines in one source (comments and blank lines cost the lexer time too).
