@@ -18,10 +18,14 @@ import sympy
 from critera.compiler import CompileError, compile_expression
 from critera.errors import CriteraError
 from critera.intervals.backend import complete_backend
-from critera.intervals.linalg import det_enclosure
+from critera.intervals.determinant import det_enclosure
 from critera.intervals.piecewise import PiecewiseLinear
 from critera.intervals.rounding import nudge_up
-from critera.intervals.trigforms import PreparedForms, TrigPolynomial, trig_polynomials_from_samples
+from critera.intervals.trigforms import (
+    PreparedForms,
+    TrigPolynomial,
+    trig_polynomials_from_samples,
+)
 from critera.kinematics import (
     POSE_NAMES,
     WRENCH_NAMES,

@@ -86,7 +86,7 @@ def test_det_by_jacobi_is_tighter_than_elimination_on_the_box():
     """Over a T-cell, interval elimination on the box's matrix loses the correlation of
     its entries; det M(c)·exp(tr(M⁻¹∂M)·Δ) keeps it: the singularity constraint is
     decided on boxes where elimination alone leaves it open."""
-    from critera.intervals.linalg import det_enclosure
+    from critera.intervals.determinant import det_enclosure
 
     funcs = ProblemFunctions(load_problem(EXAMPLES / "circle.toml"))
     B = funcs.backend

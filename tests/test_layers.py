@@ -23,7 +23,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "critera"
 
 #: The layers, lowest first.  A module belongs to the layer of the longest prefix listed
-#: (``critera.intervals.linalg`` -> ``critera.intervals``); the root package ``critera``
+#: (``critera.intervals.linear_system`` -> ``critera.intervals``); the root package ``critera``
 #: (its version) and ``critera.errors`` sit at the bottom with the interval arithmetic.
 LAYERS: list[tuple[str, ...]] = [
     ("critera", "critera.errors", "critera.intervals"),
@@ -173,7 +173,7 @@ def graph():
 
 def test_the_graph_is_read(graph):
     # a sample of edges known to exist, module-level and function-level
-    assert "critera.intervals.rounding" in graph["critera.intervals.linalg"]
+    assert "critera.intervals.rounding" in graph["critera.intervals.matrix_products"]
     assert "critera.kinematics" in graph["critera.evaluation"]
     assert len(graph) > 50
 

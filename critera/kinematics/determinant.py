@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from critera.intervals.linalg import det_enclosure
+from critera.intervals.determinant import det_enclosure
 from critera.intervals.rounding import nudge_up, sum_bounds
 from critera.intervals.trigforms import trig_polynomial_from_samples
 from critera.kinematics.forms import _rows

@@ -18,7 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from critera.intervals.backend import complete_backend
-from critera.intervals.linalg import PreconditionedSystem
+from critera.intervals.linear_system import PreconditionedSystem
 from critera.kinematics.determinant import (
     det_mean_value,
     det_over_boxes,
@@ -275,7 +275,7 @@ class IntervalContext:
 
     @property
     def system(self):
-        """``Mᵀ`` over the boxes as a :class:`critera.intervals.linalg.PreconditionedSystem`,
+        """``Mᵀ`` over the boxes as a :class:`critera.intervals.linear_system.PreconditionedSystem`,
         preconditioned once and shared with σ and τ.
 
         ``system.solve(b_lo, b_hi)`` → ``(x_lo, x_hi, ok)`` encloses every solution of

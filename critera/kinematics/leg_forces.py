@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from critera.intervals.linalg import matvec_interval_interval
+from critera.intervals.matrix_products import matvec_interval_interval
 from critera.intervals.rounding import nudge_down, nudge_up, scale_up
 
 

@@ -297,7 +297,7 @@ def _dkappa(M, r2, X, dM, dr2, L, FA, FI, kappa):
     ``F_I'/2 = −Σ_kj s_k² ρ_j² X_kj G_kj``, ``G = X M' X − X Q``.
     """
     from critera.intervals import functions as F
-    from critera.intervals.linalg import matmul_interval_interval
+    from critera.intervals.matrix_products import matmul_interval_interval
 
     q = dr2 / (r2 * 2.0)                                     # (n, 6)
     m, dm = M[:, :, 3:], dM[:, :, 3:]

@@ -1,219 +1,34 @@
-"""Tests of the rigorous batched interval linear algebra kernels.
+"""Tests of the rigorous batched interval linear systems (critera.intervals.linear_system).
 
 Containment is checked against exact references (``fractions.Fraction`` for
-small products and solutions, mpmath at 50 digits for 6x6 solutions and
-determinants); numpy solutions are used as many cheap samples, with an
-allowance for numpy's own rounding error (stated where used).
+small solutions, mpmath at 50 digits for 6x6 solutions); numpy solutions are
+used as many cheap samples, with an allowance for numpy's own rounding error
+(stated where used); helpers in tests/interval_matrices.py.
 """
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-
-from critera.intervals import linalg as linalg_module
-from critera.intervals.linalg import (
-    PreconditionedSystem,
-    det_enclosure,
-    hadamard_bound,
-    matmul_interval_interval,
-    matmul_interval_point,
-    matmul_point_interval,
-    matvec_interval_point,
-    matvec_point_interval,
-    solve_interval_system,
+from interval_matrices import (
+    U,
+    boxes,
+    frac_solve,
+    inside,
+    mp_solve,
+    random_matrices,
+    sample_in_box,
+    semi_jacobian,
+    vec_boxes,
 )
 
-mpmath.mp.dps = 50
-U = 2.0 ** -53
-
-
-# ----------------------------------------------------------------------------
-# helpers
-# ----------------------------------------------------------------------------
-
-def random_matrices(rng, n, m=6, cond=10.0, scale=1.0):
-    """Batch of n m×m matrices with 2-norm condition number ``cond``."""
-    Q1, _ = np.linalg.qr(rng.standard_normal((n, m, m)))
-    Q2, _ = np.linalg.qr(rng.standard_normal((n, m, m)))
-    s = np.logspace(0.0, -np.log10(cond), m)
-    return scale * (Q1 * s[None, None, :]) @ Q2
-
-
-def boxes(A, rel):
-    """Interval box of relative radius ``rel`` around every entry (plus a
-    small absolute part so that zeros get a radius too)."""
-    r = rel * (np.abs(A) + 1e-3 * np.max(np.abs(A), axis=(-2, -1), keepdims=True))
-    return A - r, A + r
-
-
-def vec_boxes(b, rel):
-    r = rel * (np.abs(b) + 1e-3 * np.max(np.abs(b), axis=-1, keepdims=True))
-    return b - r, b + r
-
-
-def sample_in_box(rng, lo, hi, k, vertex_fraction=0.5):
-    """k samples per box (leading axis k): a mix of vertices and uniform
-    interior points.  Shape (k,) + lo.shape."""
-    shape = (k,) + lo.shape
-    t = rng.random(shape)
-    nv = int(k * vertex_fraction)
-    t[:nv] = rng.integers(0, 2, size=(nv,) + lo.shape)
-    return lo + t * (hi - lo)
-
-
-def mp_solve(A, b):
-    x = mpmath.lu_solve(mpmath.matrix(A.tolist()), mpmath.matrix(b.tolist()))
-    return [x[i] for i in range(len(b))]
-
-
-def mp_det(A):
-    """Exact determinant of a float matrix (Gaussian elimination over Q)."""
-    m = A.shape[0]
-    M = [[Fraction(float(A[i, j])) for j in range(m)] for i in range(m)]
-    det = Fraction(1)
-    for k in range(m):
-        p = next((i for i in range(k, m) if M[i][k] != 0), None)
-        if p is None:
-            return Fraction(0)
-        if p != k:
-            M[k], M[p] = M[p], M[k]
-            det = -det
-        det *= M[k][k]
-        for i in range(k + 1, m):
-            f = M[i][k] / M[k][k]
-            if f:
-                for j in range(k + 1, m):
-                    M[i][j] -= f * M[k][j]
-    return det
-
-
-def frac_matmul(Y, A):
-    k, m = Y.shape
-    p = A.shape[1]
-    return [[sum(Fraction(float(Y[i, j])) * Fraction(float(A[j, l])) for j in range(m))
-             for l in range(p)] for i in range(k)]
-
-
-def frac_solve(A, b):
-    """Exact solution of a small point system, Gaussian elimination in Q."""
-    m = len(b)
-    M = [[Fraction(float(A[i, j])) for j in range(m)] + [Fraction(float(b[i]))]
-         for i in range(m)]
-    for k in range(m):
-        p = next(i for i in range(k, m) if M[i][k] != 0)
-        M[k], M[p] = M[p], M[k]
-        for i in range(k + 1, m):
-            f = M[i][k] / M[k][k]
-            for j in range(k, m + 1):
-                M[i][j] -= f * M[k][j]
-    x = [Fraction(0)] * m
-    for i in reversed(range(m)):
-        x[i] = (M[i][m] - sum(M[i][j] * x[j] for j in range(i + 1, m))) / M[i][i]
-    return x
-
-
-def inside(lo, x, hi):
-    """Exact comparison of a float interval with an exact value (mpf or
-    Fraction)."""
-    lo, hi = float(lo), float(hi)
-    if np.isnan(lo) or np.isnan(hi):
-        return False
-    if isinstance(x, Fraction):
-        return ((lo == -np.inf or Fraction(lo) <= x)
-                and (hi == np.inf or x <= Fraction(hi)))
-    return mpmath.mpf(float(lo)) <= x <= mpmath.mpf(float(hi))
-
-
-# ----------------------------------------------------------------------------
-# products
-# ----------------------------------------------------------------------------
-
-def test_matmul_cancellation_needs_rounding_term():
-    # fl(Y A) = 0 while the exact product is 1: the gamma term must cover it.
-    Y = np.array([[[1e16, 1.0, -1e16]]])
-    A = np.ones((1, 3, 1))
-    lo, hi = matmul_point_interval(Y, A, A)
-    assert lo[0, 0, 0] <= 1.0 <= hi[0, 0, 0]
-    lo, hi = matmul_interval_point(Y, Y, A)
-    assert lo[0, 0, 0] <= 1.0 <= hi[0, 0, 0]
-    lo, hi = matmul_interval_interval(Y, Y, A, A)
-    assert lo[0, 0, 0] <= 1.0 <= hi[0, 0, 0]
-
-
-finite_floats = st.floats(min_value=-1e100, max_value=1e100,
-                          allow_nan=False, allow_infinity=False,
-                          allow_subnormal=True)
-
-
-@settings(max_examples=60, deadline=None)
-@given(Y=hnp.arrays(np.float64, (2, 3), elements=finite_floats),
-       A=hnp.arrays(np.float64, (3, 2), elements=finite_floats),
-       R=hnp.arrays(np.float64, (3, 2),
-                    elements=st.floats(0, 1e50, allow_nan=False, allow_subnormal=True)),
-       t=st.floats(0.0, 1.0))
-def test_matmul_point_interval_exact_containment(Y, A, R, t):
-    lo_in = A - R
-    hi_in = A + R
-    # a point of the (rounded) box, exactly
-    P = lo_in + t * (hi_in - lo_in)
-    P = np.clip(P, lo_in, hi_in)
-    lo, hi = matmul_point_interval(Y[None], lo_in[None], hi_in[None])
-    exact = frac_matmul(Y, P)
-    for i in range(2):
-        for j in range(2):
-            assert inside(lo[0, i, j], exact[i][j], hi[0, i, j])
-    # interval x interval with a point left factor
-    lo2, hi2 = matmul_interval_interval(Y[None], Y[None], lo_in[None], hi_in[None])
-    for i in range(2):
-        for j in range(2):
-            assert inside(lo2[0, i, j], exact[i][j], hi2[0, i, j])
-
-
-def test_products_random_batches_contain_samples():
-    rng = np.random.default_rng(1)
-    n = 40
-    Y = rng.standard_normal((n, 6, 6)) * 10.0 ** rng.integers(-3, 4, (n, 1, 1))
-    A = rng.standard_normal((n, 6, 6))
-    A_lo, A_hi = boxes(A, 1e-3)
-    B = rng.standard_normal((n, 6, 6))
-    B_lo, B_hi = boxes(B, 1e-2)
-    lo1, hi1 = matmul_point_interval(Y, A_lo, A_hi)
-    lo2, hi2 = matmul_interval_point(A_lo, A_hi, Y)
-    lo3, hi3 = matmul_interval_interval(A_lo, A_hi, B_lo, B_hi)
-    x = rng.standard_normal((n, 6))
-    lo4, hi4 = matvec_point_interval(Y, A_lo[:, :, 0], A_hi[:, :, 0])
-    lo5, hi5 = matvec_interval_point(A_lo, A_hi, x)
-    for s in range(3):
-        As = sample_in_box(rng, A_lo, A_hi, 1)[0]
-        Bs = sample_in_box(rng, B_lo, B_hi, 1)[0]
-        for k in range(0, n, 8):
-            e1 = frac_matmul(Y[k], As[k])
-            e2 = frac_matmul(As[k], Y[k])
-            e3 = frac_matmul(As[k], Bs[k])
-            e4 = frac_matmul(Y[k], As[k][:, :1])
-            e5 = frac_matmul(As[k], x[k][:, None])
-            for i in range(6):
-                assert inside(lo4[k, i], e4[i][0], hi4[k, i])
-                assert inside(lo5[k, i], e5[i][0], hi5[k, i])
-                for j in range(6):
-                    assert inside(lo1[k, i, j], e1[i][j], hi1[k, i, j])
-                    assert inside(lo2[k, i, j], e2[i][j], hi2[k, i, j])
-                    assert inside(lo3[k, i, j], e3[i][j], hi3[k, i, j])
-
-
-def test_products_nan_free_on_infinite_input():
-    A_lo = np.full((2, 3, 3), -np.inf)
-    A_hi = np.full((2, 3, 3), np.inf)
-    lo, hi = matmul_point_interval(np.ones((2, 3, 3)), A_lo, A_hi)
-    assert not np.any(np.isnan(lo)) and not np.any(np.isnan(hi))
-    assert np.all(lo == -np.inf) and np.all(hi == np.inf)
-
+from critera.intervals import linear_system as linear_system_module
+from critera.intervals.determinant import det_enclosure
+from critera.intervals.linear_system import PreconditionedSystem, solve_interval_system
 
 # ----------------------------------------------------------------------------
 # linear systems
@@ -478,7 +293,7 @@ def test_preconditioned_large_batch_gauss_jordan_path():
     with a LAPACK fallback for the poor ones): same guarantees, and the same
     tightness as the LAPACK path on the same systems."""
     rng = np.random.default_rng(22)
-    n = max(linalg_module._GJ_MIN, 300)
+    n = max(linear_system_module._GJ_MIN, 300)
     A = random_matrices(rng, n, cond=1e2, scale=10.0)
     A[::50] = random_matrices(rng, len(A[::50]), cond=1e8, scale=10.0)   # poor ones
     A[7] = np.ones((6, 6))                                                # singular
@@ -505,26 +320,6 @@ def test_preconditioned_large_batch_gauss_jordan_path():
 # ----------------------------------------------------------------------------
 # the SPEC §6 robot: M^T sigma = W over crude phi-boxes
 # ----------------------------------------------------------------------------
-
-BASE = np.array([[-9, 9, 0], [9, 9, 0], [12, -3, 0], [3, -13, 0], [-3, -13, 0], [-12, -3, 0]], float)
-PLAT = np.array([[-3, 7, 0], [3, 7, 0], [7, -1, 0], [4, -6, 0], [-4, -6, 0], [-7, -1, 0]], float)
-
-
-def rot(psi, theta, phi):
-    def rz(a):
-        c, s = np.cos(a), np.sin(a)
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    c, s = np.cos(theta), np.sin(theta)
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-    return rz(psi) @ rx @ rz(phi)
-
-
-def semi_jacobian(C, psi, theta, phi):
-    R = rot(psi, theta, phi)
-    CB = PLAT @ R.T
-    AB = C + CB - BASE
-    return np.hstack([AB, np.cross(CB, AB)]), np.linalg.norm(AB, axis=1)
-
 
 def test_spec_check_values_via_verified_solve():
     Wr = np.array([100.0, 0, 900.0, 0, 0, 0])
@@ -561,115 +356,6 @@ def test_spec_robot_phi_boxes_contain_sampled_solutions():
     dl, dh = det_enclosure(A_lo, A_hi)
     d = np.linalg.det(mats)
     assert np.all((d >= dl[:, None] - 1e-9 * np.abs(d)) & (d <= dh[:, None] + 1e-9 * np.abs(d)))
-
-
-# ----------------------------------------------------------------------------
-# determinants
-# ----------------------------------------------------------------------------
-
-@pytest.mark.parametrize("cond,rel", [(10.0, 0.0), (10.0, 1e-10), (10.0, 1e-4), (10.0, 0.05),
-                                      (1e6, 1e-12), (1e6, 1e-7), (1e12, 0.0)])
-def test_det_contains_exact_determinants(cond, rel):
-    rng = np.random.default_rng(int(np.log10(cond)) * 100 + int(-np.log10(rel + 1e-300)) % 97)
-    n = 60
-    A = random_matrices(rng, n, cond=cond, scale=7.0)
-    A_lo, A_hi = boxes(A, rel)
-    lo, hi = det_enclosure(A_lo, A_hi)
-    assert lo.shape == (n,) and np.all(lo <= hi)
-    As = sample_in_box(rng, A_lo, A_hi, 3)
-    for s in range(3):
-        for j in range(0, n, 6):
-            d = mp_det(As[s, j])
-            assert inside(lo[j], d, hi[j])
-    # numpy determinants of many samples (allowance: numpy's error)
-    As = sample_in_box(rng, A_lo, A_hi, 20)
-    d = np.linalg.det(As)
-    tol = 64 * U * cond * np.abs(d) + 1e-300
-    assert np.all((d >= lo - tol) & (d <= hi + tol))
-
-
-def test_det_point_matrix_is_nearly_exact_and_signed():
-    rng = np.random.default_rng(11)
-    A = random_matrices(rng, 200, cond=100.0, scale=30.0)
-    lo, hi = det_enclosure(A, A)
-    d = np.linalg.det(A)
-    assert np.all(hi - lo <= 1e-11 * np.abs(d))
-    assert np.all(np.sign(lo) == np.sign(d)) and np.all(np.sign(hi) == np.sign(d))
-
-
-def test_det_shrinks_with_box_and_certifies_sign():
-    rng = np.random.default_rng(12)
-    A = random_matrices(rng, 100, cond=20.0, scale=10.0)
-    d = np.linalg.det(A)
-    widths = []
-    for rel in (1e-2, 1e-4, 1e-6, 1e-8, 1e-10):
-        lo, hi = det_enclosure(*boxes(A, rel))
-        assert np.all((lo <= d) & (d <= hi))
-        widths.append(hi - lo)
-        if rel <= 1e-4:                   # |det| far from 0 relative to the box
-            assert np.all((lo > 0) == (d > 0)) and np.all((hi < 0) == (d < 0))
-            assert np.all((lo > 0) | (hi < 0))
-    widths = np.array(widths)
-    assert np.all(widths[1:] < widths[:-1])
-    # linear shrinking: width / rel roughly constant once the box is thin
-    ratio = widths[2:] / np.array([1e-6, 1e-8, 1e-10])[:, None]
-    assert np.all(ratio.max(axis=0) <= 1.5 * ratio.min(axis=0))
-    # and close to the first-order width 2 sum |adj A| rad A
-    Ar = 0.5 * np.subtract(*boxes(A, 1e-8)[::-1])
-    first = 2 * np.abs(d) * np.sum(np.abs(np.swapaxes(np.linalg.inv(A), -1, -2)) * Ar, axis=(-2, -1))
-    assert np.all(widths[3] <= 8.0 * first)
-
-
-def test_det_singular_and_near_singular_never_claims_sign():
-    rng = np.random.default_rng(13)
-    A = random_matrices(rng, 30, cond=10.0)
-    A[:10, 5] = A[:10, 4] * 0.5 + A[:10, 3]      # rank 5, exactly? (float) nearly
-    A[10:20] = np.ones((6, 6))                    # rank one, exactly
-    A[20:30, :, 0] = 0.0                          # zero column, exactly singular
-    for rel in (0.0, 1e-12, 1e-6, 1e-2):
-        A_lo, A_hi = boxes(A, rel)
-        lo, hi = det_enclosure(A_lo, A_hi)
-        assert np.all(lo <= hi)
-        for j in range(0, 30, 3):
-            for s in range(2):
-                As = sample_in_box(rng, A_lo[j], A_hi[j], 1)[0]
-                assert inside(lo[j], mp_det(As), hi[j])
-        assert np.all((lo[10:] <= 0.0) & (hi[10:] >= 0.0))   # exactly singular centres
-    # boxes around singular matrices give enclosures that shrink with the box
-    w = [np.max(np.subtract(*det_enclosure(*boxes(A[10:], rel))[::-1])) for rel in (1e-4, 1e-8)]
-    assert w[1] < 1e-3 * w[0]
-
-
-def test_det_wide_boxes_stay_rigorous():
-    rng = np.random.default_rng(14)
-    A = rng.standard_normal((40, 6, 6))
-    A_lo, A_hi = A - 0.5, A + 0.5
-    lo, hi = det_enclosure(A_lo, A_hi)
-    H = hadamard_bound(A_lo, A_hi)
-    assert np.all((-H <= lo) & (hi <= H))
-    As = sample_in_box(rng, A_lo, A_hi, 50)
-    d = np.linalg.det(As)
-    assert np.all((d >= lo - 1e-12 * np.abs(d)) & (d <= hi + 1e-12 * np.abs(d)))
-    for j in range(0, 40, 8):
-        assert inside(lo[j], mp_det(As[0, j]), hi[j])
-    # infinite / NaN entries: the whole line, no NaN
-    B_lo = A_lo[:2].copy()
-    B_lo[0, 1, 1] = -np.inf
-    B_hi = A_hi[:2].copy()
-    B_hi[1, 0, 0] = np.nan
-    lo, hi = det_enclosure(B_lo, B_hi)
-    assert not np.any(np.isnan(lo)) and not np.any(np.isnan(hi))
-    assert np.all(lo == -np.inf) and np.all(hi == np.inf)
-
-
-def test_det_spec_robot_matches_mpmath():
-    C = np.array([0.0, 0.0, 56.0])
-    for phi in (0.0, 0.3, -0.7):
-        M, _ = semi_jacobian(C, 0.0, np.radians(5.0), phi)
-        lo, hi = det_enclosure(M, M)
-        d = mp_det(M)
-        assert inside(lo, d, hi)
-        assert float(hi - lo) <= 1e-12 * abs(float(d))
 
 
 def test_inverse_rows_contain_the_exact_inverse():
