@@ -1,4 +1,6 @@
-"""CL data (APT/CLDATA and CSV pose tables) and the [placement] table."""
+"""CL data (APT/CLDATA and CSV pose tables) and the [placement] table: the shipped examples,
+the loaders, the summary, broken files, the CLI.  The records of each format are tested in
+test_apt_files.py and test_pose_csv_files.py, the shared table builder in test_cl_tables.py."""
 
 from __future__ import annotations
 
@@ -15,19 +17,12 @@ import sympy
 
 from critera.errors import InputError
 from critera.model import load_problem
-from critera.model.cldata import (
-    angles_to_axis,
-    axis_to_angles,
-    describe_table,
-    load_cl_trajectory,
-    parse_apt,
-    parse_pose_csv,
-    read_apt,
-    read_cl_file,
-    read_pose_csv,
-)
+from critera.model.apt_files import parse_apt, read_apt
+from critera.model.cl_tables import angles_to_axis
+from critera.model.cldata import describe_table, load_cl_trajectory, read_cl_file
 from critera.model.loaders import detect_kind, load_toolpath_file
 from critera.model.placement import Placement
+from critera.model.pose_csv_files import parse_pose_csv, read_pose_csv
 from critera.model.problem import PartialPose
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -113,142 +108,7 @@ def test_describe_table():
     assert d["z"] == "56" and d["psi (deg)"] == "[0, 360]"
 
 
-# -- APT records ----------------------------------------------------------------------
-
-
-def test_inches_are_converted_to_mm():
-    tab = parse_apt("UNITS/INCHES\nGOTO/0,0,0,0,0,1\nGOTO/1,2,-1\n", "a.apt")
-    np.testing.assert_allclose([tab.x[1], tab.y[1], tab.z[1]], [25.4, 50.8, -25.4])
-    assert tab.info["units"].startswith("inches")
-    mixed = parse_apt("GOTO/0,0,0\nunits/inches\nGOTO/1,0,0\nUNITS/MM\nGOTO/26.4,0,0\n", "b.apt")
-    np.testing.assert_allclose(mixed.x, [0, 25.4, 26.4])
-    np.testing.assert_allclose(mixed.T, [0, 25.4 / 26.4, 1])
-    assert "mm and inches" in mixed.info["units"]
-    assert parse_apt("GOTO/0,0,0\nGOTO/1,0,0\n").info["units"] == "mm (no UNITS record)"
-
-
-def test_three_value_goto_keeps_the_last_axis():
-    s = math.sin(0.3)
-    text = (
-        "GOTO/0,0,50\n"                      # before any axis: vertical
-        f"MULTAX/ON\nGOTO/1,0,50,{s},0,{math.cos(0.3)}\n"
-        "MULTAX/OFF\nGOTO/2,0,50\n"          # keeps the tilted axis
-        "GOTO/3,0,50,0,0,2\n"                # six values set the axis even under MULTAX/OFF
-        "MULTAX\nGOTO/4,0,50\n"
-    )
-    tab = parse_apt(text, "m.apt")
-    np.testing.assert_allclose(tab.theta, [0, 0.3, 0.3, 0, 0], atol=1e-15)
-    # ψ of the tilted axis (i > 0, j = 0) is π/2; vertical axes keep their neighbour's ψ
-    np.testing.assert_allclose(tab.psi, [math.pi / 2] * 5)
-    np.testing.assert_allclose(tab.T, [0, 0.25, 0.5, 0.75, 1])
-
-
-def test_continuation_lines_and_comments():
-    text = (
-        "$$ header comment\n"
-        "GOTO/0,0,56,$   $$ continued\n"
-        "\n"
-        "$$ a comment line inside the record\n"
-        "   0,0,1\n"
-        "GOTO/1,$\n"
-        "2,$\n"
-        "56,0,0,1  $$ trailing comment\n"
-        "GOTO/2,2,56,0,0,1$$ no space before the comment\n"
-    )
-    tab = parse_apt(text, "c.apt")
-    np.testing.assert_allclose(tab.x, [0, 1, 2])
-    np.testing.assert_allclose(tab.y, [0, 2, 2])
-    assert list(tab.lines) == [2, 6, 9]  # the line each record starts on
-
-
-def test_ignored_records_are_counted_and_duplicates_dropped():
-    text = (
-        "PARTNO test part\npartno again\nTLAXIS/0,0,1\nSPINDL/3000,CLW\nCOOLNT/ON\nLOADTL/1\n"
-        "FEDRAT/MMPM,500\nRAPID\nGOTO/0,0,56,0,0,1\nGOTO/0,0,56,0,0,1\nGOTO/0,0,56,0,0,2\n"
-        "FeDrAt/200\nGOTO/1,0,56,0,0,1\nGOTO/1,0,56\nFINI\n"
-    )
-    tab = parse_apt(text, "i.apt")
-    assert tab.n == 2 and list(tab.lines) == [9, 13]
-    assert tab.ignored == {"PARTNO": 2, "TLAXIS": 1, "SPINDL": 1, "COOLNT": 1, "LOADTL": 1,
-                           "FINI": 1, "duplicate point": 3}
-
-
-def test_numbers_with_signs_and_exponents():
-    tab = parse_apt("GOTO/ +1.5e1 , -.5, 5.6E+01, 0, 0, 1.\nGOTO/1E1,2.,-3e-1\n", "n.apt")
-    np.testing.assert_allclose([tab.x[0], tab.y[0], tab.z[0]], [15, -0.5, 56])
-    np.testing.assert_allclose([tab.x[1], tab.y[1], tab.z[1]], [10, 2, -0.3])
-
-
-def test_axis_only_moves():
-    # the position never moves: T by the angle turned
-    tab = parse_apt("GOTO/0,0,56,0,0,1\nGOTO/0,0,56,1,0,1\nGOTO/0,0,56,1,0,0\n", "a.apt")
-    np.testing.assert_allclose(tab.T, [0, 0.5, 1])
-    assert tab.info["T"].startswith("cumulative tool-axis angle")
-    # one axis-only move in a moving path: T still increases
-    tab = parse_apt("GOTO/0,0,56,0,0,1\nGOTO/1,0,56\nGOTO/1,0,56,1,0,1\nGOTO/2,0,56\n", "b.apt")
-    assert np.all(np.diff(tab.T) > 0) and tab.n == 4
-    # all of the path's turn is in the axis-only move: at the path's mean length per radian
-    # of turn, it counts as long as the whole path (length 2)
-    np.testing.assert_allclose(np.diff(tab.T), [0.25, 0.5, 0.25])
-
-
-def test_unwrap_across_pi():
-    degs = [170, 179, -179, -170, 175, 100]
-    axes = angles_to_axis(np.radians(degs), np.full(len(degs), 0.2))
-    rows = [f"GOTO/{n},0,0,{float(a[0])!r},{float(a[1])!r},{float(a[2])!r}" for n, a in enumerate(axes)]
-    tab = parse_apt("\n".join(rows), "u.apt")
-    np.testing.assert_allclose(np.degrees(tab.psi), [170, 179, 181, 190, 175, 100], atol=1e-9)
-    np.testing.assert_allclose(tab.theta, 0.2, atol=1e-12)
-
-
-def test_vertical_axes_keep_psi_continuous():
-    psi_deg = [0, 0, 40, 0, 0, 300, 0]
-    theta = [0, 0, 0.1, 0, 1e-12, 0.1, 0]
-    axes = angles_to_axis(np.radians(psi_deg), theta)
-    psi, th = axis_to_angles(axes)
-    # undefined at the start: the first defined ψ; later: the previous one (then unwrapped)
-    np.testing.assert_allclose(np.degrees(psi), [40, 40, 40, 40, 40, -60, -60], atol=1e-9)
-    np.testing.assert_allclose(th, theta, atol=1e-15)
-    psi, _ = axis_to_angles([[0, 0, 1], [0, 0, 2]])
-    assert list(psi) == [0, 0]
-
-
-def test_axis_to_angles_inverts_the_axis_formula():
-    rng = np.random.default_rng(0)
-    psi = rng.uniform(-math.pi, math.pi, 200)
-    theta = rng.uniform(0.01, math.pi - 0.01, 200)
-    axes = angles_to_axis(psi, theta) * rng.uniform(0.1, 10, (200, 1))  # not normalised
-    p, t = axis_to_angles(axes)
-    np.testing.assert_allclose(t, theta, atol=1e-12)
-    np.testing.assert_allclose(np.angle(np.exp(1j * (p - psi))), 0, atol=1e-12)
-
-
-# -- CSV -------------------------------------------------------------------------------
-
-
-def test_csv_with_angles_any_order_and_case():
-    text = ("# a comment\n\nTheta_Deg, T, X, PSI_DEG, y, z\n"
-            "5, 2, 0, 170, 0, 56\n5, 2.5, 1, -170, 0, 56\n6, 4, 2, -160, 0, 56,\n")
-    tab = parse_pose_csv(text, "a.csv")
-    np.testing.assert_allclose(np.degrees(tab.psi), [170, 190, 200])
-    np.testing.assert_allclose(np.degrees(tab.theta), [5, 5, 6])
-    np.testing.assert_allclose(tab.T, [2, 2.5, 4])
-    np.testing.assert_allclose(tab.x, [0, 1, 2])
-    assert list(tab.lines) == [4, 5, 6]
-
-
-def test_csv_without_t_and_other_delimiters():
-    tab = parse_pose_csv("x;y;z;i;j;k\n0;0;0;0;0;1\n3;4;0;0;0;1\n3;4;0;0;0;1\n3;4;5;0;0;1\n", "b.csv")
-    np.testing.assert_allclose(tab.T, [0, 0.5, 1])
-    assert tab.ignored == {"duplicate point": 1}
-    tab = parse_pose_csv('"x"\t"y"\t"z"\t"i"\t"j"\t"k"\n0\t0\t0\t0\t-1\t1\n1\t0\t0\t0\t-1\t1\n', "c.csv")
-    np.testing.assert_allclose(tab.theta, math.pi / 4)
-    np.testing.assert_allclose(tab.psi, 0)
-
-
-def test_csv_with_t_keeps_a_dwell():
-    tab = parse_pose_csv("x,y,z,i,j,k,t\n0,0,0,0,0,1,0\n0,0,0,0,0,1,1\n1,0,0,0,0,1,3\n", "d.csv")
-    assert tab.n == 3 and tab.ignored == {}
+# -- the time range of a table ----------------------------------------------------------
 
 
 def test_table_range_is_the_default_time_range(tmp_path):
@@ -367,35 +227,6 @@ def test_broken_cl_file_through_a_problem(tmp_path):
     with pytest.raises(InputError) as info:
         load_problem(_problem(tmp_path, BROKEN / "zero_axis.apt"))
     assert info.value.filename == str(BROKEN / "zero_axis.apt") and info.value.line == 3
-
-
-@pytest.mark.parametrize("text, fragment", [
-    ("", "a tool path needs at least 2 points; the file has no point"),
-    ("GOTO/0,0,0\nGOTO/0,0,0\n", "1 distinct point (2 read)"),
-    ("GOTO 1,2,3\n", "expected '/' after GOTO"),
-    ("GOTO/\n", "GOTO has 0 values"),
-    ("GOTO/1,,3\n", "expected a number (y), got nothing"),
-    ("UNITS/MM,INCHES\n", "unknown units 'MM,INCHES'"),
-    ("GOTO/1,2,3$\n", "the file ends after a continuation"),
-])
-def test_more_apt_errors(text, fragment):
-    with pytest.raises(InputError) as info:
-        parse_apt(text, "x.apt")
-    assert fragment in info.value.message, info.value.message
-
-
-@pytest.mark.parametrize("text, fragment", [
-    ("", "the CSV file is empty"),
-    ("x,y,z,i,j,k\n", "the file has no point"),
-    ("x,y,z,i,j,k,x\n", "column 'x' appears twice"),
-    ("x,y,z,,i,j,k\n", "column 4 of the header has no name"),
-    ("x,y,z,i,j,k\n1,2,3,0,0,1,9\n", "this row has 7 values"),
-    ("x,y,z,i,j,k\n1,2,nan,0,0,1\n", "expected a number (z), got 'nan'"),
-])
-def test_more_csv_errors(text, fragment):
-    with pytest.raises(InputError) as info:
-        parse_pose_csv(text, "x.csv")
-    assert fragment in info.value.message, info.value.message
 
 
 def _cli(*args):

@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from critera.errors import InputError
-from critera.model.cldata import parse_apt, parse_pose_csv, table_seconds
+from critera.model.apt_files import parse_apt
+from critera.model.cldata import table_seconds
+from critera.model.pose_csv_files import parse_pose_csv
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = ROOT / "examples" / "robots" / "example.toml"

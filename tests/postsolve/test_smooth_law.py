@@ -14,8 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from critera.errors import InputError
-from critera.solver.result import TrajectoryStep
 from critera.postsolve.smooth_law import RATE_ATOL, RATE_RTOL, smooth_law
+from critera.solver.result import TrajectoryStep
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 CIRCLE50 = EXAMPLES / "paper" / "circle_eps50.toml"
@@ -243,7 +243,7 @@ def test_ten_thousand_steps_are_cheap():
 def test_the_fallback_is_exact_for_its_objective():
     """With the rate, where the ε-optimal ranges cannot meet it: the law minimises
     W·(angle outside them) + TV, checked against the brute-force programme."""
-    from critera.postsolve.smooth_law import EXCURSION_WEIGHT, _penalised
+    from critera.postsolve.taut_string import EXCURSION_WEIGHT, _penalised
 
     rng = np.random.default_rng(1)
     g = np.arange(-12, 40, dtype=float)
@@ -328,7 +328,7 @@ def test_the_bounds_hold_at_sampled_points(circle):
 
 
 def test_the_rate_from_the_problem_file(tmp_path, circle):
-    from critera.api import load_problem, solve
+    from critera.api import load_problem
 
     text = CIRCLE50.read_text()
     root = CIRCLE50.parent
