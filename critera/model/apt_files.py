@@ -129,31 +129,46 @@ def parse_apt(text: str, filename: str = "<string>") -> ToolPathTable:
             units_seen.append("inches" if scale != 1.0 else "mm")
             continue
         # GOTO
-        if len(params) == 1 and not params[0][1].strip():
-            params = []
-        if len(params) not in (3, 6):
-            k_err = params[3][0] if len(params) in (4, 5) else (params[6][0] if len(params) > 6 else len(rec))
-            raise err(
-                f"GOTO has {len(params)} value{'s' if len(params) != 1 else ''}: "
-                "expected 3 (x, y, z) or 6 (x, y, z, i, j, k)",
-                k_err,
-            )
-        names = ("x", "y", "z", "i", "j", "k")
-        vals = []
-        for (kp, raw), nm in zip(params, names):
-            line, col = at(kp)
-            vals.append(_number(raw, nm, filename, line, col, text))
-        if len(vals) == 6:
-            norm = math.hypot(vals[3], vals[4], vals[5])
-            if norm == 0.0:
-                raise err("the tool axis (i, j, k) is the zero vector: expected a direction", params[3][0])
-            last_axis = (vals[3] / norm, vals[4] / norm, vals[5] / norm)
-        points.pos.append((vals[0] * scale, vals[1] * scale, vals[2] * scale))
-        points.axis.append(last_axis)
+        last_axis = _goto(points, params, len(rec), err, at, scale, last_axis, filename, text)
         points.lines.append(line0)
         points.feed.append(feed)
         points.rapid.append(rapid_next)
         rapid_next = False
+    info = _apt_info(units_seen, points.has_feed, per_rev)
+    return _build_table(points, filename, text, ignored, info)
+
+
+def _goto(points, params, rec_len: int, err, at, scale: float, last_axis, filename: str,
+          text: str):
+    """A GOTO record's 3 (x, y, z) or 6 (x, y, z, i, j, k) values into ``points`` (its
+    position in mm, and the axis: the one given, normalised, or ``last_axis``); returns
+    the axis now in effect."""
+    if len(params) == 1 and not params[0][1].strip():
+        params = []
+    if len(params) not in (3, 6):
+        k_err = params[3][0] if len(params) in (4, 5) else (params[6][0] if len(params) > 6 else rec_len)
+        raise err(
+            f"GOTO has {len(params)} value{'s' if len(params) != 1 else ''}: "
+            "expected 3 (x, y, z) or 6 (x, y, z, i, j, k)",
+            k_err,
+        )
+    names = ("x", "y", "z", "i", "j", "k")
+    vals = []
+    for (kp, raw), nm in zip(params, names):
+        line, col = at(kp)
+        vals.append(_number(raw, nm, filename, line, col, text))
+    if len(vals) == 6:
+        norm = math.hypot(vals[3], vals[4], vals[5])
+        if norm == 0.0:
+            raise err("the tool axis (i, j, k) is the zero vector: expected a direction", params[3][0])
+        last_axis = (vals[3] / norm, vals[4] / norm, vals[5] / norm)
+    points.pos.append((vals[0] * scale, vals[1] * scale, vals[2] * scale))
+    points.axis.append(last_axis)
+    return last_axis
+
+
+def _apt_info(units_seen: list, has_feed: bool, per_rev: list) -> dict:
+    """The table's ``info``: its format, the units read (and converted), the feeds."""
     if not units_seen:
         units = "mm (no UNITS record)"
     elif all(u == "mm" for u in units_seen):
@@ -163,11 +178,11 @@ def parse_apt(text: str, filename: str = "<string>") -> ToolPathTable:
     else:
         units = "mm and inches (inches converted to mm, × 25.4)"
     info = {"format": "APT/CLDATA", "units": units}
-    if points.has_feed:
+    if has_feed:
         info["feed"] = "FEDRAT in mm/min" + (
             f" (per revolution at line{'s' if len(per_rev) > 1 else ''} "
             f"{', '.join(map(str, per_rev[:5]))}: no time there)" if per_rev else "")
-    return _build_table(points, filename, text, ignored, info)
+    return info
 
 
 #: FEDRAT unit words: per minute (factor to mm/min for lengths in mm) or per revolution

@@ -100,6 +100,42 @@ class _Points:
         self.has_feed = False  # a FEDRAT, a RAPID or a feed column was read
 
 
+def _length_parameter(pos, axis, lines, info: dict, filename: str, text: str) -> np.ndarray:
+    """T of each point without a t column: the cumulative path length normalised to
+    [0, 1] (an axis-only move counted by its angle at the path's mean length per radian,
+    a path whose position does not move by the axis angle); ``info["T"]`` says which."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        seg = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    turn = _axis_angles(axis[1:], axis[:-1])
+    length, angle = float(seg.sum()), float(turn.sum())
+    if length > 0:
+        still = seg == 0  # only the axis turns there (duplicates are gone)
+        if np.any(still) and angle > 0:
+            # an axis-only move advances T like the path's mean length per radian of turn
+            seg = np.where(still, turn * (length / angle), seg)
+            info["T"] = "cumulative path length, normalised to [0, 1] (axis-only moves: by their angle)"
+        else:
+            info["T"] = "cumulative path length, normalised to [0, 1]"
+    elif angle > 0:
+        seg = turn
+        info["T"] = "cumulative tool-axis angle, normalised to [0, 1] (the position does not move)"
+    else:  # pragma: no cover - duplicates were dropped, so something moves
+        raise InputError("the tool path does not move (same position and axis everywhere)",
+                         filename, int(lines[0]), 1, text=text)
+    with np.errstate(over="ignore", invalid="ignore"):
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+    if not np.isfinite(s[-1]):  # coordinates near the float range: the length overflows
+        k = int(np.flatnonzero(~np.isfinite(s))[0])
+        raise InputError(
+            "the tool path's length up to this point is not a finite number (coordinates "
+            "too large): T cannot be computed from it",
+            filename, int(lines[k]), 1, text=text,
+        )
+    T = s / s[-1]
+    T[-1] = 1.0
+    return T
+
+
 def _build_table(points: _Points, filename: str, text: str, ignored: dict, info: dict) -> ToolPathTable:
     """The :class:`ToolPathTable` of ``points`` (see the module and docs/formats.md)."""
     n_read = len(points.lines)
@@ -142,35 +178,7 @@ def _build_table(points: _Points, filename: str, text: str, ignored: dict, info:
         info["T"] = "the t column"
         info["t_column"] = True
     else:
-        with np.errstate(over="ignore", invalid="ignore"):
-            seg = np.linalg.norm(np.diff(pos, axis=0), axis=1)
-        turn = _axis_angles(axis[1:], axis[:-1])
-        length, angle = float(seg.sum()), float(turn.sum())
-        if length > 0:
-            still = seg == 0  # only the axis turns there (duplicates are gone)
-            if np.any(still) and angle > 0:
-                # an axis-only move advances T like the path's mean length per radian of turn
-                seg = np.where(still, turn * (length / angle), seg)
-                info["T"] = "cumulative path length, normalised to [0, 1] (axis-only moves: by their angle)"
-            else:
-                info["T"] = "cumulative path length, normalised to [0, 1]"
-        elif angle > 0:
-            seg = turn
-            info["T"] = "cumulative tool-axis angle, normalised to [0, 1] (the position does not move)"
-        else:  # pragma: no cover - duplicates were dropped, so something moves
-            raise InputError("the tool path does not move (same position and axis everywhere)",
-                             filename, int(lines[0]), 1, text=text)
-        with np.errstate(over="ignore", invalid="ignore"):
-            s = np.concatenate([[0.0], np.cumsum(seg)])
-        if not np.isfinite(s[-1]):  # coordinates near the float range: the length overflows
-            k = int(np.flatnonzero(~np.isfinite(s))[0])
-            raise InputError(
-                "the tool path's length up to this point is not a finite number (coordinates "
-                "too large): T cannot be computed from it",
-                filename, int(lines[k]), 1, text=text,
-            )
-        T = s / s[-1]
-        T[-1] = 1.0
+        T = _length_parameter(pos, axis, lines, info, filename, text)
     bad = np.flatnonzero(np.diff(T) <= 0)
     if bad.size:  # tiny moves lost in rounding (has_t is checked while reading)
         k = int(bad[0]) + 1

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 from critera.errors import InputError, closest, did_you_mean
@@ -38,29 +39,24 @@ def _cell_starts(line: str, delimiter: str) -> list[int]:
     return out
 
 
-def parse_pose_csv(text: str, filename: str = "<string>") -> ToolPathTable:
-    """Read a CSV pose table (see the module docstring and docs/formats.md).
+@dataclass
+class _Header:
+    """What the header line says: its names, where each cell starts, the columns read
+    (``index``) and ignored (``extra``), how the axis is given and the columns wanted."""
 
-    Blank lines and lines starting with ``#`` are skipped.  The delimiter is
-    ``,`` (``;`` or a tab when the header holds no comma).
-    """
-    lines = text.splitlines()
+    names: list[str]
+    starts: list[int]
+    index: dict[str, int]
+    extra: dict[str, int]
+    has_ang: bool
+    wanted: tuple[str, ...]
 
-    def err(message: str, line: int, col: int | None) -> InputError:
-        return InputError(message, filename, line, col, text=text)
 
-    rows = [(n, s) for n, s in enumerate(lines, 1) if s.strip() and not s.lstrip().startswith("#")]
-    if not rows:
-        raise InputError(f"the CSV file is empty: expected a header line ({_CSV_NEEDS})",
-                         filename, 1 if text.strip() else None, 1 if text.strip() else None, text=text)
-    hline, htext = rows[0]
-    delimiter = "," if "," in htext else (";" if ";" in htext else ("\t" if "\t" in htext else ","))
-
-    def cells(s: str) -> list[str]:
-        return next(csv.reader([s], delimiter=delimiter, skipinitialspace=True))
-
+def _read_header(htext: str, hline: int, cells, err, filename: str, text: str) -> _Header:
+    """The header line, checked: every name once, the axis given one way, the needed
+    columns there (a typo of a missing one named), unknown columns ignored with a note."""
     header = [h.strip().lower() for h in cells(htext)]
-    hcols = _cell_starts(htext, delimiter)
+    hcols = _cell_starts(htext, cells.delimiter)
     if len(hcols) != len(header):  # odd quoting: point at the line
         hcols = [0] * len(header)
     index: dict[str, int] = {}
@@ -73,8 +69,6 @@ def parse_pose_csv(text: str, filename: str = "<string>") -> ToolPathTable:
         if name not in CSV_COLUMNS:  # a CAM's own column (tool, spindle …): ignored, with a note
             extra[name] = c
             continue
-        if name in index:
-            raise err(f"column '{name}' appears twice in the header", hline, hcols[c] + 1)
         index[name] = c
     if extra:
         from critera.errors import warn_input
@@ -102,51 +96,91 @@ def parse_pose_csv(text: str, filename: str = "<string>") -> ToolPathTable:
         raise err(f"missing column{plural} {names}: {_CSV_NEEDS}",
                   hline, len(htext.rstrip()) + 1)
     wanted = ("x", "y", "z") + axis_cols + tuple(c for c in ("t", "feed") if c in index)
+    return _Header(header, hcols, index, extra, has_ang, wanted)
 
+
+def _add_row(points: _Points, hd: _Header, n: int, s: str, cells, err, t_prev,
+             filename: str, text: str):
+    """Read data line ``n`` (text ``s``) into ``points``; return the new ``t_prev``
+    (the last ``t`` read, as a number, as written, and its line)."""
+    try:
+        vals = cells(s)
+    except csv.Error as exc:  # pragma: no cover - a single line rarely fails
+        raise err(f"bad CSV line: {exc}", n, 1) from None
+    cols = _cell_starts(s, cells.delimiter)
+    if len(cols) != len(vals):
+        cols = [0] * len(vals)
+    header, index = hd.names, hd.index
+    while len(vals) > len(header) and not vals[-1].strip():
+        vals.pop()  # trailing empty cells (a trailing delimiter)
+    if len(vals) != len(header):
+        col = len(s.rstrip()) + 1 if len(vals) < len(header) else cols[len(header)] + 1
+        raise err(f"this row has {len(vals)} value{'s' if len(vals) != 1 else ''}, "
+                  f"the header has {len(header)} columns ({', '.join(header)})", n, col)
+    v = {name: _number(vals[index[name]], name, filename, n, cols[index[name]] + 1, text)
+         for name in hd.wanted}
+    points.pos.append((v["x"], v["y"], v["z"]))
+    if hd.has_ang:
+        points.angles.append((angle_to_radians_float(v["psi_deg"]),
+                              angle_to_radians_float(v["theta_deg"])))
+    else:
+        norm = math.hypot(v["i"], v["j"], v["k"])
+        if norm == 0.0:
+            raise err("the tool axis (i, j, k) is the zero vector: expected a direction", n, cols[index["i"]] + 1)
+        points.axis.append((v["i"] / norm, v["j"] / norm, v["k"] / norm))
+    if "t" in index:
+        if t_prev is not None and not v["t"] > t_prev[0]:
+            raise err(f"'t' must increase strictly down the table: {vals[index['t']].strip()} "
+                      f"after {t_prev[1]} (line {t_prev[2]})", n, cols[index["t"]] + 1)
+        t_prev = (v["t"], vals[index["t"]].strip(), n)
+        points.t.append(v["t"])
+    if "feed" in index:
+        if not v["feed"] > 0:
+            raise err(f"'feed' must be > 0 (length units per minute), got "
+                      f"{vals[index['feed']].strip()}", n, cols[index["feed"]] + 1)
+        points.feed.append(v["feed"])
+        points.rapid.append(False)
+        points.has_feed = True
+    points.lines.append(n)
+    return t_prev
+
+
+class _Cells:
+    """One CSV line's cells with the table's delimiter (``cells(line)``)."""
+
+    def __init__(self, delimiter: str):
+        self.delimiter = delimiter
+
+    def __call__(self, s: str) -> list[str]:
+        return next(csv.reader([s], delimiter=self.delimiter, skipinitialspace=True))
+
+
+def parse_pose_csv(text: str, filename: str = "<string>") -> ToolPathTable:
+    """Read a CSV pose table (see the module docstring and docs/formats.md).
+
+    Blank lines and lines starting with ``#`` are skipped.  The delimiter is
+    ``,`` (``;`` or a tab when the header holds no comma).
+    """
+    lines = text.splitlines()
+
+    def err(message: str, line: int, col: int | None) -> InputError:
+        return InputError(message, filename, line, col, text=text)
+
+    rows = [(n, s) for n, s in enumerate(lines, 1) if s.strip() and not s.lstrip().startswith("#")]
+    if not rows:
+        raise InputError(f"the CSV file is empty: expected a header line ({_CSV_NEEDS})",
+                         filename, 1 if text.strip() else None, 1 if text.strip() else None, text=text)
+    hline, htext = rows[0]
+    cells = _Cells("," if "," in htext else (";" if ";" in htext else ("\t" if "\t" in htext else ",")))
+    hd = _read_header(htext, hline, cells, err, filename, text)
     points = _Points()
     t_prev = None
     for n, s in rows[1:]:
-        try:
-            vals = cells(s)
-        except csv.Error as exc:  # pragma: no cover - a single line rarely fails
-            raise err(f"bad CSV line: {exc}", n, 1) from None
-        cols = _cell_starts(s, delimiter)
-        if len(cols) != len(vals):
-            cols = [0] * len(vals)
-        while len(vals) > len(header) and not vals[-1].strip():
-            vals.pop()  # trailing empty cells (a trailing delimiter)
-        if len(vals) != len(header):
-            col = len(s.rstrip()) + 1 if len(vals) < len(header) else cols[len(header)] + 1
-            raise err(f"this row has {len(vals)} value{'s' if len(vals) != 1 else ''}, "
-                      f"the header has {len(header)} columns ({', '.join(header)})", n, col)
-        v = {name: _number(vals[index[name]], name, filename, n, cols[index[name]] + 1, text) for name in wanted}
-        points.pos.append((v["x"], v["y"], v["z"]))
-        if has_ang:
-            points.angles.append((angle_to_radians_float(v["psi_deg"]),
-                                      angle_to_radians_float(v["theta_deg"])))
-        else:
-            norm = math.hypot(v["i"], v["j"], v["k"])
-            if norm == 0.0:
-                raise err("the tool axis (i, j, k) is the zero vector: expected a direction", n, cols[index["i"]] + 1)
-            points.axis.append((v["i"] / norm, v["j"] / norm, v["k"] / norm))
-        if "t" in index:
-            if t_prev is not None and not v["t"] > t_prev[0]:
-                raise err(f"'t' must increase strictly down the table: {vals[index['t']].strip()} "
-                          f"after {t_prev[1]} (line {t_prev[2]})", n, cols[index["t"]] + 1)
-            t_prev = (v["t"], vals[index["t"]].strip(), n)
-            points.t.append(v["t"])
-        if "feed" in index:
-            if not v["feed"] > 0:
-                raise err(f"'feed' must be > 0 (length units per minute), got "
-                          f"{vals[index['feed']].strip()}", n, cols[index["feed"]] + 1)
-            points.feed.append(v["feed"])
-            points.rapid.append(False)
-            points.has_feed = True
-        points.lines.append(n)
+        t_prev = _add_row(points, hd, n, s, cells, err, t_prev, filename, text)
     info = {"format": "CSV pose table", "units": "as written (no conversion)"}
-    if "feed" in index:
+    if "feed" in hd.index:
         info["feed"] = "the feed column (length units per minute, as written)"
-    ignored = {f"column {n}": len(points.lines) for n in extra}
+    ignored = {f"column {n}": len(points.lines) for n in hd.extra}
     return _build_table(points, filename, text, ignored, info)
 
 
