@@ -74,6 +74,38 @@ def test_nategh2009_pocket_is_certified_whole():
     assert all(t.verdict == "feasible" for t in r.turns["optimal"])
 
 
+def test_nategh2009_swarf_pass_smooth_law_is_feasible_where_sampled():
+    # the 5-axis swarf pass (tilt and its direction changing all along): certified with
+    # default settings; the smooth law's constant φ per step, and every turn it makes at
+    # a step boundary, checked by point kinematics (not the interval code)
+    from critera.evaluation import ProblemFunctions
+
+    prob = load_problem(EX / "nategh2009" / "swarf.toml")
+    r = solve(prob)
+    assert r.status == "ok" and all(st.status == "ok" for st in r.steps)
+    assert all(t.verdict == "feasible" for t in r.turns["smooth"])
+    funcs = ProblemFunctions(prob)
+    steps = r.smooth.steps
+    for s in steps:
+        T = np.linspace(s.t0, s.t1, 41)
+        with np.errstate(all="ignore"):
+            ctx = funcs.point_context(np.full(T.size, s.phi), T)
+            assert funcs.feasible_point(ctx).all(), s
+            assert np.all(funcs.criterion_point(ctx) <= s.bound * (1 + 1e-12)), s
+    for a, b in zip(steps[:-1], steps[1:]):
+        sweep = np.linspace(a.phi, b.phi, 721)
+        with np.errstate(all="ignore"):
+            ctx = funcs.point_context(sweep, np.full(sweep.size, b.t0))
+        assert funcs.feasible_point(ctx).all(), (a.t1, a.phi, b.phi)
+
+
+def test_swarf_file_is_the_script_output(tmp_path):
+    subprocess.run([sys.executable, str(EX / "cl" / "make_swarf_cl.py"), "--out", str(tmp_path)],
+                   check=True, capture_output=True)
+    assert (tmp_path / "nategh2009" / "swarf.apt").read_text() == \
+        (EX / "nategh2009" / "swarf.apt").read_text()
+
+
 def test_mm_hexapod_is_the_paper_robot_times_20():
     ref, mm = load_robot(EX / "robots" / "example.toml"), load_robot(EX / "robots" / "mm_hexapod.toml")
     for key in ("base", "platform", "leg_min", "leg_max"):
