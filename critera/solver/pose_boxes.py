@@ -26,7 +26,6 @@ def certify_boxes(funcs, lo: np.ndarray, hi: np.ndarray, phi: np.ndarray,
     for every partial pose of the box ``[lo[i], hi[i]]`` ((n, 5): x, y, z, ψ, θ); False
     where it could not be proved (nan ``phi``: False)."""
     lo, hi, phi = np.asarray(lo, float), np.asarray(hi, float), np.asarray(phi, float)
-    n = lo.shape[0]
     ok = np.isfinite(phi)
     owner = np.flatnonzero(ok)
     blo, bhi = lo[owner], hi[owner]

@@ -6,7 +6,6 @@ import re
 import time
 from pathlib import Path
 
-import sympy
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

@@ -4,7 +4,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-import pytest
 
 from critera.intervals import compare
 from critera.solver.bnb import branch_and_bound

@@ -11,7 +11,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pytest
 import sympy
 
 from critera.api import load_problem, solve

@@ -40,7 +40,6 @@ def _contexts(robot, backend, pose, phi_lo, phi_hi):
 
 def _exact_kinematics(robot, pose, phi, wrench):
     """ρ², M, det M and τ at one pose, by mpmath at 200 bits (the inputs are exact floats)."""
-    mp = mpmath.mp
     f = mpmath.mpf
     cp, sp = mpmath.cos(f(pose["psi"])), mpmath.sin(f(pose["psi"]))
     ct, st = mpmath.cos(f(pose["theta"])), mpmath.sin(f(pose["theta"]))
