@@ -18,6 +18,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from critera.dsl.printer import dsl_str
+from critera.errors import InputError
 from critera.evaluation import PointEvaluation, ProblemFunctions
 from critera.model import criteria_files, problem_files
 from critera.model.file_kinds import detect_kind
@@ -265,7 +266,7 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
           scheduler: str | None = None, checkpoint: str | None = None, resume: bool = False,
           max_boxes: int | None = None, time_limit: float | None = None,
           chunk_steps: int | None = None, phi_accel_max: float | None = None,
-          registry: Registry | None = None):
+          registry: Registry | None = None, smooth_method: str = "taut"):
     """Solve a pose or a trajectory problem; return a :class:`critera.solver.result.Result`.
 
     ``progress``, if given, is called with each progress event the solver
@@ -288,12 +289,17 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
     holds; ``max_boxes`` and ``time_limit`` stop the run with status ``partial``
     (as does Ctrl-C: ``Result.stopped`` says why, ``Result.interrupted`` is True).
     ``registry``: the plugins to solve with (default: the problem's own).
+    ``smooth_method``: how the smooth law is built, ``"taut"`` (least variation within
+    the certified ranges, held through turns the machine cannot make) or ``"minimax"``
+    (:mod:`critera.postsolve.minimax_law`: every turn proved feasible, the least
+    certified maximum of the criterion; problems 2π-periodic in φ only).
     """
     import time
 
     from critera.solver.result import Result
 
     problem = problem.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed)
+    _check_smooth_method(problem, smooth_method)
     t0 = time.perf_counter()
     funcs = ProblemFunctions(problem, problem_registry(problem, registry), backend=backend)
     from critera.solver.inputs import check_path
@@ -314,7 +320,7 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
                                                      progress=progress, client=client, **options)
         stop = run_chunks.last_stop
         steps, comparisons, samples, smooth, turns = _laws(funcs, steps, phi_rate_max,
-                                                           phi_accel_max)
+                                                           phi_accel_max, smooth_method)
         return Result(kind="trajectory", status=status, elapsed_s=time.perf_counter() - t0,
                       steps=steps, comparisons=comparisons, samples=samples, reason=reason,
                       smooth=smooth, stopped=None if stop is None else stop.reason,
@@ -344,7 +350,23 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
     )
 
 
-def _laws(funcs, steps, phi_rate_max, phi_accel_max):
+SMOOTH_METHODS = ("taut", "minimax")
+
+
+def _check_smooth_method(problem, method: str) -> None:
+    """Refuse a smooth-law method that does not apply, before any work."""
+    if method not in SMOOTH_METHODS:
+        raise InputError(f"smooth law method '{method}': expected one of "
+                         f"{', '.join(SMOOTH_METHODS)}", "<command line>")
+    if method == "minimax" and problem.kind == "trajectory":
+        from critera.postsolve.smooth_law import is_periodic
+
+        if not is_periodic(problem):
+            raise InputError("the minimax smooth law needs a problem 2π-periodic in φ: the "
+                             "criterion or the load uses phi itself", "<command line>")
+
+
+def _laws(funcs, steps, phi_rate_max, phi_accel_max, smooth_method="taut"):
     """After a trajectory's solve: its steps on the continuous branch of φ, the sampled
     comparison laws, the smooth law (held through the turns the machine cannot make) and
     both laws' turns at the step boundaries."""
@@ -366,7 +388,12 @@ def _laws(funcs, steps, phi_rate_max, phi_accel_max):
     smooth = smooth_law(steps, rate, accuracy=problem.accuracy, periodic=is_periodic(problem),
                         accel_max=accel, time_unit="s" if tr.in_seconds else None)
     bounder = Bounder(funcs)  # can the platform turn at each step boundary?
-    smooth, _ = hold_through_turns(bounder, steps, smooth)
+    if smooth_method == "minimax":
+        from critera.postsolve.minimax_law import minimax_law
+
+        smooth = minimax_law(funcs, bounder, steps, smooth)
+    else:
+        smooth, _ = hold_through_turns(bounder, steps, smooth)
     samples.smooth = sample_law(funcs, samples, smooth.phi, "smooth law")
     turns = {"optimal": law_turns(bounder, steps, [s.phi for s in steps]),
              "smooth": law_turns(bounder, steps, [s.phi for s in smooth.steps])}

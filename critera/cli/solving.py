@@ -51,6 +51,13 @@ from critera.errors import CriteraError
 @click.option("--law", type=click.Choice(["optimal", "smooth"]), default=None,
               help="The φ law of --csv, --actuators and --plot (trajectory problems; "
                    "default: optimal).")
+@click.option("--smooth-law", "smooth_law", type=click.Choice(["taut", "minimax"]),
+              default=None,
+              help="How the smooth φ law is built (trajectory problems): taut (default: the "
+                   "least φ variation within the certified ranges, held through turns the "
+                   "machine cannot make) or minimax (every turn proved feasible, the least "
+                   "certified maximum of the criterion, then the least variation; on a "
+                   "2° grid of φ).")
 @click.option("--phi-rate-max-deg", type=float, default=None,
               help="Largest rate of the smooth φ law, degrees per unit T (overrides "
                    "[trajectory] phi_rate_max_deg).")
@@ -92,7 +99,7 @@ from critera.errors import CriteraError
 def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot_out,
           actuators_out, law, phi_rate_max_deg, workers, scheduler, checkpoint, resume,
           max_boxes, time_limit, chunk_steps, quiet, gcode_out=None, post="linuxcnc-genhexkins",
-          allow_partial=False, phi_accel_max_deg_s2=None, verify_gcode=None):
+          allow_partial=False, phi_accel_max_deg_s2=None, verify_gcode=None, smooth_law=None):
     """Solve a problem with certified bounds (exit 1 if infeasible or failed).
 
     On a terminal a progress bar shows the steps certified; the summary (and the
@@ -128,12 +135,14 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
     _check_not_inputs(targets, reads)
     for option, value in (("--csv", csv_out), ("--actuators", actuators_out),
                           ("--gcode", gcode_out),
-                          ("--law", law), ("--phi-rate-max-deg", phi_rate_max_deg),
+                          ("--law", law), ("--smooth-law", smooth_law),
+                          ("--phi-rate-max-deg", phi_rate_max_deg),
                           ("--workers", workers), ("--scheduler", scheduler),
                           ("--checkpoint", checkpoint), ("--chunk-steps", chunk_steps)):
         if value is not None and prob.kind != "trajectory":
             raise option_error(option, f"for trajectory problems only; {problem} is a pose problem")
     law = law or "optimal"
+    _check_smooth_law(prob, smooth_law)
     # validate every override (with the messages of the file's settings) before solving
     prob = prob.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed, dt=dt)
     rate = None if phi_rate_max_deg is None else math.radians(phi_rate_max_deg)
@@ -151,7 +160,8 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
             result = api_solve(prob, backend=backend, progress=progress, phi_rate_max=rate,
                                workers=workers, scheduler=scheduler, checkpoint=checkpoint,
                                resume=resume, max_boxes=max_boxes, time_limit=time_limit,
-                               chunk_steps=chunk_steps, phi_accel_max=accel)
+                               chunk_steps=chunk_steps, phi_accel_max=accel,
+                               smooth_method=smooth_law or "taut")
     finally:
         signal.signal(signal.SIGTERM, previous)
     errors, written = _write_outputs(result, prob, backend, law, json_out, csv_out, plot_out,
@@ -175,6 +185,16 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
                    + (f" ({', '.join(written)} written, status partial)" if written else
                       " (status partial)"), err=True)
     sys.exit(EXIT_BAD_INPUT if errors else 1 if refused else result.exit_code)
+
+
+def _check_smooth_law(prob, smooth_law) -> None:
+    """``--smooth-law minimax`` needs a problem 2π-periodic in φ (before any work)."""
+    if smooth_law == "minimax":
+        from critera.postsolve.smooth_law import is_periodic
+
+        if not is_periodic(prob):
+            raise option_error("--smooth-law", "minimax needs a problem 2π-periodic in φ: "
+                                               "the criterion or the load uses phi itself")
 
 
 def _gcode_options(registry, targets, gcode_out, post, verify_gcode, quiet):

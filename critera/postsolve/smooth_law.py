@@ -192,6 +192,9 @@ class SmoothLaw:
     accel_not_met: list = field(default_factory=list)
     accel_not_met_max: list = field(default_factory=list)
     time_unit: str | None = None
+    #: how the law was built: ``"taut"`` (:func:`smooth_law`, held through turns) or
+    #: ``"minimax"`` (:func:`critera.postsolve.minimax_law.minimax_law`)
+    method: str = "taut"
 
     @property
     def rate_met(self) -> bool:
@@ -242,6 +245,7 @@ class SmoothLaw:
             "held_steps": sum(s.range == "held" for s in self.steps),
             "periodic": self.periodic,
             "exact": self.exact,
+            "method": self.method,
             "steps": [s.to_json() for s in self.steps],
         }
 

@@ -125,6 +125,12 @@ def _smooth_rows(summ, result, law: str) -> None:
     if sm is None:
         return
     per = "s" if getattr(sm, "time_unit", None) == "s" else "T"
+    bounds = [s.bound for s in sm.steps if s.bound is not None]
+    method = getattr(sm, "method", "taut")
+    summ.add_row("smooth law (--smooth-law)",
+                 {"taut": "taut: least variation, held through turns",
+                  "minimax": "minimax: every turn proved, least largest bound"}.get(method, method)
+                 + (f"; largest bound {_f(max(bounds), 7)}" if bounds else ""))
     summ.add_row("total variation of φ (optimal law)", f"{math.degrees(sm.optimal_total_variation):.4f}°")
     summ.add_row("total variation of φ (smooth law)", f"{math.degrees(sm.total_variation):.4f}°")
     if sm.rate_max is None:
@@ -167,8 +173,12 @@ def _print_turns(con, result, law: str) -> None:
     smooth_bad = [t for t in (getattr(result, "turns", None) or {}).get("smooth") or []
                   if t.verdict != "feasible"]
     if bad and (law or "optimal") == "optimal" and not smooth_bad:
-        con.print(Text("the smooth law (--law smooth) makes no such turn: it holds φ where "
-                       "that is certified", style="yellow"))
+        if getattr(result.smooth, "method", "taut") == "minimax":
+            how = "each of its turns is proved feasible"
+        else:
+            how = ("it holds φ where that is certified (--smooth-law minimax: the law whose "
+                   "turns are all proved, of the least certified largest bound)")
+        con.print(Text(f"the smooth law (--law smooth) makes no such turn: {how}", style="yellow"))
 
 
 def print_trajectory_result(con, result, law: str = "optimal") -> None:

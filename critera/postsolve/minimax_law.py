@@ -1,0 +1,325 @@
+"""The minimax smooth law: a φ law the machine can follow, with the smallest certified
+maximum of the criterion.
+
+The optimal law takes each step's best φ, and may turn φ between steps through angles
+where the machine leaves its workspace or nears a singularity (:mod:`.turns`).  This law
+takes, on each step, one φ of a grid of ``GRID_DEG`` degrees on [−180°, 180°) such that
+
+* the constant φ is certified on the whole step: every constraint holds and the
+  criterion is at most the step's ``bound`` (interval bounds over T-cells tiling the
+  step, undecided cells halved, as a held step of the taut smooth law is certified);
+* every turn between consecutive steps is proved feasible at the boundary pose: each
+  grid cell ``[φ_j, φ_j + GRID]`` it sweeps is proved feasible there (the same
+  classification as a turn's);
+* with a rate limit, each turn is within it (``|Δφ| ≤ rate · (d_k + d_{k+1}) / 2``);
+
+and among such laws it minimises, over each run of adjacent certified steps, first the
+largest ``bound`` (a bottleneck path), then the total variation of φ (a shortest path
+among the laws with that largest bound).  Both are exact on the grid: the law is optimal
+among the grid laws whose certificates the bounder proves, not among all laws.  Where
+no grid φ is certified on a step, the run is cut there and that step has no φ.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from critera.intervals import compare
+from critera.postsolve.smooth_law import SmoothStep
+from critera.postsolve.turns import _sweeps
+from critera.solver.arcs import TWO_PI_HI, arc_set_contains
+from critera.solver.dead_times import arcs_at
+
+GRID_DEG = 2.0
+#: T-cells a step is cut into for each constant φ, and the rounds of halving undecided ones
+CELLS = 4
+ROUNDS = 6
+#: point samples per step and grid φ that guide what is certified
+SAMPLES = 5
+#: boxes bounded in one call
+CHUNK = 40_000
+
+
+def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf):
+    """``(upper, lower)``: per ``i``, an upper bound of the criterion over
+    ``[t0[i], t1[i]]`` at the constant ``phi[i]`` when every constraint is proved there
+    (else nan), and a proved lower bound of its maximum there (all at once).
+
+    The step is cut into ``CELLS`` T-cells; a cell is halved again while it is undecided
+    or its upper bound exceeds the best proved lower bound of the step's maximum (the
+    largest ``L`` of its cells) by more than ``eps``, up to ``ROUNDS`` times — so the
+    bound is within about ``eps`` of the true maximum where the rounds suffice.  A cell
+    whose upper bound is at most ``settle`` is not cut again (a bound below it is good
+    enough for the caller)."""
+    n = phi.size
+    cuts = t0[:, None] + (t1 - t0)[:, None] * np.linspace(0.0, 1.0, CELLS + 1)[None, :]
+    cuts[:, 0], cuts[:, -1] = t0, t1
+    lo, hi = cuts[:, :-1].ravel(), cuts[:, 1:].ravel()
+    owner = np.repeat(np.arange(n), CELLS)
+    worst = np.full(n, -np.inf)  # the largest upper bound of the cells settled
+    floor = np.full(n, -np.inf)  # a proved lower bound of each step's maximum
+    dead = np.zeros(n, bool)
+    for r in range(ROUNDS + 1):
+        status = np.empty(owner.size, object)
+        L, U = np.empty(owner.size), np.empty(owner.size)
+        for a in range(0, owner.size, CHUNK):
+            s = slice(a, a + CHUNK)
+            p = phi[owner[s]]
+            b = bounder(p, p, lo[s], hi[s])
+            status[s], L[s], U[s] = b.status, b.L, b.U
+        dead[owner[status == compare.FALSE]] = True
+        proved = status == compare.TRUE
+        np.maximum.at(floor, owner[proved], L[proved])
+        with np.errstate(invalid="ignore"):
+            tight = proved & ((U <= floor[owner] + eps) | (U <= settle))
+        last = r == ROUNDS
+        done = proved & (tight | last)
+        np.maximum.at(worst, owner[done], U[done])
+        split = ~done & ~dead[owner]
+        if last:
+            dead[owner[split]] = True  # undecided after the last round
+        if not split.any() or last:
+            break
+        mid = 0.5 * (lo[split] + hi[split])
+        owner = np.concatenate([owner[split], owner[split]])
+        lo, hi = np.concatenate([lo[split], mid]), np.concatenate([mid, hi[split]])
+    return np.where(dead | ~np.isfinite(worst), np.nan, worst), floor
+
+
+def _candidates(funcs, steps, ok, grid) -> np.ndarray:
+    """``(n_steps, m)``: the grid φ inside the workspace arcs at each certified step's
+    ends and middle (a superset of those that can be held on the step)."""
+    out = np.zeros((len(steps), grid.size), bool)
+    ks = np.flatnonzero(ok)
+    if ks.size:
+        t0 = np.array([steps[k].t0 for k in ks], float)
+        t1 = np.array([steps[k].t1 for k in ks], float)
+        times = np.stack([t0, 0.5 * (t0 + t1), t1], axis=1)
+        uniq, inv = np.unique(times.ravel(), return_inverse=True)
+        inside = np.array([arc_set_contains(a.arcs, grid) for a in arcs_at(funcs, uniq)])
+        out[ks] = inside[inv.reshape(times.shape)].all(axis=1)
+    return out
+
+
+def _sampled(funcs, steps, cand, grid) -> np.ndarray:
+    """``(n_steps, m)``: the criterion's largest value over ``SAMPLES`` times of each
+    step at each candidate φ, by point kinematics (nan where a sample is infeasible, or
+    not a candidate).  Only a guide for what to certify: nothing is claimed from it."""
+    out = np.full(cand.shape, np.nan)
+    k, j = np.nonzero(cand)
+    if k.size == 0:
+        return out
+    t0 = np.array([s.t0 for s in steps], float)[k]
+    t1 = np.array([s.t1 for s in steps], float)[k]
+    u = np.linspace(0.0, 1.0, SAMPLES)
+    T = (t0[:, None] + (t1 - t0)[:, None] * u[None, :]).ravel()
+    phi = np.repeat(grid[j], SAMPLES)
+    with np.errstate(all="ignore"):
+        ctx = funcs.point_context(phi, T)
+        c = funcs.criterion_point(ctx).reshape(-1, SAMPLES)
+        feas = funcs.feasible_point(ctx).reshape(-1, SAMPLES).all(axis=1)
+    out[k, j] = np.where(feas & np.isfinite(c).all(axis=1), c.max(axis=1), np.nan)
+    return out
+
+
+def _certified(bounder, steps, grid, nodes, eps, settle):
+    """``(n_steps, m)``: the certified bounds of the ``nodes`` (a bool mask; nan
+    elsewhere and where not certified)."""
+    out = np.full(nodes.shape, np.nan)
+    k, j = np.nonzero(nodes)
+    if k.size:
+        t0 = np.array([steps[i].t0 for i in k], float)
+        t1 = np.array([steps[i].t1 for i in k], float)
+        out[k, j] = constant_bounds(bounder, t0, t1, grid[j], eps, settle)[0]
+    return out
+
+
+def _boundary_cells(bounder, T, grid) -> np.ndarray:
+    """``(len(T), m)``: True where the grid cell ``[φ_j, φ_j + h]`` is proved feasible
+    at the boundary time ``T[i]``."""
+    m = grid.size
+    ends = np.append(grid[1:], np.nextafter(grid[0] + TWO_PI_HI, np.inf))  # φ_{j+1}; φ_0 + 2π
+    lo, hi = np.tile(grid, T.size), np.tile(ends, T.size)
+    verdict, _ = _sweeps(bounder, lo, hi, np.repeat(T, m))
+    return (verdict == "feasible").reshape(T.size, m)
+
+
+def _moves(cells, limit_cells):
+    """``(m, m)`` arrays for one boundary: ``d[a, b]`` the number of grid steps of the
+    shortest move from node ``a`` to node ``b`` through proved-feasible cells (inf if
+    none, or beyond ``limit_cells``), ``s[a, b]`` its direction (+1 up, −1 down, 0)."""
+    m = cells.size
+    bad = np.concatenate([~cells, ~cells]).astype(np.int64)
+    P = np.concatenate([[0], np.cumsum(bad)])  # infeasible cells among 0..i−1 (doubled)
+    a = np.arange(m)[:, None]
+    b = np.arange(m)[None, :]
+    up = (b - a) % m  # cells a, a+1, …, a+up−1
+    down = (a - b) % m  # cells b, …, b+down−1 (from a downwards to b)
+    up_ok = (P[a + up] - P[a]) == 0
+    down_ok = (P[b + down] - P[b]) == 0
+    d_up = np.where(up_ok, up, np.inf)
+    d_down = np.where(down_ok, down, np.inf)
+    d = np.minimum(d_up, d_down)
+    s = np.where(d_up <= d_down, 1, -1)
+    s[up == 0] = 0
+    d[up == 0] = 0
+    if limit_cells is not None:
+        d = np.where(d <= limit_cells, d, np.inf)
+    return d, s
+
+
+def _plan_run(bounds, moves):
+    """``(path, signs)``: the grid index of each step of the longest prefix of a run of
+    steps (``bounds`` (L, m), ``moves`` the L − 1 boundaries' ``(d, s)``) that a law can
+    cross, and the direction of each of its turns: the least largest bound, then the
+    least total variation (in grid steps).  None when the first step has no node."""
+    L, m = bounds.shape
+    node = np.where(np.isfinite(bounds), bounds, np.inf)
+    B = node[0]
+    if not np.isfinite(B).any():
+        return None
+    for k in range(1, L):  # bottleneck: the best largest bound of a path ending at each node
+        d, _ = moves[k - 1]
+        reach = np.where(np.isfinite(d), B[:, None], np.inf).min(axis=0)
+        nxt = np.maximum(reach, node[k])
+        if not np.isfinite(nxt).any():  # no law crosses this boundary: the run ends here
+            L = k
+            break
+        B = nxt
+    best = float(B.min())
+    allowed = node[:L] <= best
+    V = np.where(allowed[0], 0.0, np.inf)
+    back = []
+    for k in range(1, L):
+        d, _ = moves[k - 1]
+        total = V[:, None] + d
+        arg = np.argmin(total, axis=0)
+        V = np.where(allowed[k], total[arg, np.arange(m)], np.inf)
+        back.append(arg)
+    j = int(np.argmin(V))
+    path = [j]
+    for arg in reversed(back):
+        j = int(arg[j])
+        path.append(j)
+    path.reverse()
+    signs = [int(moves[k][1][path[k], path[k + 1]]) for k in range(L - 1)]
+    return path, signs
+
+
+def minimax_law(funcs, bounder, steps, law):
+    """The minimax smooth law (see the module docstring) of the solver's ``steps``, as a
+    :class:`~critera.postsolve.smooth_law.SmoothLaw` built on ``law`` (the taut smooth
+    law: its rate limit and settings are kept, its steps and totals replaced).
+
+    The law is planned on point samples first, to learn which grid φ are worth
+    certifying: the nodes of that plan are certified, which gives a certified largest
+    bound ``C``; then every node whose sampled maximum is at most ``C`` (no other can be
+    on a law whose certified bound is below ``C``), to ``ε`` (``[accuracy]``) where its
+    bound could matter; the law is planned again on those certified bounds alone."""
+    from critera.postsolve.law_totals import with_steps
+
+    h = math.radians(GRID_DEG)
+    grid = -math.pi + h * np.arange(int(round(360.0 / GRID_DEG)))
+    n = len(steps)
+    ok = np.array([s.status == "ok" and s.phi is not None for s in steps], bool)
+    eps = float(funcs.problem.accuracy)
+    sampled = _sampled(funcs, steps, _candidates(funcs, steps, ok, grid), grid)
+    has = np.isfinite(sampled).any(axis=1)
+    joined = [k for k in range(n - 1) if has[k] and has[k + 1] and steps[k].t1 == steps[k + 1].t0]
+    T = np.array([steps[k].t1 for k in joined], float)
+    cells = _boundary_cells(bounder, T, grid) if T.size else np.zeros((0, grid.size), bool)
+    cell_of = dict(zip(joined, cells))
+    guide = _plan(steps, sampled, cell_of, has, law, h)
+    if not guide:
+        none = [SmoothStep(s.t0, s.t1, None, None, None) for s in steps]
+        return dataclasses.replace(with_steps(law, steps, none), method="minimax")
+    floor = max(float(sampled[k, j]) for k, (j, _) in guide.items())
+    on_guide = np.zeros(sampled.shape, bool)
+    on_guide[list(guide), [j for j, _ in guide.values()]] = True
+    first = _certified(bounder, steps, grid, on_guide, eps, floor)
+    ceiling = float(np.max(first[on_guide])) if np.isfinite(first[on_guide]).all() else np.inf
+    with np.errstate(invalid="ignore"):
+        nodes = np.isfinite(sampled) & (sampled <= ceiling) & ~on_guide
+    bounds = np.where(on_guide, first, _certified(bounder, steps, grid, nodes, eps, floor))
+    has = np.isfinite(bounds).any(axis=1)
+    cell_of = {k: c for k, c in cell_of.items() if has[k] and has[k + 1]}
+    chosen = _lifted(_plan(steps, bounds, cell_of, has, law, h), grid, h)
+    new = [SmoothStep(s.t0, s.t1, None, None, None) for s in steps]
+    # the exported φ are the lifted values: each is certified again at that very float
+    ks = np.array(sorted(chosen), int)
+    if ks.size:
+        phi = np.array([chosen[k] for k in ks], float)
+        t0 = np.array([steps[k].t0 for k in ks], float)
+        t1 = np.array([steps[k].t1 for k in ks], float)
+        for k, p, b in zip(ks, phi, constant_bounds(bounder, t0, t1, phi, eps)[0]):
+            if np.isfinite(b):
+                new[k] = _step(steps[k], float(p), float(b))
+    return dataclasses.replace(with_steps(law, steps, new), method="minimax")
+
+
+def _plan(steps, bounds, cell_of, has, law, h) -> dict:
+    """``{step: (grid index, (previous step, turn in grid steps) or None)}``: the law
+    planned run by run (see :func:`_plan_run`)."""
+    n = len(steps)
+    out = {}
+    k = 0
+    while k < n:
+        if not has[k]:
+            k += 1
+            continue
+        run = [k]
+        while run[-1] in cell_of:
+            run.append(run[-1] + 1)
+        moves = [_moves(cell_of[a], _limit(law, steps, a, h)) for a in run[:-1]]
+        planned = _plan_run(bounds[run], moves)
+        if planned is None:
+            k = run[-1] + 1
+            continue
+        path, signs = planned
+        for i, j in enumerate(path):
+            turn = None
+            if i:
+                turn = signs[i - 1] * int(moves[i - 1][0][path[i - 1], j])
+            out[run[i]] = (j, turn)
+        k = run[len(path) - 1] + 1
+    return out
+
+
+def _lifted(plan: dict, grid, h) -> dict:
+    """``{step: φ}``: the planned grid values on the continuous branch (each turn added
+    to the previous step's φ; a run's first φ lifted next to the step before it)."""
+    chosen = {}
+    for k in sorted(plan):
+        j, turn = plan[k]
+        if turn is not None:
+            chosen[k] = chosen[k - 1] + turn * h
+            continue
+        phi = float(grid[j])
+        if k - 1 in chosen:
+            phi += 2 * math.pi * round((chosen[k - 1] - phi) / (2 * math.pi))
+        chosen[k] = phi
+    return chosen
+
+
+def _limit(law, steps, a: int, h: float) -> int | None:
+    """The most grid steps a turn between steps ``a`` and ``a + 1`` may make under the
+    law's rate limit (None: no limit)."""
+    if law.rate_max is None:
+        return None
+    d = 0.5 * ((steps[a].t1 - steps[a].t0) + (steps[a + 1].t1 - steps[a + 1].t0))
+    return math.floor(law.rate_max * d / h * (1 + 1e-12))
+
+
+def _step(step, phi: float, bound: float) -> SmoothStep:
+    """The law's step at ``phi`` (lifted; the grid value it holds is ``phi`` mod 2π):
+    range ``"optimal"`` when it lies in the step's certified ε-optimal range."""
+    rng = "feasible"
+    if step.phi_range is not None:
+        lo, hi = step.phi_range
+        shift = 2 * math.pi * round(((lo + hi) / 2 - phi) / (2 * math.pi))
+        if lo <= phi + shift <= hi:
+            rng = "optimal"
+    return SmoothStep(step.t0, step.t1, float(phi), rng, bound, float(phi), float(phi))
