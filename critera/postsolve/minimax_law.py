@@ -43,14 +43,15 @@ SAMPLES = 5
 CHUNK = 40_000
 
 
-def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf):
+def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf,
+                    rounds: int = ROUNDS):
     """``(upper, lower)``: per ``i``, an upper bound of the criterion over
     ``[t0[i], t1[i]]`` at the constant ``phi[i]`` when every constraint is proved there
     (else nan), and a proved lower bound of its maximum there (all at once).
 
     The step is cut into ``CELLS`` T-cells; a cell is halved again while it is undecided
     or its upper bound exceeds the best proved lower bound of the step's maximum (the
-    largest ``L`` of its cells) by more than ``eps``, up to ``ROUNDS`` times — so the
+    largest ``L`` of its cells) by more than ``eps``, up to ``rounds`` times — so the
     bound is within about ``eps`` of the true maximum where the rounds suffice.  A cell
     whose upper bound is at most ``settle`` is not cut again (a bound below it is good
     enough for the caller)."""
@@ -62,7 +63,7 @@ def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf):
     worst = np.full(n, -np.inf)  # the largest upper bound of the cells settled
     floor = np.full(n, -np.inf)  # a proved lower bound of each step's maximum
     dead = np.zeros(n, bool)
-    for r in range(ROUNDS + 1):
+    for r in range(rounds + 1):
         status = np.empty(owner.size, object)
         L, U = np.empty(owner.size), np.empty(owner.size)
         for a in range(0, owner.size, CHUNK):
@@ -75,7 +76,7 @@ def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf):
         np.maximum.at(floor, owner[proved], L[proved])
         with np.errstate(invalid="ignore"):
             tight = proved & ((U <= floor[owner] + eps) | (U <= settle))
-        last = r == ROUNDS
+        last = r == rounds
         done = proved & (tight | last)
         np.maximum.at(worst, owner[done], U[done])
         split = ~done & ~dead[owner]
@@ -125,7 +126,7 @@ def _sampled(funcs, steps, cand, grid) -> np.ndarray:
     return out
 
 
-def _certified(bounder, steps, grid, nodes, eps, settle):
+def _certified(bounder, steps, grid, nodes, eps, settle, rounds=ROUNDS):
     """``(n_steps, m)``: the certified bounds of the ``nodes`` (a bool mask; nan
     elsewhere and where not certified)."""
     out = np.full(nodes.shape, np.nan)
@@ -133,7 +134,7 @@ def _certified(bounder, steps, grid, nodes, eps, settle):
     if k.size:
         t0 = np.array([steps[i].t0 for i in k], float)
         t1 = np.array([steps[i].t1 for i in k], float)
-        out[k, j] = constant_bounds(bounder, t0, t1, grid[j], eps, settle)[0]
+        out[k, j] = constant_bounds(bounder, t0, t1, grid[j], eps, settle, rounds)[0]
     return out
 
 
@@ -243,7 +244,8 @@ def minimax_law(funcs, bounder, steps, law):
     ceiling = float(np.max(first[on_guide])) if np.isfinite(first[on_guide]).all() else np.inf
     with np.errstate(invalid="ignore"):
         nodes = np.isfinite(sampled) & (sampled <= ceiling) & ~on_guide
-    bounds = np.where(on_guide, first, _certified(bounder, steps, grid, nodes, eps, floor))
+    rest = _certified(bounder, steps, grid, nodes, eps, floor)
+    bounds = np.where(on_guide, first, rest)
     has = np.isfinite(bounds).any(axis=1)
     cell_of = {k: c for k, c in cell_of.items() if has[k] and has[k + 1]}
     chosen = _lifted(_plan(steps, bounds, cell_of, has, law, h), grid, h)
