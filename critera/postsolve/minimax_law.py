@@ -40,7 +40,7 @@ ROUNDS = 6
 #: point samples per step and grid φ that guide what is certified
 SAMPLES = 5
 #: boxes bounded in one call
-CHUNK = 40_000
+CHUNK = 20_000
 
 
 def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf,
@@ -118,11 +118,16 @@ def _sampled(funcs, steps, cand, grid) -> np.ndarray:
     u = np.linspace(0.0, 1.0, SAMPLES)
     T = (t0[:, None] + (t1 - t0)[:, None] * u[None, :]).ravel()
     phi = np.repeat(grid[j], SAMPLES)
-    with np.errstate(all="ignore"):
-        ctx = funcs.point_context(phi, T)
-        c = funcs.criterion_point(ctx).reshape(-1, SAMPLES)
-        feas = funcs.feasible_point(ctx).reshape(-1, SAMPLES).all(axis=1)
-    out[k, j] = np.where(feas & np.isfinite(c).all(axis=1), c.max(axis=1), np.nan)
+    best = np.empty(k.size)
+    rows = CHUNK // SAMPLES
+    for a in range(0, k.size, rows):  # a chunk of nodes at a time: bounded memory
+        s = slice(a * SAMPLES, (a + rows) * SAMPLES)
+        with np.errstate(all="ignore"):
+            ctx = funcs.point_context(phi[s], T[s])
+            c = funcs.criterion_point(ctx).reshape(-1, SAMPLES)
+            feas = funcs.feasible_point(ctx).reshape(-1, SAMPLES).all(axis=1)
+        best[a:a + rows] = np.where(feas & np.isfinite(c).all(axis=1), c.max(axis=1), np.nan)
+    out[k, j] = best
     return out
 
 
@@ -143,9 +148,14 @@ def _boundary_cells(bounder, T, grid) -> np.ndarray:
     at the boundary time ``T[i]``."""
     m = grid.size
     ends = np.append(grid[1:], np.nextafter(grid[0] + TWO_PI_HI, np.inf))  # φ_{j+1}; φ_0 + 2π
-    lo, hi = np.tile(grid, T.size), np.tile(ends, T.size)
-    verdict, _ = _sweeps(bounder, lo, hi, np.repeat(T, m))
-    return (verdict == "feasible").reshape(T.size, m)
+    out = np.zeros((T.size, m), bool)
+    rows = max(1, CHUNK // m)
+    for a in range(0, T.size, rows):  # some boundaries at a time: bounded memory
+        t = T[a:a + rows]
+        verdict, _ = _sweeps(bounder, np.tile(grid, t.size), np.tile(ends, t.size),
+                             np.repeat(t, m))
+        out[a:a + rows] = (verdict == "feasible").reshape(t.size, m)
+    return out
 
 
 def _moves(cells, limit_cells):
@@ -172,18 +182,20 @@ def _moves(cells, limit_cells):
     return d, s
 
 
-def _plan_run(bounds, moves):
-    """``(path, signs)``: the grid index of each step of the longest prefix of a run of
-    steps (``bounds`` (L, m), ``moves`` the L − 1 boundaries' ``(d, s)``) that a law can
-    cross, and the direction of each of its turns: the least largest bound, then the
-    least total variation (in grid steps).  None when the first step has no node."""
+def _plan_run(bounds, move):
+    """``(path, turns)``: the grid index of each step of the longest prefix of a run of
+    steps (``bounds`` (L, m)) that a law can cross, and each of its turns in signed grid
+    steps: the least largest bound, then the least total variation.  ``move(k)`` gives
+    boundary ``k``'s ``(d, s)`` (:func:`_moves`), computed again where needed rather than
+    kept, so a long path needs memory for one boundary at a time.  None when the first
+    step has no node."""
     L, m = bounds.shape
     node = np.where(np.isfinite(bounds), bounds, np.inf)
     B = node[0]
     if not np.isfinite(B).any():
         return None
     for k in range(1, L):  # bottleneck: the best largest bound of a path ending at each node
-        d, _ = moves[k - 1]
+        d, _ = move(k - 1)
         reach = np.where(np.isfinite(d), B[:, None], np.inf).min(axis=0)
         nxt = np.maximum(reach, node[k])
         if not np.isfinite(nxt).any():  # no law crosses this boundary: the run ends here
@@ -193,21 +205,23 @@ def _plan_run(bounds, moves):
     best = float(B.min())
     allowed = node[:L] <= best
     V = np.where(allowed[0], 0.0, np.inf)
-    back = []
+    back = np.empty((max(L - 1, 0), m), np.int64)
     for k in range(1, L):
-        d, _ = moves[k - 1]
+        d, _ = move(k - 1)
         total = V[:, None] + d
-        arg = np.argmin(total, axis=0)
-        V = np.where(allowed[k], total[arg, np.arange(m)], np.inf)
-        back.append(arg)
+        back[k - 1] = np.argmin(total, axis=0)
+        V = np.where(allowed[k], total[back[k - 1], np.arange(m)], np.inf)
     j = int(np.argmin(V))
     path = [j]
-    for arg in reversed(back):
+    for arg in back[::-1]:
         j = int(arg[j])
         path.append(j)
     path.reverse()
-    signs = [int(moves[k][1][path[k], path[k + 1]]) for k in range(L - 1)]
-    return path, signs
+    turns = []
+    for k in range(L - 1):
+        d, sign = move(k)
+        turns.append(int(sign[path[k], path[k + 1]]) * int(d[path[k], path[k + 1]]))
+    return path, turns
 
 
 def minimax_law(funcs, bounder, steps, law):
@@ -275,17 +289,16 @@ def _plan(steps, bounds, cell_of, has, law, h) -> dict:
         run = [k]
         while run[-1] in cell_of:
             run.append(run[-1] + 1)
-        moves = [_moves(cell_of[a], _limit(law, steps, a, h)) for a in run[:-1]]
-        planned = _plan_run(bounds[run], moves)
+        def move(i, run=run):
+            return _moves(cell_of[run[i]], _limit(law, steps, run[i], h))
+
+        planned = _plan_run(bounds[run], move)
         if planned is None:
             k = run[-1] + 1
             continue
-        path, signs = planned
+        path, turns = planned
         for i, j in enumerate(path):
-            turn = None
-            if i:
-                turn = signs[i - 1] * int(moves[i - 1][0][path[i - 1], j])
-            out[run[i]] = (j, turn)
+            out[run[i]] = (j, turns[i - 1] if i else None)
         k = run[len(path) - 1] + 1
     return out
 

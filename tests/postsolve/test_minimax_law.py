@@ -55,25 +55,22 @@ def test_plan_is_the_brute_force_optimum(seed):
             continue
         cost = (max(bounds[k, j] for k, j in enumerate(path)), sum(steps))
         best = cost if best is None or cost < best else best
-    planned = _plan_run(bounds, moves)
+    planned = _plan_run(bounds, lambda k: moves[k])
     if best is None:  # no law crosses the whole run: the plan stops earlier
         assert planned is None or len(planned[0]) < L
         return
-    path, signs = planned
+    path, turns = planned
     assert len(path) == L
-    got = (max(bounds[k, j] for k, j in enumerate(path)),
-           sum(moves[k][0][path[k], path[k + 1]] for k in range(L - 1)))
+    got = (max(bounds[k, j] for k, j in enumerate(path)), sum(abs(t) for t in turns))
     assert got == best
-    for k in range(L - 1):  # each turn walks the cells it says it does
-        d = moves[k][0][path[k], path[k + 1]]
-        assert d == _move_len(cells[k], path[k], path[k + 1]) or (limit is not None and d <= limit)
-        if d:
-            j, ok = path[k], True
-            for _ in range(int(d)):
-                cell = j if signs[k] > 0 else (j - 1) % m
-                ok &= bool(cells[k][cell])
-                j = (j + signs[k]) % m
-            assert ok and j == path[k + 1]
+    for k in range(L - 1):  # each turn walks through feasible cells to the next node
+        assert abs(turns[k]) == _move_len(cells[k], path[k], path[k + 1])
+        j, ok = path[k], True
+        for _ in range(abs(turns[k])):
+            cell = j if turns[k] > 0 else (j - 1) % m
+            ok &= bool(cells[k][cell])
+            j = (j + (1 if turns[k] > 0 else -1)) % m
+        assert ok and j == path[k + 1]
 
 
 # -- the law of a real path ----------------------------------------------------------------
