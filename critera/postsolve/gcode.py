@@ -327,7 +327,7 @@ def _header(problem, result, law, post_name, feed, version, steps, ok) -> list:
         f"certificate: status {result.status}; eps {eps:.9g}; {_threshold(result, problem)}; "
         f"steps {n_ok} ok, {n_failed} failed of {len(steps)}"
         + (f"; stopped: {result.stopped}" if result.stopped else ""),
-        f"law: {law}; one block per step boundary, phi of the step that starts there "
+        f"law: {_law_name(result, law)}; one block per step boundary, phi of the step that starts there "
         "(of the certified step that ends there at the end of a certified span)",
         "units: lengths in " + (unit if unit else "the robot file's unit (the robot file "
                                 "states none)") + "; angles in degrees; T in [%g, %g]"
@@ -389,6 +389,12 @@ def write_program(path, program: Program, post) -> None:
     with writers.open_output(path) as f:
         for line in program_lines(program, post):
             f.write(line + "\n")
+
+
+def _law_name(result, law: str) -> str:
+    """``law`` as the header names it: the smooth law with the method that built it."""
+    method = getattr(getattr(result, "smooth", None), "method", None)
+    return f"{law} ({method})" if law == "smooth" and method else law
 
 
 def gcode_output(path, result, problem, post_name: str, law: str = "optimal",
