@@ -39,6 +39,18 @@ DEFAULT_DET_REL_MIN = 1e-4
 MAX_STEPS = 1_000_000
 
 
+#: the ways the smooth law can be built (``[trajectory] smooth_law``, ``--smooth-law``)
+SMOOTH_LAWS = ("taut", "minimax")
+
+
+def periodic_in_phi(criterion, wrench) -> bool:
+    """True when a problem with this criterion and load is 2π-periodic in φ: neither uses
+    φ itself (the kinematics depend on φ through cos φ and sin φ only)."""
+    exprs = [criterion.expr, *wrench.exprs.values()]
+    return not any(getattr(sym, "name", None) == "phi"
+                   for e in exprs for sym in getattr(e, "free_symbols", ()))
+
+
 def steps_error(T0: float, T1: float, dt: float) -> str | None:
     """Why ``[T0, T1]`` with steps of ``dt`` is too many steps, or None."""
     n = (T1 - T0) / dt
@@ -83,7 +95,8 @@ class Trajectory:
     (T already is time in seconds: a MAPLE path written in seconds, a CSV ``t``
     column).  With either of the last two one unit of T is one second.
     ``rapid_feed`` (length units per minute, None: not given) is the feed of APT
-    ``RAPID`` moves.
+    ``RAPID`` moves.  ``smooth_law`` is how the smooth law is built: ``"taut"`` or
+    ``"minimax"`` (:mod:`critera.postsolve.minimax_law`).
     """
 
     exprs: dict[str, sympy.Expr]
@@ -97,6 +110,8 @@ class Trajectory:
     phi_accel_max: float | None = None
     time: str = "parameter"
     rapid_feed: float | None = None
+    #: how the smooth law is built (``[trajectory] smooth_law``): one of :data:`SMOOTH_LAWS`
+    smooth_law: str = "taut"
 
     @property
     def in_seconds(self) -> bool:

@@ -264,6 +264,10 @@ def parse_problem(data: dict, text: str, src: TomlSource, path: Path, registry) 
     wrench = _wrench(ctx)
     compare = _compare(ctx)
     criterion = _criterion(ctx)
+    if trajectory is not None and trajectory.smooth_law == "minimax" \
+            and not pm.periodic_in_phi(criterion, wrench):
+        raise ctx.err('smooth_law = "minimax" needs a problem 2π-periodic in φ: the criterion '
+                      "or the load uses phi itself", ctx.at_value("trajectory", "smooth_law"))
     if det_min is None and det_rel_min is None:  # the robot's own threshold, else the default
         det_min = getattr(robot, "det_min", None)
         det_rel_min = getattr(robot, "det_rel_min", None)

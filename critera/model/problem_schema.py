@@ -45,7 +45,8 @@ POSE_KEYS = POSE_REQUIRED + ("psi_deg", "theta_deg")
 
 
 TRAJECTORY_KEYS = ("file", "T", "dt", "dt_min", "phi_rate_max_deg", "time", "rapid_feed",
-                   "dt_s", "dt_min_s", "phi_rate_max_deg_s", "phi_accel_max_deg_s2")
+                   "dt_s", "dt_min_s", "phi_rate_max_deg_s", "phi_accel_max_deg_s2",
+                   "smooth_law")
 
 
 #: values of [trajectory] time (docs/formats.md, The path parameter T)

@@ -67,6 +67,7 @@ def trajectory_table(ctx: ProblemContext) -> Trajectory:
                           f"must be > 0, got {format_number(rapid_feed)}",
                           ctx.at_value(*table, "rapid_feed"))
     rate, accel = _rate_setting(ctx, d), _accel_setting(ctx, d)
+    smooth = _smooth_law_setting(ctx, d)
     path = existing_file(ctx, table, "file", "trajectory file")
     traj = read_with_loader("trajectory", path, ctx.registry, load_trajectory_file)
     if not isinstance(traj, Trajectory):
@@ -93,7 +94,7 @@ def trajectory_table(ctx: ProblemContext) -> Trajectory:
         raise ctx.err(err, ctx.at_value(*table, "dt" if "dt" in d else "file"))
     traj = dataclasses.replace(traj, T0=T0, T1=T1, dt=dt, dt_min=dt_min,
                                phi_rate_max=rate, phi_accel_max=accel, time=time,
-                               rapid_feed=rapid_feed)
+                               rapid_feed=rapid_feed, smooth_law=smooth)
     if traj.table is None:  # angles that look like degrees: a warning (critera.model.guards)
         check_maple_angles(traj, ctx.registry)
     placement = placement_table(ctx)
@@ -129,6 +130,19 @@ def cl_in_robot_units(table, robot_units: str | None):
     feed = None if table.feed is None else table.feed * k
     return dataclasses.replace(table, x=table.x * k, y=table.y * k, z=table.z * k, feed=feed,
                                info=info)
+
+
+def _smooth_law_setting(ctx: ProblemContext, d: dict) -> str:
+    """``[trajectory] smooth_law``: ``"taut"`` (the default) or ``"minimax"``."""
+    if "smooth_law" not in d:
+        return "taut"
+    value = string_at(ctx, d, ("trajectory",), "smooth_law")
+    if value not in pm.SMOOTH_LAWS:
+        raise ctx.err(f"unknown smooth law '{value}'{suggest(value, pm.SMOOTH_LAWS)}: "
+                      "'smooth_law' is \"taut\" (the least φ variation within the certified "
+                      "ranges; the default) or \"minimax\" (every turn proved feasible, the "
+                      "least certified largest bound)", ctx.at_value("trajectory", "smooth_law"))
+    return value
 
 
 def _time_base(ctx: ProblemContext, d: dict) -> str:

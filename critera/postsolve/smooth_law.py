@@ -369,9 +369,9 @@ def smooth_law(steps, rate_max: float | None = None, accuracy: float | None = No
 def is_periodic(problem) -> bool:
     """True when the problem is 2π-periodic in φ: neither its criterion nor its load
     uses φ itself (the kinematics depend on φ through cos φ and sin φ only)."""
-    exprs = [problem.criterion.expr, *problem.wrench.exprs.values()]
-    return not any(getattr(sym, "name", None) == "phi"
-                   for e in exprs for sym in getattr(e, "free_symbols", ()))
+    from critera.model.problem import periodic_in_phi
+
+    return periodic_in_phi(problem.criterion, problem.wrench)
 
 
 def law_phi(result, law: str = "optimal") -> np.ndarray:

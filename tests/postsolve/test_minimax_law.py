@@ -158,3 +158,37 @@ def test_cli_refuses_minimax_where_it_does_not_apply(tmp_path):
                     .replace('robot = "../robots/', f'robot = "{(EXAMPLES / "robots").as_posix()}/'))
     res = runner.invoke(main, ["solve", str(path), "--smooth-law", "minimax"])
     assert res.exit_code == 2 and "2π-periodic" in res.output, res.output
+
+
+# -- the problem file's setting ----------------------------------------------------------
+
+def _circle_with(tmp_path, extra: str, criterion: str | None = None) -> Path:
+    src = EXAMPLES / "paper"
+    text = (src / "circle.toml").read_text()
+    text = (text.replace('file = "circle.mpl"', f'file = "{(src / "circle.mpl").as_posix()}"\n{extra}')
+            .replace('robot = "../robots/', f'robot = "{(EXAMPLES / "robots").as_posix()}/')
+            .replace('criterion = "../../', f'criterion = "{(EXAMPLES.parent).as_posix()}/'))
+    if criterion is not None:
+        crit = tmp_path / "c.crit"
+        crit.write_text(criterion)
+        text = text.replace(f'criterion = "{(EXAMPLES.parent).as_posix()}/criteria_files/max_abs_tau.crit"',
+                            f'criterion = "{crit.as_posix()}"')
+    path = tmp_path / "p.toml"
+    path.write_text(text)
+    return path
+
+
+def test_problem_file_sets_the_method(tmp_path):
+    from critera.errors import InputError
+
+    prob = load_problem(_circle_with(tmp_path, 'smooth_law = "minimax"'))
+    assert prob.trajectory.smooth_law == "minimax"
+    with pytest.raises(InputError) as info:
+        load_problem(_circle_with(tmp_path, 'smooth_law = "minmax"'))
+    e = info.value
+    assert "unknown smooth law 'minmax'" in e.message and "did you mean" in e.message
+    assert e.line is not None and e.column is not None
+    with pytest.raises(InputError) as info:
+        load_problem(_circle_with(tmp_path, 'smooth_law = "minimax"',
+                                  "Max(abs(tau1), abs(tau2)) + phi\n"))
+    assert "2π-periodic" in info.value.message and info.value.line is not None
