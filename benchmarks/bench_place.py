@@ -5,6 +5,7 @@ and on 2 forked workers in the same run; the two searches must give the same can
     python benchmarks/bench_place.py                 # serial, then --workers 2
     python benchmarks/bench_place.py --workers 1     # serial only
     python benchmarks/bench_place.py --dx=-2:2:3 --dy 0 --rotation-deg 0   # a smaller grid
+    python benchmarks/bench_place.py --dx 0 --dy 0 --dz=-3:1:5 --rotation-deg 0   # the height only
 
 Each candidate is a full certified solve of the cone (100 steps at ε = 50).  Wall times
 include everything the search does (the first candidate's set-up included); a warm-up solve
@@ -35,6 +36,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", default="-4:4:5")
     ap.add_argument("--dy", default="-4:4:5")
+    ap.add_argument("--dz", default="0", help="offsets of [placement] z (default 0: not searched)")
     ap.add_argument("--rotation-deg", default="0:360:4")
     ap.add_argument("--workers", type=int, default=2, help="the parallel run (1: serial only)")
     args = ap.parse_args(argv)
@@ -48,7 +50,7 @@ def main(argv=None) -> int:
     warnings.simplefilter("ignore", RuntimeWarning)
     np.seterr(all="ignore")
     problem = load_problem(PROBLEM)
-    axes = (parse_axis("dx", args.dx), parse_axis("dy", args.dy),
+    axes = (parse_axis("dx", args.dx), parse_axis("dy", args.dy), parse_axis("dz", args.dz),
             parse_axis("rotation_deg", args.rotation_deg))
     t0 = time.perf_counter()
     solve(problem)
@@ -63,7 +65,7 @@ def main(argv=None) -> int:
         print(f"workers={w}: {len(s.candidates)} candidates ({s.n_feasible} feasible) in "
               f"{wall:.1f} s wall; per candidate median {times[len(times) // 2]:.2f} s, "
               f"max {times[-1]:.2f} s; best "
-              + (f"dx={best.offset[0]:g} dy={best.offset[1]:g} rot={best.offset[2]:g} "
+              + (f"dx={best.dx:g} dy={best.dy:g} dz={best.dz:g} rot={best.rotation_deg:g} "
                  f"max UB {best.objective:.6g}" if best else "none"))
         found[w].wall = wall
     if len(runs) == 2:

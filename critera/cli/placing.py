@@ -26,6 +26,8 @@ from critera.cli.common import (
               help="Offsets of [placement] x to try: A:B (5 points), A:B:N, or one value A "
                    "(default 0: the problem's own).")
 @click.option("--dy", default=None, metavar="A:B[:N]", help="Offsets of [placement] y, as --dx.")
+@click.option("--dz", default=None, metavar="A:B[:N]",
+              help="Offsets of [placement] z (the height of the part), as --dx.")
 @click.option("--rotation-deg", default=None, metavar="A:B[:N]",
               help="Offsets of [placement] rotation_deg, degrees about z (A:B: 4 points; "
                    "a range of 360 or more wraps round).")
@@ -46,15 +48,15 @@ from critera.cli.common import (
               help="Write the problem file with the best placement to OUT.toml (paths "
                    "rewritten for its directory; never over an input).")
 @click.option("--plot", "plot_out", type=click.Path(), default=None,
-              help="Draw the objective over dx × dy at the best rotation into OUT.png.")
+              help="Draw the objective over dx × dy at the best rotation and dz into OUT.png.")
 @click.option("--csv", "csv_out", type=click.Path(), default=None,
               help="Write every candidate tried as CSV ('-': standard output).")
 @click.option("--top", type=click.IntRange(min=1), default=20, show_default=True,
               help="Rows of the candidates table.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no table.")
 @handle_errors
-def place(problem, dx, dy, rotation_deg, objective, refine, keep, workers, accuracy, det_min,
-          seed, dt, backend, write_out, plot_out, csv_out, top, quiet):
+def place(problem, dx, dy, dz, rotation_deg, objective, refine, keep, workers, accuracy,
+          det_min, seed, dt, backend, write_out, plot_out, csv_out, top, quiet):
     """Search the [placement] of a trajectory problem that minimises its certified
     objective (exit 1 if no placement tried is feasible; docs/placement.md).
 
@@ -66,7 +68,7 @@ def place(problem, dx, dy, rotation_deg, objective, refine, keep, workers, accur
     from critera.placement_search.grid import parse_axis
 
     axes = []
-    for option, name, text in (("--dx", "dx", dx), ("--dy", "dy", dy),
+    for option, name, text in (("--dx", "dx", dx), ("--dy", "dy", dy), ("--dz", "dz", dz),
                                ("--rotation-deg", "rotation_deg", rotation_deg)):
         try:
             axes.append(parse_axis(name, text))

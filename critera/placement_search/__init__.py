@@ -1,5 +1,5 @@
 """``critera place``: where to put the part.  A sampled search over the ``[placement]``
-of a trajectory problem (dx × dy × rotation), each candidate's φ law solved and
+of a trajectory problem (dx × dy × dz × rotation), each candidate's φ law solved and
 certified as ``critera solve`` would (docs/placement.md)."""
 
 from critera.placement_search.candidates import OBJECTIVES, Candidate, solve_candidate

@@ -31,11 +31,12 @@ OBJECTIVES = ("max", "mean")
 class Candidate:
     """A placement tried and what its certified solve gave.
 
-    ``offset`` is ``(dx, dy, rotation_deg)`` added to the problem's own ``[placement]``;
-    ``placement`` the resulting table (what ``--write`` writes).  ``objective`` is set
-    only when ``status == "ok"`` (every step certified) and is then certified (see the
-    module docstring); ``failed_share`` is the share of the path's T-range on failed
-    steps (0 for ``ok``, 1 when nothing was certified).  ``reason`` is the first failed
+    ``offset`` is ``(dx, dy, dz, rotation_deg)`` added to the problem's own
+    ``[placement]`` ``x, y, z, rotation_deg`` (also as :attr:`dx`, :attr:`dy`, :attr:`dz`,
+    :attr:`rotation_deg`); ``placement`` the resulting table (what ``--write`` writes).
+    ``objective`` is set only when ``status == "ok"`` (every step certified) and is then
+    certified (see the module docstring); ``failed_share`` is the share of the path's
+    T-range on failed steps (0 for ``ok``, 1 when nothing was certified).  ``reason`` is the first failed
     step's reason (what the solver proved), ``round`` 0 for the coarse grid and
     ``k`` for the k-th refinement.
     """
@@ -58,23 +59,42 @@ class Candidate:
         return self.status == "ok"
 
     @property
+    def dx(self) -> float:
+        return self.offset[0]
+
+    @property
+    def dy(self) -> float:
+        return self.offset[1]
+
+    @property
+    def dz(self) -> float:
+        return self.offset[2]
+
+    @property
+    def rotation_deg(self) -> float:
+        return self.offset[3]
+
+    @property
     def is_original(self) -> bool:
         return all(v == 0 for v in self.offset)
 
     def rank_key(self):
         """Sort key: feasible candidates first by objective, then the others by failed
-        share; ties go to the smaller move from the original placement."""
-        move = abs(self.offset[0]) + abs(self.offset[1]) + abs(self.offset[2]) * 1e-3
+        share; ties go to the smaller move from the original placement (|dx| + |dy| +
+        |dz|, a degree of rotation counting as 1e-3 of a length)."""
+        move = abs(self.dx) + abs(self.dy) + abs(self.dz) + abs(self.rotation_deg) * 1e-3
         if self.feasible:
             return (0, self.objective, move)
         return (1, self.failed_share, move)
 
 
 def placed(base: Placement | None, offset) -> Placement:
-    """``base`` (the problem's ``[placement]``, None: none) moved by ``offset``."""
+    """``base`` (the problem's ``[placement]``, None: none) moved by ``offset``
+    ``(dx, dy, dz, rotation_deg)``: each offset added to its key."""
     b = base or Placement()
-    dx, dy, rot = offset
-    return Placement(x=_sum(b.x, dx), y=_sum(b.y, dy), z=b.z, rotation_deg=_sum(b.rotation_deg, rot))
+    dx, dy, dz, rot = offset
+    return Placement(x=_sum(b.x, dx), y=_sum(b.y, dy), z=_sum(b.z, dz),
+                     rotation_deg=_sum(b.rotation_deg, rot))
 
 
 def _sum(a, b) -> float:

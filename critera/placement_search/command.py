@@ -64,10 +64,10 @@ def write_best(problem, search, path) -> None:
     from critera.report.writers import write_atomic
 
     best = search.best
-    dx, dy, rot = best.offset
-    note = (f"[placement] chosen by critera place: dx={dx:g}, dy={dy:g}, rotation={rot:g}° from "
-            f"the original; objective {search.objective} of the step upper bounds = "
-            f"{best.objective:.10g} (certified at accuracy {problem.accuracy:g}, "
+    dx, dy, dz, rot = best.offset
+    note = (f"[placement] chosen by critera place: dx={dx:g}, dy={dy:g}, dz={dz:g}, "
+            f"rotation={rot:g}° from the original; objective {search.objective} of the step "
+            f"upper bounds = {best.objective:.10g} (certified at accuracy {problem.accuracy:g}, "
             f"dt {problem.trajectory.dt:g}).\n"
             f"The search over placements is sampled ({len(search.candidates)} tried); "
             "solve this file to certify its law.")

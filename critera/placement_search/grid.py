@@ -1,5 +1,8 @@
-"""The placements a search tries: the axes ``dx``, ``dy``, ``rotation_deg`` of the
-command line, the coarse grid over them and the finer stencils around the best few.
+"""The placements a search tries: the axes ``dx``, ``dy``, ``dz``, ``rotation_deg`` of
+the command line, the coarse grid over them and the finer stencils around the best few.
+
+An offset is the tuple ``(dx, dy, dz, rotation_deg)`` (:data:`OFFSET_AXES`, the order of
+the ``[placement]`` keys ``x, y, z, rotation_deg`` it is added to).
 
 Everything here is sampling: which placements are tried decides what the search can
 find, never what is claimed about a placement that was tried.
@@ -12,7 +15,10 @@ import math
 from dataclasses import dataclass
 
 #: points of an axis given as ``a:b`` without a count
-DEFAULT_POINTS = {"dx": 5, "dy": 5, "rotation_deg": 4}
+DEFAULT_POINTS = {"dx": 5, "dy": 5, "dz": 5, "rotation_deg": 4}
+
+#: the axes of an offset, in its order
+OFFSET_AXES = ("dx", "dy", "dz", "rotation_deg")
 
 #: a rotation range of this width (or more) wraps: its end is its start
 FULL_TURN = 360.0
@@ -104,7 +110,21 @@ def parse_axis(name: str, text: str | None) -> Axis:
     return Axis(name, lo, hi, n, periodic)
 
 
-Offset = tuple  # (dx, dy, rotation_deg)
+Offset = tuple  # (dx, dy, dz, rotation_deg)
+
+#: the offset of the problem's own placement
+ORIGINAL = (0.0, 0.0, 0.0, 0.0)
+
+
+def check_axes(axes) -> tuple:
+    """``axes`` as a tuple, checked to be the four axes of an offset in their order
+    (:data:`OFFSET_AXES`); raises :class:`ValueError` otherwise."""
+    axes = tuple(axes)
+    names = tuple(getattr(a, "name", None) for a in axes)
+    if names != OFFSET_AXES:
+        raise ValueError(f"the axes must be {', '.join(OFFSET_AXES)} in that order "
+                         f"(parse_axis each), got {names}")
+    return axes
 
 
 def key(offset: Offset) -> tuple:
@@ -114,8 +134,8 @@ def key(offset: Offset) -> tuple:
 
 def coarse_grid(axes) -> list[Offset]:
     """Every combination of the axes' coarse values, and the problem's own placement
-    ``(0, 0, 0)`` first (it is always tried, so the report can say how it fares)."""
-    out = [(0.0, 0.0, 0.0)]
+    ``(0, 0, 0, 0)`` first (it is always tried, so the report can say how it fares)."""
+    out = [ORIGINAL]
     seen = {key(out[0])}
     for offset in itertools.product(*(a.values() for a in axes)):
         if key(offset) not in seen:
@@ -125,15 +145,15 @@ def coarse_grid(axes) -> list[Offset]:
 
 
 def stencil(axes, centre: Offset, level: int) -> list[Offset]:
-    """The neighbours of ``centre`` at ``spacing / 2**level`` on each varied axis: the
-    eight around it in dx × dy (those varied) at its rotation, and the two at the same
-    dx, dy with the rotation one spacing off.  Points outside the axes are left out."""
+    """The neighbours of ``centre`` (an offset) at ``spacing / 2**level`` on each varied
+    axis: the eight around it in dx × dy (those varied) at its dz and rotation, the two
+    at the same dx, dy, rotation with dz one spacing off, and the two at the same dx,
+    dy, dz with the rotation one spacing off.  Points outside the axes are left out;
+    the list is in a fixed order (sorted moves)."""
     h = [a.spacing / 2**level for a in axes]
-    moves = set()
-    for i, j in itertools.product((-1, 0, 1), repeat=2):
-        moves.add((i, j, 0))
-    moves |= {(0, 0, -1), (0, 0, 1)}
-    moves.discard((0, 0, 0))
+    moves = {(i, j, 0, 0) for i, j in itertools.product((-1, 0, 1), repeat=2)}
+    moves |= {(0, 0, -1, 0), (0, 0, 1, 0), (0, 0, 0, -1), (0, 0, 0, 1)}
+    moves.discard((0, 0, 0, 0))
     out = []
     for move in sorted(moves):
         if any(m and not a.varied for m, a in zip(move, axes)):

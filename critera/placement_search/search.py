@@ -14,7 +14,7 @@ from pathlib import Path
 
 from critera.errors import CriteraError
 from critera.placement_search.candidates import OBJECTIVES, Candidate, solve_candidate
-from critera.placement_search.grid import Axis, coarse_grid, key, stencil
+from critera.placement_search.grid import Axis, check_axes, coarse_grid, key, stencil
 
 #: refinement rounds and the number of best candidates refined around, by default
 DEFAULT_REFINE = 2
@@ -26,7 +26,7 @@ class PlacementSearch:
     """The candidates tried (in the order they were tried), ranked by :meth:`ranked`.
 
     ``best`` is the best feasible candidate (None: none was feasible), ``original`` the
-    problem's own placement (offset 0, always tried)."""
+    problem's own placement (offset ``(0, 0, 0, 0)``, always tried)."""
 
     objective: str
     axes: tuple
@@ -68,11 +68,13 @@ def unplaced_path(problem):
     return parse_problem(data, text, src, Path(problem.path), problem.registry).trajectory
 
 
-def search_placements(problem, axes: tuple[Axis, Axis, Axis], *, objective: str = "max",
+def search_placements(problem, axes: tuple[Axis, Axis, Axis, Axis], *, objective: str = "max",
                       refine: int = DEFAULT_REFINE, keep: int = DEFAULT_KEEP, workers: int = 1,
                       backend: str | None = None, progress=None) -> PlacementSearch:
     """Search the placements of the trajectory problem ``problem`` (as loaded, with any
-    overrides) over ``axes`` (dx, dy, rotation_deg offsets from its own ``[placement]``).
+    overrides) over ``axes``: the dx, dy, dz, rotation_deg offsets from its own
+    ``[placement]``, in that order (:func:`.grid.parse_axis` each; :class:`ValueError`
+    otherwise).
 
     The coarse grid (:func:`.grid.coarse_grid`, the original placement included) is
     solved first; then ``refine`` rounds, each solving the stencils
@@ -86,8 +88,9 @@ def search_placements(problem, axes: tuple[Axis, Axis, Axis], *, objective: str 
                            f"{problem.path} is a pose problem")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+    axes = check_axes(axes)
     t0 = time.perf_counter()
-    search = PlacementSearch(objective, tuple(axes), problem.placement, workers=workers,
+    search = PlacementSearch(objective, axes, problem.placement, workers=workers,
                              units=getattr(problem.robot, "units", None))
     job = (problem, unplaced_path(problem), problem.placement, objective, backend)
     with _Runner(job, workers) as run:

@@ -13,7 +13,8 @@ from rich.text import Text
 from critera.report.plots import short
 
 #: ``--csv``: one row per candidate, in rank order
-CSV_COLUMNS = ("rank", "round", "dx", "dy", "rotation_deg", "x", "y", "z", "placement_rotation_deg",
+CSV_COLUMNS = ("rank", "round", "dx", "dy", "dz", "rotation_deg", "x", "y", "z",
+               "placement_rotation_deg",
                "status", "objective", "max_upper", "mean_upper", "failed_share", "steps",
                "failed_steps", "elapsed_s", "reason")
 
@@ -26,9 +27,8 @@ def _g(v, digits: int = 8) -> str:
 
 
 def describe(c) -> str:
-    """``dx=…, dy=…, rotation=…°`` of a candidate's offset."""
-    dx, dy, rot = c.offset
-    return f"dx={dx:g}, dy={dy:g}, rotation={rot:g}°"
+    """``dx=…, dy=…, dz=…, rotation=…°`` of a candidate's offset."""
+    return f"dx={c.dx:g}, dy={c.dy:g}, dz={c.dz:g}, rotation={c.rotation_deg:g}°"
 
 
 def _placement(c) -> str:
@@ -46,7 +46,7 @@ def print_search(con, search, top: int = 20) -> None:
     table = Table(title=Text(f"critera place: {len(ranked)} placements tried, objective "
                              f"{search.objective} of the step upper bounds (certified per "
                              "candidate; the search is sampled)"), title_justify="left")
-    for col in ("#", "dx", "dy", "rot °", "round", "status", f"{search.objective} UB",
+    for col in ("#", "dx", "dy", "dz", "rot °", "round", "status", f"{search.objective} UB",
                 "failed", "time s", "why not"):
         table.add_column(col, justify="left" if col in ("status", "why not") else "right",
                          overflow="fold")
@@ -54,10 +54,9 @@ def print_search(con, search, top: int = 20) -> None:
         rank = ranked.index(c) + 1
         status = Text("ok", style="green") if c.feasible else Text(c.status, style="red")
         label = f"{rank}" + (" (original)" if c.is_original else "")
-        table.add_row(label, f"{c.offset[0]:g}", f"{c.offset[1]:g}", f"{c.offset[2]:g}",
+        table.add_row(label, *(f"{v:g}" for v in (c.dx, c.dy, c.dz, c.rotation_deg)),
                       str(c.round), status, _g(c.objective),
-                      "" if c.feasible else f"{100 * c.failed_share:.0f}%",
-                      f"{c.elapsed_s:.2f}", Text(short(c.reason or "", 60)))
+                      "" if c.feasible else f"{100 * c.failed_share:.0f}%", f"{c.elapsed_s:.2f}", Text(short(c.reason or "", 60)))
     con.print(table)
     if len(ranked) > len(shown):
         con.print(f"({len(ranked) - len(shown)} more candidates not shown: --top, or --csv for all)")
@@ -94,9 +93,8 @@ def csv_rows(search):
     yield CSV_COLUMNS
     for rank, c in enumerate(search.ranked(), 1):
         p = c.placement
-        yield (rank, c.round, repr(c.offset[0]), repr(c.offset[1]), repr(c.offset[2]),
-               repr(float(p.x)), repr(float(p.y)), repr(float(p.z)), repr(float(p.rotation_deg)),
-               c.status, _r(c.objective), _r(c.max_upper), _r(c.mean_upper),
+        yield (rank, c.round, *(repr(float(v)) for v in (c.dx, c.dy, c.dz, c.rotation_deg)),
+               *(repr(float(v)) for v in (p.x, p.y, p.z, p.rotation_deg)), c.status, _r(c.objective), _r(c.max_upper), _r(c.mean_upper),
                repr(float(c.failed_share)), c.steps, c.failed_steps, f"{c.elapsed_s:.3f}",
                c.reason or "")
 

@@ -39,8 +39,22 @@ def test_failed_share_is_the_length_of_the_failed_steps():
 
 
 def test_offsets_add_to_the_problems_placement():
-    assert placed(None, (1.5, -2.0, 90.0)) == Placement(1.5, -2.0, 0.0, 90.0)
-    assert placed(Placement(0.1, 1, 3, 10), (0.2, 0, 5)) == Placement(0.3, 1, 3, 15)
+    assert placed(None, (1.5, -2.0, 0.0, 90.0)) == Placement(1.5, -2.0, 0.0, 90.0)
+    assert placed(None, (0.0, 0.0, -4.5, 0.0)) == Placement(0.0, 0.0, -4.5, 0.0)
+    assert placed(Placement(0.1, 1, 3, 10), (0.2, 0, 0, 5)) == Placement(0.3, 1, 3, 15)
+    assert placed(Placement(0.1, 1, 0.2, 10), (0.2, 0, 0.1, 5)) == Placement(0.3, 1, 0.3, 15)
+
+
+def test_dz_is_a_move_in_the_ranking():
+    from critera.placement_search.candidates import Candidate
+
+    def cand(offset, obj):
+        return Candidate(offset, placed(None, offset), 0, "ok", obj, obj, obj, 0.0, 1, 0, None, 0.1)
+
+    a, b = cand((0.0, 0.0, 2.0, 0.0), 10.0), cand((0.0, 0.0, -1.0, 0.0), 10.0)
+    assert (a.dx, a.dy, a.dz, a.rotation_deg) == (0.0, 0.0, 2.0, 0.0)
+    assert sorted([a, b], key=Candidate.rank_key) == [b, a]  # equal objectives: the smaller move
+    assert not a.is_original and cand((0.0, 0.0, 0.0, 0.0), 1.0).is_original
 
 
 def _with_placement(tmp_path, source, table: str):

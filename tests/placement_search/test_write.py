@@ -4,6 +4,7 @@ the same files from the new file's directory."""
 from __future__ import annotations
 
 import os
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -42,9 +43,10 @@ phi_deg = 0.0
     return path
 
 
-FORMS = {"none": "", "table": "[placement]\nx = 3   # moved\nrotation_deg = 10\n\n# the load\n",
-         "dotted": "placement.x = 3\nplacement.rotation_deg = 10\n",
-         "inline": "placement = { x = 3, rotation_deg = 10 }\n"}
+FORMS = {"none": "",
+         "table": "[placement]\nx = 3   # moved\nz = 7\nrotation_deg = 10\n\n# the load\n",
+         "dotted": "placement.x = 3\nplacement.z = 7\nplacement.rotation_deg = 10\n",
+         "inline": "placement = { x = 3, z = 7, rotation_deg = 10 }\n"}
 
 
 @pytest.mark.parametrize("form", sorted(FORMS))
@@ -52,11 +54,15 @@ def test_written_file_names_the_same_files_with_the_new_placement(tmp_path, form
     src = _problem(tmp_path / "a" / "b", FORMS[form])
     out = tmp_path / "c" / "best.toml"
     out.parent.mkdir()
-    chosen = Placement(x=1.25, y=-2.0, z=0.0, rotation_deg=45.0)
+    chosen = Placement(x=1.25, y=-2.0, z=-3.5, rotation_deg=45.0)
     text = placed_text(src, out, chosen, note="chosen\nsampled search")
     out.write_text(text)
     old, new = load_problem(src), load_problem(out)
     assert new.placement == chosen
+    assert tomllib.loads(text)["placement"] == {"x": 1.25, "y": -2.0, "z": -3.5,
+                                                "rotation_deg": 45.0}  # z rewritten like x, y
+    if form != "none":
+        assert old.placement.z == 7.0
     assert new.robot.path == old.robot.path and new.robot.path.exists()
     assert Path(new.criterion.filename).resolve() == Path(old.criterion.filename).resolve()
     assert Path(new.trajectory.filename).resolve() == Path(old.trajectory.filename).resolve()

@@ -16,12 +16,17 @@ from critera.report.placement import csv_rows, print_search, summary_lines
 from critera.report.placement_plot import plot_search
 
 
+def _objective(dx, dy, dz, rot):
+    return 1000 + 10 * dx + dy + rot - 50 * dz
+
+
 def _search(original_ok: bool) -> PlacementSearch:
     cands = []
-    for dx, dy, rot in itertools.product((-2.0, 0.0, 2.0), (-2.0, 0.0, 2.0), (0.0, 90.0)):
-        ok = (dx, dy) != (0.0, 0.0) or original_ok
-        obj = 1000 + 10 * dx + dy + rot if ok else None
-        cands.append(Candidate((dx, dy, rot), Placement(5 + dx, dy, 1.0, rot), 0,
+    for dx, dy, dz, rot in itertools.product((-2.0, 0.0, 2.0), (-2.0, 0.0, 2.0), (0.0, 1.0),
+                                             (0.0, 90.0)):
+        ok = (dx, dy, dz) != (0.0, 0.0, 0.0) or original_ok
+        obj = _objective(dx, dy, dz, rot) if ok else None
+        cands.append(Candidate((dx, dy, dz, rot), Placement(5 + dx, dy, 1.0 + dz, rot), 0,
                                "ok" if ok else "partial", obj, obj, obj and obj - 1,
                                0.0 if ok else 0.25, 4, 0 if ok else 1,
                                None if ok else "T in [0, 0.25]: workspace: leg 1 > leg_max 59", 1.5))
@@ -30,11 +35,11 @@ def _search(original_ok: bool) -> PlacementSearch:
 
 def test_the_summary_names_the_best_and_the_failed_original():
     lines = summary_lines(_search(original_ok=False))
-    assert lines[0].startswith("Best placement: dx=-2, dy=-2, rotation=0°")
-    assert "x=3 y=-2 z=1 rotation_deg=0" in lines[0] and "certified" in lines[0]
+    assert lines[0].startswith("Best placement: dx=-2, dy=-2, dz=1, rotation=0°")
+    assert "x=3 y=-2 z=2 rotation_deg=0" in lines[0] and "certified" in lines[0]
     assert "The original placement failed (partial) on 25% of the path" in lines[1]
     assert "leg_max 59" in lines[1]
-    assert "sampled (18 tried)" in lines[2] and "certified" in lines[2]
+    assert "sampled (36 tried)" in lines[2] and "certified" in lines[2]
 
 
 def test_the_table_shows_the_original_even_below_the_top():
@@ -43,15 +48,22 @@ def test_the_table_shows_the_original_even_below_the_top():
     out = con.file.getvalue()
     assert "(original)" in out and "25%" in out and "more candidates not shown" in out
     assert "the search is sampled" in out
+    header = next(line for line in out.splitlines() if "rot °" in line)
+    assert header.index("dy") < header.index("dz") < header.index("rot °")
 
 
 def test_csv_has_one_row_per_candidate_in_rank_order():
     rows = list(csv.DictReader(io.StringIO("\n".join(",".join(map(str, r)) for r in csv_rows(
         _search(original_ok=True))))))
-    assert len(rows) == 18
+    assert len(rows) == 36
     objs = [float(r["objective"]) for r in rows]
     assert objs == sorted(objs)
-    assert float(rows[0]["x"]) == float(rows[0]["dx"]) + 5
+    assert all(float(r["x"]) == float(r["dx"]) + 5 for r in rows)
+    assert all(float(r["z"]) == float(r["dz"]) + 1 for r in rows)
+    assert all(float(r["objective"]) == _objective(*(float(r[k]) for k in
+                                                     ("dx", "dy", "dz", "rotation_deg")))
+               for r in rows)
+    assert {r["dz"] for r in rows} == {"0.0", "1.0"}
 
 
 def test_the_picture_is_written(tmp_path):
@@ -59,3 +71,20 @@ def test_the_picture_is_written(tmp_path):
         path = tmp_path / f"p{ok}.png"
         plot_search(path, _search(original_ok=ok))
         assert path.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_picture_is_the_slice_at_the_best_rotation_and_dz():
+    from critera.report.placement_plot import _figure
+
+    for ok in (True, False):
+        ax = _figure(_search(original_ok=ok)).axes[0]
+        assert "at rotation 0° and dz 1 mm" in ax.get_title() and "sampled" in ax.get_title()
+        squares = ax.collections[0]  # the feasible ones, coloured by their objective
+        want = {(dx, dy): _objective(dx, dy, 1.0, 0.0)
+                for dx, dy in itertools.product((-2.0, 0.0, 2.0), repeat=2)}
+        got = {tuple(map(float, xy)): float(v)
+               for xy, v in zip(squares.get_offsets(), squares.get_array())}
+        assert got == want
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        # the original (dz 0) is not in the slice drawn (dz 1): the legend says so
+        assert "original placement: dz 0, rotation 0°, not drawn" in labels
