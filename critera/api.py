@@ -296,8 +296,6 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
     """
     import time
 
-    from critera.solver.result import Result
-
     problem = problem.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed)
     _check_smooth_method(problem, smooth_method)
     t0 = time.perf_counter()
@@ -309,27 +307,55 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
                   det_min=problem.det_min, det_rel_min=problem.det_rel_min,
                   seed=problem.seed, backend=funcs.backend.name)
     if problem.kind == "trajectory":
-        from critera.solver.chunks import CHUNK_STEPS, run_chunks
-        from critera.solver.trajectory import solve_trajectory
+        return _solve_trajectory(funcs, t0, common, progress=progress, phi_rate_max=phi_rate_max,
+                                 phi_accel_max=phi_accel_max, smooth_method=smooth_method,
+                                 workers=workers, scheduler=scheduler, chunk_steps=chunk_steps,
+                                 checkpoint=checkpoint, resume=resume, max_boxes=max_boxes,
+                                 time_limit=time_limit)
+    return _solve_pose(funcs, t0, common, progress=progress, max_boxes=max_boxes,
+                       time_limit=time_limit)
 
-        options = dict(chunk_steps=chunk_steps or CHUNK_STEPS, checkpoint=checkpoint,
-                       resume=resume, max_boxes=max_boxes, time_limit=time_limit)
-        run_chunks.last_stop = None
-        with _dask_client(workers, scheduler) as client:
-            status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
-                                                     progress=progress, client=client, **options)
-        stop = run_chunks.last_stop
-        steps, comparisons, samples, smooth, turns = _laws(funcs, steps, phi_rate_max,
-                                                           phi_accel_max, smooth_method)
-        return Result(kind="trajectory", status=status, elapsed_s=time.perf_counter() - t0,
-                      steps=steps, comparisons=comparisons, samples=samples, reason=reason,
-                      smooth=smooth, stopped=None if stop is None else stop.reason,
-                      interrupted=bool(stop and stop.signal), turns=turns, **common)
+
+def _solve_trajectory(funcs, t0, common, *, progress, phi_rate_max, phi_accel_max,
+                      smooth_method, workers, scheduler, chunk_steps, checkpoint, resume,
+                      max_boxes, time_limit):
+    """:func:`solve` of a trajectory problem (``funcs``, started at ``t0``; ``common``: the
+    fields every result carries): its chunks solved (on Dask with ``workers`` /
+    ``scheduler``), then its laws (:func:`_laws`)."""
+    import time
+
+    from critera.solver.chunks import CHUNK_STEPS, run_chunks
+    from critera.solver.result import Result
+    from critera.solver.trajectory import solve_trajectory
+
+    problem = funcs.problem
+    options = dict(chunk_steps=chunk_steps or CHUNK_STEPS, checkpoint=checkpoint,
+                   resume=resume, max_boxes=max_boxes, time_limit=time_limit)
+    run_chunks.last_stop = None
+    with _dask_client(workers, scheduler) as client:
+        status, steps, reason = solve_trajectory(funcs, problem.accuracy, problem.seed,
+                                                 progress=progress, client=client, **options)
+    stop = run_chunks.last_stop
+    steps, comparisons, samples, smooth, turns = _laws(funcs, steps, phi_rate_max,
+                                                       phi_accel_max, smooth_method)
+    return Result(kind="trajectory", status=status, elapsed_s=time.perf_counter() - t0,
+                  steps=steps, comparisons=comparisons, samples=samples, reason=reason,
+                  smooth=smooth, stopped=None if stop is None else stop.reason,
+                  interrupted=bool(stop and stop.signal), turns=turns, **common)
+
+
+def _solve_pose(funcs, t0, common, *, progress, max_boxes, time_limit):
+    """:func:`solve` of a pose problem (``funcs``, started at ``t0``; ``common``: the fields
+    every result carries): a limit reached before anything is proved gives status
+    ``partial`` and no bound."""
+    import time
 
     from critera.postsolve.comparison_laws import compare_pose
     from critera.solver.limits import LimitReached, make_limits
     from critera.solver.pose import solve_pose
+    from critera.solver.result import Result
 
+    problem = funcs.problem
     try:
         status, answer, reason = solve_pose(funcs, problem.accuracy, problem.seed,
                                             progress=progress,

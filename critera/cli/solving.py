@@ -112,35 +112,27 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
     units: docs/conventions.md; file formats and outputs: docs/formats.md.
     """
     from critera.api import default_registry, load_problem
-    from critera.api import solve as api_solve
-    from critera.report.progress import progress_callback
     from critera.report.summary import print_pose_result, print_trajectory_result
     from critera.report.writers import STDOUT
 
     registry = default_registry()  # a plugin that fails to load: exit 2
-    targets = _output_targets(json_out, csv_out, plot_out, actuators_out, checkpoint)
-    verify_gcode = _gcode_options(registry, targets, gcode_out, post, verify_gcode, quiet)
-    _check_plot(plot_out)
-    _check_backend(backend, registry)
-    _check_limits(phi_rate_max_deg, phi_accel_max_deg_s2, time_limit)
-    if resume and not checkpoint:
-        raise option_error("--resume", "needs --checkpoint FILE (the file to resume from)")
-    if workers and scheduler:
-        raise option_error("--workers", "give --workers or --scheduler, not both")
+    targets, verify_gcode = _check_options(
+        registry, json_out=json_out, csv_out=csv_out, plot_out=plot_out,
+        actuators_out=actuators_out, checkpoint=checkpoint, gcode_out=gcode_out, post=post,
+        verify_gcode=verify_gcode, quiet=quiet, backend=backend,
+        phi_rate_max_deg=phi_rate_max_deg, phi_accel_max_deg_s2=phi_accel_max_deg_s2,
+        time_limit=time_limit, resume=resume, workers=workers, scheduler=scheduler)
     from critera.model.tomlsource import recording_reads
 
     with recording_reads() as reads:
         prob = load_problem(problem, registry)
     _check_distinct(targets)
     _check_not_inputs(targets, reads)
-    for option, value in (("--csv", csv_out), ("--actuators", actuators_out),
-                          ("--gcode", gcode_out),
-                          ("--law", law), ("--smooth-law", smooth_law),
-                          ("--phi-rate-max-deg", phi_rate_max_deg),
-                          ("--workers", workers), ("--scheduler", scheduler),
-                          ("--checkpoint", checkpoint), ("--chunk-steps", chunk_steps)):
-        if value is not None and prob.kind != "trajectory":
-            raise option_error(option, f"for trajectory problems only; {problem} is a pose problem")
+    _check_trajectory_only(prob, problem, (
+        ("--csv", csv_out), ("--actuators", actuators_out), ("--gcode", gcode_out),
+        ("--law", law), ("--smooth-law", smooth_law), ("--phi-rate-max-deg", phi_rate_max_deg),
+        ("--workers", workers), ("--scheduler", scheduler), ("--checkpoint", checkpoint),
+        ("--chunk-steps", chunk_steps)))
     law = law or "optimal"
     _check_smooth_law(prob, smooth_law)
     # validate every override (with the messages of the file's settings) before solving
@@ -150,20 +142,11 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
     if accel is not None and not (prob.trajectory is not None and prob.trajectory.in_seconds):
         raise option_error("--phi-accel-max-deg-s2", "needs T in seconds: set [trajectory] "
                                                      'time = "feed" or "seconds" in the problem file')
-    import signal
-
-    # SIGTERM stops like Ctrl-C: what is certified is kept and written (status partial)
-    previous = signal.getsignal(signal.SIGTERM)
-    signal.signal(signal.SIGTERM, _sigterm)
-    try:
-        with progress_callback(_console(stderr=True), enabled=not quiet) as progress:
-            result = api_solve(prob, backend=backend, progress=progress, phi_rate_max=rate,
-                               workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                               resume=resume, max_boxes=max_boxes, time_limit=time_limit,
-                               chunk_steps=chunk_steps, phi_accel_max=accel,
-                               smooth_method=smooth_law or "taut")
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    result = _solve_stoppable(prob, quiet, backend=backend, phi_rate_max=rate, workers=workers,
+                              scheduler=scheduler, checkpoint=checkpoint, resume=resume,
+                              max_boxes=max_boxes, time_limit=time_limit,
+                              chunk_steps=chunk_steps, phi_accel_max=accel,
+                              smooth_method=smooth_law or "taut")
     errors, written = _write_outputs(result, prob, backend, law, json_out, csv_out, plot_out,
                                      actuators_out, reads=reads)
     if not quiet:
@@ -185,6 +168,52 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
                    + (f" ({', '.join(written)} written, status partial)" if written else
                       " (status partial)"), err=True)
     sys.exit(EXIT_BAD_INPUT if errors else 1 if refused else result.exit_code)
+
+
+def _check_options(registry, *, json_out, csv_out, plot_out, actuators_out, checkpoint,
+                   gcode_out, post, verify_gcode, quiet, backend, phi_rate_max_deg,
+                   phi_accel_max_deg_s2, time_limit, resume, workers, scheduler):
+    """The checks of ``solve``'s options that need no input file, in order: the outputs,
+    ``--gcode`` / ``--post`` / ``--verify``, ``--plot``, ``--backend``, the limits,
+    ``--resume`` and ``--workers`` / ``--scheduler``.  Returns ``(targets, verify_gcode)``:
+    the outputs (:func:`critera.cli.common._output_targets`, the program included) and
+    whether the program is verified as executed (:func:`_gcode_options`)."""
+    targets = _output_targets(json_out, csv_out, plot_out, actuators_out, checkpoint)
+    verify_gcode = _gcode_options(registry, targets, gcode_out, post, verify_gcode, quiet)
+    _check_plot(plot_out)
+    _check_backend(backend, registry)
+    _check_limits(phi_rate_max_deg, phi_accel_max_deg_s2, time_limit)
+    if resume and not checkpoint:
+        raise option_error("--resume", "needs --checkpoint FILE (the file to resume from)")
+    if workers and scheduler:
+        raise option_error("--workers", "give --workers or --scheduler, not both")
+    return targets, verify_gcode
+
+
+def _check_trajectory_only(prob, problem, options) -> None:
+    """Refuse, for a pose problem, the first of ``options`` (``(option, value)`` pairs, in
+    order) that is given (not None): they are for trajectory problems only."""
+    for option, value in options:
+        if value is not None and prob.kind != "trajectory":
+            raise option_error(option, f"for trajectory problems only; {problem} is a pose problem")
+
+
+def _solve_stoppable(prob, quiet, **options):
+    """:func:`critera.api.solve` of ``prob`` with ``options``, a progress bar on stderr
+    unless ``quiet``.  SIGTERM stops it like Ctrl-C: what is certified is kept and written
+    (status partial); the previous SIGTERM handler is restored however it ends."""
+    import signal
+
+    from critera.api import solve as api_solve
+    from critera.report.progress import progress_callback
+
+    previous = signal.getsignal(signal.SIGTERM)
+    signal.signal(signal.SIGTERM, _sigterm)
+    try:
+        with progress_callback(_console(stderr=True), enabled=not quiet) as progress:
+            return api_solve(prob, progress=progress, **options)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _check_smooth_law(prob, smooth_law) -> None:

@@ -282,6 +282,25 @@ def _ranges(steps, accuracy):
     return ok, a
 
 
+def _smooth_steps(steps, ok, phi_out, a) -> list[SmoothStep]:
+    """What each φ of the law got: which range it lies in and the bound that holds there
+    (a step not certified, ``ok`` False, gets no φ)."""
+    in_p = ok & (phi_out >= a["p_lo"]) & (phi_out <= a["p_hi"])
+    in_o = ok & (phi_out >= a["o_lo"]) & (phi_out <= a["o_hi"])
+    bound = np.where(in_p, a["ub"], np.where(in_o, a["ob"], a["fb"]))
+    out_steps = []
+    for k, st in enumerate(steps):
+        if not ok[k]:
+            out_steps.append(SmoothStep(st.t0, st.t1, None, None, None))
+        elif in_o[k]:
+            out_steps.append(SmoothStep(st.t0, st.t1, float(phi_out[k]), "optimal", float(bound[k]),
+                                        float(a["o_lo"][k]), float(a["o_hi"][k])))
+        else:
+            out_steps.append(SmoothStep(st.t0, st.t1, float(phi_out[k]), "feasible", float(bound[k]),
+                                        float(a["f_lo"][k]), float(a["f_hi"][k])))
+    return out_steps
+
+
 def smooth_law(steps, rate_max: float | None = None, accuracy: float | None = None,
                periodic: bool = False, accel_max: float | None = None,
                time_unit: str | None = None) -> SmoothLaw:
@@ -345,21 +364,7 @@ def smooth_law(steps, rate_max: float | None = None, accuracy: float | None = No
                                np.where(in_o, np.clip(base, a["o_lo"][sl], a["o_hi"][sl]),
                                         np.clip(base, a["f_lo"][sl], a["f_hi"][sl])))
 
-    # what each φ got: which range it lies in and the bound that holds there
-    in_p = ok & (phi_out >= a["p_lo"]) & (phi_out <= a["p_hi"])
-    in_o = ok & (phi_out >= a["o_lo"]) & (phi_out <= a["o_hi"])
-    bound = np.where(in_p, a["ub"], np.where(in_o, a["ob"], a["fb"]))
-    out_steps = []
-    for k, st in enumerate(steps):
-        if not ok[k]:
-            out_steps.append(SmoothStep(st.t0, st.t1, None, None, None))
-        elif in_o[k]:
-            out_steps.append(SmoothStep(st.t0, st.t1, float(phi_out[k]), "optimal", float(bound[k]),
-                                        float(a["o_lo"][k]), float(a["o_hi"][k])))
-        else:
-            out_steps.append(SmoothStep(st.t0, st.t1, float(phi_out[k]), "feasible", float(bound[k]),
-                                        float(a["f_lo"][k]), float(a["f_hi"][k])))
-
+    out_steps = _smooth_steps(steps, ok, phi_out, a)
     tv, tv_opt, max_rate, rate_not_met, max_accel, spans, span_max = law_totals(
         steps, ok, phi_out, a["phi"], periodic, rate_max, accel_max, rate_not_met)
     return SmoothLaw(out_steps, rate_max, tv, tv_opt, max_rate, rate_not_met, periodic, exact,

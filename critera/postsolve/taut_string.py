@@ -71,6 +71,25 @@ EXCURSION_WEIGHT = 1000.0
 MAX_PIECES = 4096
 
 
+def _penalise(P, S, lo, hi, weight):
+    """One penalty of :func:`_penalised` on the convex piecewise-linear ``(P, S)``
+    (breakpoints, slopes): split at the ends of ``[lo, hi]``, add ∓weight outside, drop
+    empty pieces, fuse equal slopes."""
+    cuts = [v for v in (lo, hi) if P[0] < v < P[-1]]
+    if cuts:
+        idx = P.searchsorted(cuts)
+        S = np.insert(S, idx - 1, S[idx - 1])
+        P = np.insert(P, idx, cuts)
+    S = S - weight * (P[1:] <= lo) + weight * (P[:-1] >= hi)
+    keep = P[1:] > P[:-1]
+    ends, S = P[1:][keep], S[keep]
+    if S.size > 1:
+        change = S[1:] != S[:-1]
+        ends = np.concatenate((ends[:-1][change], ends[-1:]))
+        S = S[np.concatenate(([True], change))]
+    return np.concatenate((P[:1], ends)), S
+
+
 def _penalised(o_lo, o_hi, f_lo, f_hi, delta, target, weight=EXCURSION_WEIGHT,
                max_pieces=MAX_PIECES):
     """The law minimising ``weight · Σ dist(φ_k, O_k) + Σ |φ_{k+1} − φ_k|`` over
@@ -102,28 +121,12 @@ def _penalised(o_lo, o_hi, f_lo, f_hi, delta, target, weight=EXCURSION_WEIGHT,
     ab = [None] * n
     exact = True
 
-    def penalise(P, S, lo, hi):
-        """Split at the ends of ``[lo, hi]``, add ∓weight outside, drop empty pieces,
-        fuse equal slopes."""
-        cuts = [v for v in (lo, hi) if P[0] < v < P[-1]]
-        if cuts:
-            idx = P.searchsorted(cuts)
-            S = np.insert(S, idx - 1, S[idx - 1])
-            P = np.insert(P, idx, cuts)
-        S = S - weight * (P[1:] <= lo) + weight * (P[:-1] >= hi)
-        keep = P[1:] > P[:-1]
-        ends, S = P[1:][keep], S[keep]
-        if S.size > 1:
-            change = S[1:] != S[:-1]
-            ends = np.concatenate((ends[:-1][change], ends[-1:]))
-            S = S[np.concatenate(([True], change))]
-        return np.concatenate((P[:1], ends)), S
-
     def record(k, P, S):
         dom[k] = (float(P[0]), float(P[-1]))
         ab[k] = (float(P[S.searchsorted(-1.0, "left")]), float(P[S.searchsorted(1.0, "right")]))
 
-    P, S = penalise(np.array([f_lo[0], f_hi[0]], float), np.zeros(1), o_lo[0], o_hi[0])
+    P, S = _penalise(np.array([f_lo[0], f_hi[0]], float), np.zeros(1), o_lo[0], o_hi[0],
+                     weight)
     record(0, P, S)
     for k in range(n - 1):
         d = dl[k]
@@ -134,7 +137,7 @@ def _penalised(o_lo, o_hi, f_lo, f_hi, delta, target, weight=EXCURSION_WEIGHT,
         lo, hi = max(P[0], f_lo[k + 1]), min(P[-1], f_hi[k + 1])
         if lo > hi:
             return None, exact
-        P, S = penalise(np.clip(P, lo, hi), S, o_lo[k + 1], o_hi[k + 1])
+        P, S = _penalise(np.clip(P, lo, hi), S, o_lo[k + 1], o_hi[k + 1], weight)
         if S.size > max_pieces:
             exact = False
             cut = S.size - max_pieces
