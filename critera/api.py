@@ -266,7 +266,7 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
           scheduler: str | None = None, checkpoint: str | None = None, resume: bool = False,
           max_boxes: int | None = None, time_limit: float | None = None,
           chunk_steps: int | None = None, phi_accel_max: float | None = None,
-          registry: Registry | None = None, smooth_method: str = "taut"):
+          registry: Registry | None = None, smooth_method: str | None = None):
     """Solve a pose or a trajectory problem; return a :class:`critera.solver.result.Result`.
 
     ``progress``, if given, is called with each progress event the solver
@@ -292,12 +292,13 @@ def solve(problem, accuracy: float | None = None, det_min: float | None = None,
     ``smooth_method``: how the smooth law is built, ``"taut"`` (least variation within
     the certified ranges, held through turns the machine cannot make) or ``"minimax"``
     (:mod:`critera.postsolve.minimax_law`: every turn proved feasible, the least
-    certified maximum of the criterion; problems 2π-periodic in φ only).
+    certified maximum of the criterion; problems 2π-periodic in φ only); None: the
+    problem's ``[trajectory] smooth_law`` (default ``"taut"``).
     """
     import time
 
     problem = problem.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed)
-    _check_smooth_method(problem, smooth_method)
+    smooth_method = _check_smooth_method(problem, smooth_method)
     t0 = time.perf_counter()
     funcs = ProblemFunctions(problem, problem_registry(problem, registry), backend=backend)
     from critera.solver.inputs import check_path
@@ -376,20 +377,21 @@ def _solve_pose(funcs, t0, common, *, progress, max_boxes, time_limit):
     )
 
 
-SMOOTH_METHODS = ("taut", "minimax")
+def _check_smooth_method(problem, method: str | None) -> str:
+    """The smooth-law method to build (``method``, else the problem's own); a method that
+    does not apply is refused before any work."""
+    from critera.model.problem import SMOOTH_LAWS, periodic_in_phi
 
-
-def _check_smooth_method(problem, method: str) -> None:
-    """Refuse a smooth-law method that does not apply, before any work."""
-    if method not in SMOOTH_METHODS:
+    if method is None:
+        return problem.trajectory.smooth_law if problem.trajectory is not None else "taut"
+    if method not in SMOOTH_LAWS:
         raise InputError(f"smooth law method '{method}': expected one of "
-                         f"{', '.join(SMOOTH_METHODS)}", "<command line>")
-    if method == "minimax" and problem.kind == "trajectory":
-        from critera.postsolve.smooth_law import is_periodic
-
-        if not is_periodic(problem):
-            raise InputError("the minimax smooth law needs a problem 2π-periodic in φ: the "
-                             "criterion or the load uses phi itself", "<command line>")
+                         f"{', '.join(SMOOTH_LAWS)}", "<command line>")
+    if method == "minimax" and problem.kind == "trajectory" \
+            and not periodic_in_phi(problem.criterion, problem.wrench):
+        raise InputError("the minimax smooth law needs a problem 2π-periodic in φ: the "
+                         "criterion or the load uses phi itself", "<command line>")
+    return method
 
 
 def _laws(funcs, steps, phi_rate_max, phi_accel_max, smooth_method="taut"):

@@ -57,7 +57,7 @@ from critera.errors import CriteraError
                    "least φ variation within the certified ranges, held through turns the "
                    "machine cannot make) or minimax (every turn proved feasible, the least "
                    "certified maximum of the criterion, then the least variation; on a "
-                   "2° grid of φ).")
+                   "2° grid of φ). Overrides [trajectory] smooth_law.")
 @click.option("--phi-rate-max-deg", type=float, default=None,
               help="Largest rate of the smooth φ law, degrees per unit T (overrides "
                    "[trajectory] phi_rate_max_deg).")
@@ -146,7 +146,7 @@ def solve(problem, accuracy, det_min, seed, dt, backend, json_out, csv_out, plot
                               scheduler=scheduler, checkpoint=checkpoint, resume=resume,
                               max_boxes=max_boxes, time_limit=time_limit,
                               chunk_steps=chunk_steps, phi_accel_max=accel,
-                              smooth_method=smooth_law or "taut")
+                              smooth_method=smooth_law)
     errors, written = _write_outputs(result, prob, backend, law, json_out, csv_out, plot_out,
                                      actuators_out, reads=reads)
     if not quiet:

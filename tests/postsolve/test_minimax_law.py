@@ -192,3 +192,18 @@ def test_problem_file_sets_the_method(tmp_path):
         load_problem(_circle_with(tmp_path, 'smooth_law = "minimax"',
                                   "Max(abs(tau1), abs(tau2)) + phi\n"))
     assert "2π-periodic" in info.value.message and info.value.line is not None
+
+
+def test_the_file_setting_is_what_solve_builds_and_the_option_overrides_it(tmp_path):
+    path = _circle_with(tmp_path, 'smooth_law = "minimax"\nT = [0.0, 0.05]')
+    text = path.read_text().replace("T = [0.0, 1.0]\n", "")
+    path.write_text(text)
+    prob = load_problem(path)
+    assert solve(prob).smooth.method == "minimax"
+    assert solve(prob, smooth_method="taut").smooth.method == "taut"
+    res = CliRunner().invoke(main, ["solve", str(path), "--quiet", "--smooth-law", "taut",
+                                    "--json", str(tmp_path / "r.json")])
+    assert res.exit_code == 0, res.output
+    import json
+
+    assert json.loads((tmp_path / "r.json").read_text())["smooth_law"]["method"] == "taut"
