@@ -188,7 +188,7 @@ def _check_problem(path, registry) -> dict:
             out["time"] = (f'time = "{tr.time}": T is time in seconds '
                            f"({tr.T1 - tr.T0:g} s; steps of dt = {tr.dt:g} s)")
         per = "s" if tr.in_seconds else "T"
-        limits = []
+        limits = [] if tr.smooth_law == "taut" else [f"{tr.smooth_law} (smooth_law)"]
         if tr.phi_rate_max is not None:
             limits.append(f"phi rate <= {_math.degrees(tr.phi_rate_max):g} deg/{per}")
         if tr.phi_accel_max is not None:
