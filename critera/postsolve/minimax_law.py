@@ -206,21 +206,23 @@ def _plan_run(bounds, move):
     allowed = node[:L] <= best
     V = np.where(allowed[0], 0.0, np.inf)
     back = np.empty((max(L - 1, 0), m), np.int64)
+    turn = np.zeros((max(L - 1, 0), m), np.int64)  # the signed move that reaches each node
+    cols = np.arange(m)
     for k in range(1, L):
-        d, _ = move(k - 1)
+        d, sign = move(k - 1)
         total = V[:, None] + d
         back[k - 1] = np.argmin(total, axis=0)
-        V = np.where(allowed[k], total[back[k - 1], np.arange(m)], np.inf)
+        V = np.where(allowed[k], total[back[k - 1], cols], np.inf)
+        reached = np.isfinite(V)
+        turn[k - 1, reached] = (sign[back[k - 1], cols] * d[back[k - 1], cols])[reached]
     j = int(np.argmin(V))
-    path = [j]
-    for arg in back[::-1]:
-        j = int(arg[j])
+    path, turns = [j], []
+    for k in range(L - 2, -1, -1):
+        turns.append(int(turn[k, j]))
+        j = int(back[k, j])
         path.append(j)
     path.reverse()
-    turns = []
-    for k in range(L - 1):
-        d, sign = move(k)
-        turns.append(int(sign[path[k], path[k + 1]]) * int(d[path[k], path[k + 1]]))
+    turns.reverse()
     return path, turns
 
 
