@@ -1,6 +1,6 @@
 """Chunks on a dask.distributed cluster: a scheduler and two workers started here on
 127.0.0.1 (random ports), the circle solved through them, the same steps as in
-process, and everything shut down."""
+process (and a map's points, a placement search's candidates), and everything shut down."""
 
 from __future__ import annotations
 
@@ -123,3 +123,112 @@ def test_a_map_through_the_scheduler_gives_the_points_in_order(cluster, monkeypa
         assert a.pose == b.pose
         if a.upper_bound is not None:
             assert max(a.lower_bound, b.lower_bound) <= min(a.upper_bound, b.upper_bound)
+
+
+ROOT = CIRCLE.parents[2]
+
+
+def _short_cone(directory: Path) -> Path:
+    """One step of the shipped CL cone at a coarse accuracy (a candidate solves in under a
+    second; moved 20 or 12 along x it leaves the workspace), its paths absolute."""
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "problem.toml"
+    path.write_text(f'''robot = "{ROOT / "examples/robots/example.toml"}"
+criterion = "{ROOT / "criteria_files/max_abs_tau.crit"}"
+accuracy = 400.0
+det_min = 1e9
+seed = 0
+
+[trajectory]
+file = "{ROOT / "examples/cl/cone.apt"}"
+T = [0.0, 0.01]
+dt = 0.01
+dt_min = 0.0025
+
+[wrench]
+file = "{ROOT / "examples/paper/cone_wrench.mpl"}"
+
+[placement]
+x = 4.0
+''')
+    return path
+
+
+def _place(*args, env=None) -> subprocess.CompletedProcess:
+    env = dict(os.environ, COLUMNS="200", NO_COLOR="1", TERM="dumb", **(env or {}))
+    return subprocess.run([sys.executable, "-m", "critera", "place", *map(str, args)],
+                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=120)
+
+
+def _table(search) -> list[dict]:
+    """Every candidate tried, in the order tried, all its fields but the solve time."""
+    import dataclasses
+
+    rows = [dataclasses.asdict(c) for c in search.candidates]
+    for row in rows:
+        row.pop("elapsed_s")
+    return rows
+
+
+def test_a_placement_search_through_the_scheduler_is_the_serial_search(cluster, tmp_path):
+    """critera place --scheduler: the same candidates, in the same order, with the same
+    statuses and certified objectives as in process, refinement rounds included; the
+    CLI's --csv ranks them alike."""
+    import csv
+
+    from critera.placement_search import parse_axis, search_placements
+
+    src = _short_cone(tmp_path)
+    problem = load_problem(src)
+    axes = (parse_axis("dx", "-20:12:3"), parse_axis("dy", None), parse_axis("dz", None),
+            parse_axis("rotation_deg", None))
+    here = search_placements(problem, axes, refine=1, keep=1)
+    there = search_placements(problem, axes, refine=1, keep=1, scheduler=cluster)
+    assert there.scheduler == cluster and here.scheduler is None
+    assert _table(there) == _table(here)
+    assert {c.round for c in here.candidates} == {0, 1}  # a refinement round ran
+    assert {c.status for c in here.candidates} >= {"ok"} and here.n_feasible < len(here.candidates)
+    assert [c.offset for c in there.ranked()] == [c.offset for c in here.ranked()]
+
+    out = tmp_path / "all.csv"
+    r = _place(src, "--dx", "-20:12:3", "--refine", "1", "--keep", "1",
+               "--scheduler", cluster, "--csv", out, "-q")
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert [(float(w["dx"]), w["round"], w["status"], w["objective"]) for w in rows] == \
+           [(c.dx, str(c.round), c.status, "" if c.objective is None else repr(c.objective))
+            for c in here.ranked()]
+
+
+def test_place_refuses_workers_with_scheduler_and_an_unreachable_scheduler(tmp_path):
+    """--workers with --scheduler, and a scheduler nobody listens at: exit 2, the option
+    named at <command line>, no traceback, nothing solved."""
+    src = _short_cone(tmp_path)
+    r = _place(src, "--dx", "-4:4:3", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1")
+    assert r.returncode == 2
+    assert "<command line>: --workers: give --workers or --scheduler, not both" in r.stderr
+    assert "Traceback" not in r.stderr
+
+    r = _place(src, "--dx", "-4:4:3", "--scheduler", f"tcp://127.0.0.1:{_free_port()}",
+               env={"DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"})
+    assert r.returncode == 2, r.stderr
+    assert "<command line>: --scheduler: cannot reach the Dask scheduler at 'tcp://127.0.0.1:" \
+        in r.stderr
+    assert "Traceback" not in r.stderr and "placements tried" not in r.stdout
+
+    r = _place(src, "--dx", "-4:4:3", "--scheduler", "nonsense")
+    assert r.returncode == 2 and "<command line>: --scheduler: cannot reach" in r.stderr
+
+
+def test_place_with_a_scheduler_and_no_dask_says_what_to_install(tmp_path, monkeypatch):
+    from critera.errors import CriteraError
+    from critera.placement_search import parse_axis, search_placements
+
+    problem = load_problem(_short_cone(tmp_path))
+    axes = (parse_axis("dx", "-4:4:3"), parse_axis("dy", None), parse_axis("dz", None),
+            parse_axis("rotation_deg", None))
+    with pytest.raises(ValueError, match="workers or scheduler"):
+        search_placements(problem, axes, workers=2, scheduler="tcp://127.0.0.1:1")
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    with pytest.raises(CriteraError, match=r'--scheduler needs Dask: pip install "critera\[distributed\]"'):
+        search_placements(problem, axes, scheduler="tcp://127.0.0.1:1")

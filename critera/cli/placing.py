@@ -37,8 +37,12 @@ from critera.cli.common import (
               help="Refinement rounds around the best candidates (spacing halved each round).")
 @click.option("--keep", type=click.IntRange(min=1), default=3, show_default=True,
               help="How many of the best candidates each refinement round refines around.")
-@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Solve the candidates on N forked processes.")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Solve the candidates on N forked processes (default 1: in this process).")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
+              help="Solve the candidates on the workers of an existing dask.distributed "
+                   "cluster: the same candidates and table (not with --workers; pip install "
+                   "\"critera[distributed]\").")
 @click.option("--accuracy", type=float, default=None, help="ε of every candidate's solve.")
 @click.option("--det-min", type=float, default=None, help="Singularity threshold on |det M|.")
 @click.option("--seed", type=int, default=None, help="Seed of the random candidate points.")
@@ -55,8 +59,8 @@ from critera.cli.common import (
               help="Rows of the candidates table.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no table.")
 @handle_errors
-def place(problem, dx, dy, dz, rotation_deg, objective, refine, keep, workers, accuracy,
-          det_min, seed, dt, backend, write_out, plot_out, csv_out, top, quiet):
+def place(problem, dx, dy, dz, rotation_deg, objective, refine, keep, workers, scheduler,
+          accuracy, det_min, seed, dt, backend, write_out, plot_out, csv_out, top, quiet):
     """Search the [placement] of a trajectory problem that minimises its certified
     objective (exit 1 if no placement tried is feasible; docs/placement.md).
 
@@ -74,6 +78,8 @@ def place(problem, dx, dy, dz, rotation_deg, objective, refine, keep, workers, a
             axes.append(parse_axis(name, text))
         except ValueError as exc:
             raise option_error(option, str(exc)) from None
+    if workers and scheduler:
+        raise option_error("--workers", "give --workers or --scheduler, not both")
     registry = default_registry()
     targets = [(o, _check_output(o, p)) for o, p in (("--write", write_out), ("--plot", plot_out),
                                                      ("--csv", csv_out)) if p is not None]
@@ -87,7 +93,8 @@ def place(problem, dx, dy, dz, rotation_deg, objective, refine, keep, workers, a
                                "path); this is a pose problem")
     prob = prob.with_overrides(accuracy=accuracy, det_min=det_min, seed=seed, dt=dt)
     code, errors = run_place(prob, tuple(axes), objective=objective, refine=refine, keep=keep,
-                             workers=workers, backend=backend, write=write_out, plot=plot_out,
+                             workers=workers or 1, scheduler=scheduler, backend=backend,
+                             write=write_out, plot=plot_out,
                              csv_out=csv_out, top=top, quiet=quiet,
                              console=_console(stderr=csv_out == "-"),
                              err_console=_console(stderr=True))

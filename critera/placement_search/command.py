@@ -11,18 +11,20 @@ def _option_error(option: str, message: str) -> InputError:
     return InputError(f"{option}: {message}", "<command line>")
 
 
-def run_place(problem, axes, *, objective="max", refine=2, keep=3, workers=1, backend=None,
-              write=None, plot=None, csv_out=None, top=20, quiet=False, console=None,
+def run_place(problem, axes, *, objective="max", refine=2, keep=3, workers=1, scheduler=None,
+              backend=None, write=None, plot=None, csv_out=None, top=20, quiet=False, console=None,
               err_console=None) -> tuple[int, list]:
     """Search the placements of ``problem`` (loaded, overrides applied), print the table
-    on ``console`` (unless ``quiet``) and write the outputs asked for.  Returns
+    on ``console`` (unless ``quiet``) and write the outputs asked for; ``workers`` /
+    ``scheduler`` say where the candidates are solved (:func:`search_placements`).  Returns
     ``(exit code, errors)``: 0 when a feasible placement was found, 1 when none was;
     ``errors`` the outputs that could not be written (bad input, exit code 2)."""
     from critera.report.placement import print_search, search_progress
 
     with search_progress(err_console, enabled=not quiet) as progress:
         search = search_placements(problem, axes, objective=objective, refine=refine, keep=keep,
-                                   workers=workers, backend=backend, progress=progress)
+                                   workers=workers, scheduler=scheduler, backend=backend,
+                                   progress=progress)
     errors = _write_outputs(problem, search, write, plot, csv_out, err_console)
     if not quiet:
         print_search(console, search, top=top)

@@ -34,6 +34,8 @@ class PlacementSearch:
     candidates: list[Candidate] = field(default_factory=list)
     elapsed_s: float = 0.0
     workers: int = 1
+    #: the Dask scheduler the candidates were solved on (None: in this run)
+    scheduler: str | None = None
     #: the robot file's length unit (None: not stated), for the reports
     units: str | None = None
 
@@ -70,7 +72,8 @@ def unplaced_path(problem):
 
 def search_placements(problem, axes: tuple[Axis, Axis, Axis, Axis], *, objective: str = "max",
                       refine: int = DEFAULT_REFINE, keep: int = DEFAULT_KEEP, workers: int = 1,
-                      backend: str | None = None, progress=None) -> PlacementSearch:
+                      scheduler: str | None = None, backend: str | None = None,
+                      progress=None) -> PlacementSearch:
     """Search the placements of the trajectory problem ``problem`` (as loaded, with any
     overrides) over ``axes``: the dx, dy, dz, rotation_deg offsets from its own
     ``[placement]``, in that order (:func:`.grid.parse_axis` each; :class:`ValueError`
@@ -81,19 +84,23 @@ def search_placements(problem, axes: tuple[Axis, Axis, Axis, Axis], *, objective
     (:func:`.grid.stencil`, spacing halved each round) around the ``keep`` best
     candidates so far (the feasible by objective, else those with the smallest failed
     share).  ``workers`` > 1 solves the candidates on that many forked processes (where
-    the platform forks); the candidates and their certificates do not depend on it.
-    ``progress(done, total, candidate)`` after each candidate."""
+    the platform forks); ``scheduler`` ("tcp://host:port", not with ``workers`` > 1)
+    solves them on the Dask cluster there (:class:`.remote.DaskRunner`).  The candidates,
+    their order and their certificates depend on neither.  ``progress(done, total,
+    candidate)`` after each candidate, in that order."""
     if problem.kind != "trajectory":
         raise CriteraError("critera place works on trajectory problems (a MAPLE or CL path); "
                            f"{problem.path} is a pose problem")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
     axes = check_axes(axes)
+    if scheduler and int(workers or 1) > 1:
+        raise ValueError("give workers or scheduler, not both")
     t0 = time.perf_counter()
-    search = PlacementSearch(objective, axes, problem.placement, workers=workers,
-                             units=getattr(problem.robot, "units", None))
+    search = PlacementSearch(objective, axes, problem.placement, workers=int(workers or 1),
+                             scheduler=scheduler, units=getattr(problem.robot, "units", None))
     job = (problem, unplaced_path(problem), problem.placement, objective, backend)
-    with _Runner(job, workers) as run:
+    with _runner(job, workers, scheduler) as run:
         todo = [(o, 0) for o in coarse_grid(axes)]
         seen = {key(o) for o, _ in todo}
         total = len(todo)
@@ -120,6 +127,17 @@ def _refinements(search, axes, keep, level, seen) -> list:
                 seen.add(key(offset))
                 todo.append((offset, level))
     return todo
+
+
+def _runner(job, workers, scheduler):
+    """The runner of ``job``'s candidates: on the Dask cluster at ``scheduler``, else in
+    process or on ``workers`` forked processes; each solves a list of ``(offset,
+    round)`` and gives the candidates in the list's order."""
+    if scheduler:
+        from critera.placement_search.remote import DaskRunner
+
+        return DaskRunner(job, scheduler)
+    return _Runner(job, workers)
 
 
 _JOB: dict = {}  # what forked workers inherit: the problem, its unplaced path, settings

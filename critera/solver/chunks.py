@@ -93,6 +93,22 @@ def _tune_malloc() -> None:
         pass
 
 
+def worker_registry(plugins=None):
+    """The default registry of this (Dask worker) process; when ``plugins`` (the client's
+    :func:`plugin_list`) is given, it is the worker's own plugin list, else a
+    :class:`~critera.errors.CriteraError` names both: a worker with other plugins would
+    certify with other constraints."""
+    from critera.errors import CriteraError
+    from critera.plugin.manager import load_plugins
+
+    registry = load_plugins()  # the worker's own default registry
+    if plugins is not None and plugin_list(registry) != list(plugins):
+        raise CriteraError("a Dask worker loads other plugins than this process: "
+                           f"{', '.join(plugin_list(registry)) or 'none'} on the worker, "
+                           f"{', '.join(plugins) or 'none'} here (set CRITERA_PLUGINS alike)")
+    return registry
+
+
 def _chunk_task(problem_bytes: bytes, backend, accuracy, seed, width_min, t0, t1,
                 plugins=None, max_boxes=None):
     """Solve one chunk in a worker process (the problem's compiled functions are
@@ -101,15 +117,9 @@ def _chunk_task(problem_bytes: bytes, backend, accuracy, seed, width_min, t0, t1
     with other plugins would certify with other constraints.  ``max_boxes``: the
     worker's share of the limits (the client watches the time limit): the chunk
     raises :class:`LimitReached` when its buffer passes it."""
-    from critera.errors import CriteraError
     from critera.evaluation import ProblemFunctions
-    from critera.plugin.manager import load_plugins
 
-    registry = load_plugins()  # the worker's own default registry
-    if plugins is not None and plugin_list(registry) != list(plugins):
-        raise CriteraError("a Dask worker loads other plugins than this process: "
-                           f"{', '.join(plugin_list(registry)) or 'none'} on the worker, "
-                           f"{', '.join(plugins) or 'none'} here (set CRITERA_PLUGINS alike)")
+    registry = worker_registry(plugins)
     _tune_malloc()
     key = hashlib.sha256(problem_bytes).hexdigest() + str(backend)
     funcs = _WORKER_FUNCS.get(key)
