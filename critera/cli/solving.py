@@ -25,6 +25,7 @@ from critera.cli.common import (
     option_error,
 )
 from critera.errors import CriteraError
+from critera.model.problem import SMOOTH_LAWS
 
 
 @main.command()
@@ -51,7 +52,7 @@ from critera.errors import CriteraError
 @click.option("--law", type=click.Choice(["optimal", "smooth"]), default=None,
               help="The φ law of --csv, --actuators and --plot (trajectory problems; "
                    "default: optimal).")
-@click.option("--smooth-law", "smooth_law", type=click.Choice(["taut", "minimax"]),
+@click.option("--smooth-law", "smooth_law", type=click.Choice(SMOOTH_LAWS),
               default=None,
               help="How the smooth φ law is built (trajectory problems): taut (default: the "
                    "least φ variation within the certified ranges, held through turns the "

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from critera.intervals import compare
+from critera.postsolve.constant_phi import constant_bounds
 from critera.postsolve.law_totals import with_steps
 from critera.postsolve.smooth_law import SmoothStep
 from critera.postsolve.turns import law_turns
@@ -102,22 +102,8 @@ def _adjacent(steps, a, b) -> bool:
 
 def certified_constant(bounder, t0: float, t1: float, phi: float) -> float | None:
     """The upper bound of the criterion over ``[t0, t1]`` at the constant ``phi`` when
-    every constraint is proved there (T-cells tiling the step, undecided ones halved),
-    else None."""
-    cuts = np.linspace(t0, t1, HOLD_CELLS + 1)
-    lo, hi = cuts[:-1].copy(), cuts[1:].copy()
-    lo[0], hi[-1] = t0, t1
-    worst = -np.inf
-    for _ in range(HOLD_ROUNDS + 1):
-        b = bounder(np.full(lo.size, phi), np.full(lo.size, phi), lo, hi)
-        if (b.status == compare.FALSE).any():
-            return None
-        done = b.status == compare.TRUE
-        if done.any():
-            worst = max(worst, float(np.max(b.U[done])))
-        und = ~done
-        if not und.any():
-            return worst if np.isfinite(worst) else None
-        mid = 0.5 * (lo[und] + hi[und])
-        lo, hi = np.concatenate([lo[und], mid]), np.concatenate([mid, hi[und]])
-    return None
+    every constraint is proved there (``HOLD_CELLS`` T-cells tiling the step, undecided
+    ones halved up to ``HOLD_ROUNDS`` times), else None."""
+    upper, _ = constant_bounds(bounder, np.array([t0], float), np.array([t1], float),
+                               np.array([phi], float), cells=HOLD_CELLS, rounds=HOLD_ROUNDS)
+    return float(upper[0]) if np.isfinite(upper[0]) else None

@@ -27,67 +27,15 @@ import math
 
 import numpy as np
 
-from critera.intervals import compare
+from critera.postsolve.constant_phi import CHUNK, constant_bounds
 from critera.postsolve.smooth_law import SmoothStep
-from critera.postsolve.turns import _sweeps
+from critera.postsolve.turns import sweep_verdicts
 from critera.solver.arcs import TWO_PI_HI, arc_set_contains
 from critera.solver.dead_times import arcs_at
 
 GRID_DEG = 2.0
-#: T-cells a step is cut into for each constant φ, and the rounds of halving undecided ones
-CELLS = 4
-ROUNDS = 6
 #: point samples per step and grid φ that guide what is certified
 SAMPLES = 5
-#: boxes bounded in one call
-CHUNK = 20_000
-
-
-def constant_bounds(bounder, t0, t1, phi, eps: float, settle: float = -np.inf,
-                    rounds: int = ROUNDS):
-    """``(upper, lower)``: per ``i``, an upper bound of the criterion over
-    ``[t0[i], t1[i]]`` at the constant ``phi[i]`` when every constraint is proved there
-    (else nan), and a proved lower bound of its maximum there (all at once).
-
-    The step is cut into ``CELLS`` T-cells; a cell is halved again while it is undecided
-    or its upper bound exceeds the best proved lower bound of the step's maximum (the
-    largest ``L`` of its cells) by more than ``eps``, up to ``rounds`` times — so the
-    bound is within about ``eps`` of the true maximum where the rounds suffice.  A cell
-    whose upper bound is at most ``settle`` is not cut again (a bound below it is good
-    enough for the caller)."""
-    n = phi.size
-    cuts = t0[:, None] + (t1 - t0)[:, None] * np.linspace(0.0, 1.0, CELLS + 1)[None, :]
-    cuts[:, 0], cuts[:, -1] = t0, t1
-    lo, hi = cuts[:, :-1].ravel(), cuts[:, 1:].ravel()
-    owner = np.repeat(np.arange(n), CELLS)
-    worst = np.full(n, -np.inf)  # the largest upper bound of the cells settled
-    floor = np.full(n, -np.inf)  # a proved lower bound of each step's maximum
-    dead = np.zeros(n, bool)
-    for r in range(rounds + 1):
-        status = np.empty(owner.size, object)
-        L, U = np.empty(owner.size), np.empty(owner.size)
-        for a in range(0, owner.size, CHUNK):
-            s = slice(a, a + CHUNK)
-            p = phi[owner[s]]
-            b = bounder(p, p, lo[s], hi[s])
-            status[s], L[s], U[s] = b.status, b.L, b.U
-        dead[owner[status == compare.FALSE]] = True
-        proved = status == compare.TRUE
-        np.maximum.at(floor, owner[proved], L[proved])
-        with np.errstate(invalid="ignore"):
-            tight = proved & ((U <= floor[owner] + eps) | (U <= settle))
-        last = r == rounds
-        done = proved & (tight | last)
-        np.maximum.at(worst, owner[done], U[done])
-        split = ~done & ~dead[owner]
-        if last:
-            dead[owner[split]] = True  # undecided after the last round
-        if not split.any() or last:
-            break
-        mid = 0.5 * (lo[split] + hi[split])
-        owner = np.concatenate([owner[split], owner[split]])
-        lo, hi = np.concatenate([lo[split], mid]), np.concatenate([mid, hi[split]])
-    return np.where(dead | ~np.isfinite(worst), np.nan, worst), floor
 
 
 def _candidates(funcs, steps, ok, grid) -> np.ndarray:
@@ -131,7 +79,7 @@ def _sampled(funcs, steps, cand, grid) -> np.ndarray:
     return out
 
 
-def _certified(bounder, steps, grid, nodes, eps, settle, rounds=ROUNDS):
+def _certified(bounder, steps, grid, nodes, eps, settle):
     """``(n_steps, m)``: the certified bounds of the ``nodes`` (a bool mask; nan
     elsewhere and where not certified)."""
     out = np.full(nodes.shape, np.nan)
@@ -139,7 +87,7 @@ def _certified(bounder, steps, grid, nodes, eps, settle, rounds=ROUNDS):
     if k.size:
         t0 = np.array([steps[i].t0 for i in k], float)
         t1 = np.array([steps[i].t1 for i in k], float)
-        out[k, j] = constant_bounds(bounder, t0, t1, grid[j], eps, settle, rounds)[0]
+        out[k, j] = constant_bounds(bounder, t0, t1, grid[j], eps, settle)[0]
     return out
 
 
@@ -152,7 +100,7 @@ def _boundary_cells(bounder, T, grid) -> np.ndarray:
     rows = max(1, CHUNK // m)
     for a in range(0, T.size, rows):  # some boundaries at a time: bounded memory
         t = T[a:a + rows]
-        verdict, _ = _sweeps(bounder, np.tile(grid, t.size), np.tile(ends, t.size),
+        verdict, _ = sweep_verdicts(bounder, np.tile(grid, t.size), np.tile(ends, t.size),
                              np.repeat(t, m))
         out[a:a + rows] = (verdict == "feasible").reshape(t.size, m)
     return out

@@ -68,14 +68,14 @@ def law_turns(bounder, steps, phi) -> list[Turn]:
         return []
     T = np.array([steps[j].t1 for j in k], float)
     lo, hi = np.minimum(phi[k], phi[k + 1]), np.maximum(phi[k], phi[k + 1])
-    verdict, viol = _sweeps(bounder, lo, hi, T)
+    verdict, viol = sweep_verdicts(bounder, lo, hi, T)
     names = [c.name for c in bounder.constraints]
     return [Turn(int(j), float(t), float(phi[j]), float(phi[j + 1]), v,
                  names[c] if v == "infeasible" and c >= 0 else None)
             for j, t, v, c in zip(k, T, verdict, viol)]
 
 
-def _sweeps(bounder, lo, hi, T):
+def sweep_verdicts(bounder, lo, hi, T):
     """Per sweep ``[lo, hi] × {T}``: its verdict and the constraint proved broken.  A
     sweep is feasible when every piece is proved feasible, infeasible as soon as one
     piece is proved infeasible; undecided pieces are halved up to :data:`LEVELS` times."""
