@@ -206,12 +206,12 @@ def test_failure_reason_names_the_pair():
 def test_tool_axis_from_the_legs_encloses_the_true_axis():
     """The enclosure of C and of the tool axis from the leg vectors alone (what bounds the
     housing on a controller's segment) holds the values from R and C, over φ-boxes."""
-    from critera.builtin.interference import _axis_from_legs, _leg_vectors
+    from critera.builtin.leg_gaps import axis_from_legs, leg_vectors
 
     funcs = ProblemFunctions(load_problem(DATA / "pose.toml"))
     edges = np.linspace(-1.5, 1.5, 601)
     ictx = funcs.interval_context(Interval(edges[:-1], edges[1:]), Interval(np.zeros(600)))
-    C, W = _axis_from_legs(ictx, _leg_vectors(ictx))
+    C, W = axis_from_legs(ictx, leg_vectors(ictx))
     u = np.linspace(0, 1, 7)
     for k, a in enumerate(u):
         phi = edges[:-1] + a * np.diff(edges)

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from critera.api import load_problem
-from critera.builtin.interference import (
-    _axis_from_pose,
+from critera.builtin.leg_gaps import (
+    axis_from_pose,
     cylinder_box,
     keepout_gaps,
     pair_box_gaps,
@@ -106,7 +106,7 @@ def test_cylinder_box_holds_the_housing():
     robot = funcs.problem.robot
     (ko,) = robot.keepouts
     lo_phi, hi_phi, ictx = _boxes(funcs, (0.5, 0.02))
-    clo, chi = cylinder_box(ictx.B, *_axis_from_pose(ictx), ko)  # (n, 1, 3)
+    clo, chi = cylinder_box(ictx.B, *axis_from_pose(ictx), ko)  # (n, 1, 3)
     h = np.linspace(ko.start, ko.stop, 7)
     ang = np.linspace(0.0, 2 * np.pi, 25)
     disc = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=-1) * ko.radius

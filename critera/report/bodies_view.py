@@ -6,8 +6,8 @@ around the leg (24 facets round, its round ends not drawn), each platform or bas
 cylinder as a tube of 24 facets with its two end discs' rims, each box by its 12 edges.
 The closest pair is the pair of legs, or the leg and the volume, whose gap beyond what
 is needed (radii plus clearance) is the least at the pose drawn, computed in floating
-point (:func:`critera.builtin.interference.pair_closest` and
-:func:`~critera.builtin.interference.keepout_closest`); the two nearest points are joined
+point (:func:`critera.builtin.leg_points.pair_closest` and
+:func:`~critera.builtin.leg_points.keepout_closest`); the two nearest points are joined
 by a red line (gid ``"closest"``).
 """
 
@@ -91,7 +91,7 @@ def _nearest_on(ko, x, C, w):
 
 def closest(funcs, ctx) -> Closest | None:
     """The closest pair at pose 0 of the point context ``ctx`` (None: no ``[legs]``)."""
-    from critera.builtin.interference import (
+    from critera.builtin.leg_points import (
         PAIR_I,
         PAIR_J,
         keepout_need,
@@ -138,7 +138,7 @@ def draw_bodies(ax, funcs, phi: float, T: float | None) -> Closest | None:
     for k in range(6):
         _tube(ax, A[k], B[k], float(robot.legs.radius[k]), f"capsule{k + 1}", "tab:gray", 0.15)
     C = ctx.C[0]
-    from critera.builtin.interference import tool_axis
+    from critera.builtin.leg_points import tool_axis
 
     w = tool_axis({k: v[:1] for k, v in ctx.pose.items()})[0]
     for k, ko in enumerate(robot.keepouts):

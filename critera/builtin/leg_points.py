@@ -1,0 +1,179 @@
+"""The legs' pieces that are checked for interference, what each pair (leg and volume)
+needs, and the distances at points, in floating point (docs/formats.md, "Leg interference").
+
+Leg ``i`` is the segment from its base joint ``A_i`` to its platform joint ``B_i = A_i +
+AB_i``.  A pair of legs is checked on the pieces :func:`pair_fractions` gives (the whole
+legs unless the pair shares a joint region).  What is here samples: it proves nothing
+(the keep-out distances by alternating projections from a cylinder's axis, then a
+golden-section search for the close calls); the point checks, the explanations at a
+pose and the drawings use it.  The enclosures over boxes are in
+:mod:`critera.builtin.leg_gaps`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from critera.kinematics.segment_gaps import (
+    closest_parameters_c,
+    point_box_distance,
+    point_cylinder_distance,
+    segment_body_distance,
+    segment_box_distance,
+    segment_cylinder_distance,
+)
+from critera.model.leg_bodies import PAIRS
+
+#: the first and the second leg of each pair of :data:`~critera.model.leg_bodies.PAIRS`
+PAIR_I = np.array([i for i, _ in PAIRS])
+PAIR_J = np.array([j for _, j in PAIRS])
+
+
+# ---------------------------------------------------------------------- the pieces checked
+def pair_fractions(robot):
+    """``(f0, f1)``, floats (15, 2): the piece ``A + f·AB``, ``f ∈ [f0, f1]``, of legs i and
+    j of each pair (:data:`PAIRS`) that is checked (``[0, 1]`` unless the pair shares a
+    joint region)."""
+    legs = robot.legs
+    f0, f1 = np.zeros((15, 2)), np.ones((15, 2))
+    for p, (i, j) in enumerate(PAIRS):
+        ends = legs.zones.get((i, j))
+        if ends is None:
+            continue
+        u = np.array([legs.joint_zone / robot.leg_min[i], legs.joint_zone / robot.leg_min[j]])
+        u = np.minimum(u, 0.5)
+        if ends[0]:
+            f0[p] = u
+        if ends[1]:
+            f1[p] = 1.0 - u
+    return f0, f1
+
+
+def pair_need(robot):
+    legs = robot.legs
+    return legs.radius[PAIR_I] + legs.radius[PAIR_J] + legs.clearance  # floats (messages, points)
+
+
+def keepout_need(robot, k):
+    legs, ko = robot.legs, robot.keepouts[k]
+    return legs.radius + (legs.clearance if ko.clearance is None else ko.clearance)
+
+
+# ---------------------------------------------------------------------- point distances
+def pair_closest(ctx):
+    """Distances (n, 15) between the checked pieces of the legs of each pair, and where:
+    the fractions (n, 15) of each leg's length from its base joint at the closest points."""
+    A = np.asarray(ctx.robot.base, float).T[:, None, :]  # (3, 1, 6)
+    AB = np.moveaxis(ctx.AB, -1, 0)  # (3, n, 6)
+    if not ctx.robot.legs.zones:  # whole legs: the pieces are the legs themselves
+        s, t, d = _whole_leg_closest(A, AB, ctx.rho)
+        return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), s, t
+    f0, f1 = pair_fractions(ctx.robot)
+    Ai, Aj, ABi, ABj = A[..., PAIR_I], A[..., PAIR_J], AB[..., PAIR_I], AB[..., PAIR_J]
+    P0, P1 = Ai + f0[:, 0] * ABi, Ai + f1[:, 0] * ABi
+    Q0, Q1 = Aj + f0[:, 1] * ABj, Aj + f1[:, 1] * ABj
+    s, t = closest_parameters_c(P0, P1, Q0, Q1)
+    d = (Q0 + t * (Q1 - Q0)) - (P0 + s * (P1 - P0))
+    fi = f0[:, 0] + s * (f1[:, 0] - f0[:, 0])
+    fj = f0[:, 1] + t * (f1[:, 1] - f0[:, 1])
+    return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), fi, fj
+
+
+def _whole_leg_closest(A, AB, rho):
+    """:func:`~critera.kinematics.segment_gaps.closest_parameters_c` of the 15 pairs of
+    whole legs (``A`` (3, 1, 6), ``AB`` (3, n, 6), ``rho`` (n, 6) the legs' lengths), and
+    the vectors between the closest points (3, n, 15): the same formulas, with
+    ``|AB_i|² = ρ_i²`` and the base joints' differences computed once."""
+    d1, d2 = AB[..., PAIR_I], AB[..., PAIR_J]
+    r = A[..., PAIR_I] - A[..., PAIR_J]  # (3, 1, 15)
+    sq = rho * rho
+    a, e = sq[:, PAIR_I], sq[:, PAIR_J]
+    b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+    c = d1[0] * r[0] + d1[1] * r[1] + d1[2] * r[2]
+    f = d2[0] * r[0] + d2[1] * r[1] + d2[2] * r[2]
+    tiny = 1e-300
+    with np.errstate(all="ignore"):
+        denom = a * e - b * b
+        s = np.where(denom > 1e-14 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        t = (b * s + f) / e
+        s = np.where(t < 0, np.clip(-c / a, 0.0, 1.0),
+                     np.where(t > 1, np.clip((b - c) / a, 0.0, 1.0), s))
+        s = np.where(a > tiny, s, 0.0)
+        t = np.where(e > tiny, np.clip((b * s + f) / e, 0.0, 1.0), 0.0)
+    s = np.where(np.isfinite(s), s, 0.0)
+    t = np.where(np.isfinite(t), t, 0.0)
+    return s, t, r + s * d1 - t * d2
+
+
+def pair_distances(ctx) -> np.ndarray:
+    """Distances between the checked pieces of the legs of each pair, floats (n, 15)."""
+    return pair_closest(ctx)[0]
+
+
+def tool_axis(pose):
+    ps, th = np.asarray(pose["psi"], float), np.asarray(pose["theta"], float)
+    return np.stack([np.sin(ps) * np.sin(th), -np.cos(ps) * np.sin(th), np.cos(th)], axis=-1)
+
+
+def keepout_distances(ctx) -> np.ndarray:
+    """Distances from each leg's segment to each keep-out volume, floats (n, 6, K)."""
+    return keepout_closest(ctx)[0]
+
+
+def keepout_closest(ctx):
+    """Distances (n, 6, K) from each leg's segment to each keep-out volume, and the
+    fractions (n, 6, K) of the legs' lengths from the base joints at the closest points.
+    A leg whose distance to a cylinder's axis, less the radius, is at least 1.5 times
+    what it needs gets that lower bound (clear either way), not its distance."""
+    robot = ctx.robot
+    A = np.broadcast_to(robot.base, (ctx.n, 6, 3))
+    Bp = A + ctx.AB
+    out = np.empty((ctx.n, 6, len(robot.keepouts)))
+    where = np.empty_like(out)
+    n = ctx.n
+    for k, ko in enumerate(robot.keepouts):
+        if ko.kind == "box":
+            lo, hi = np.array(ko.lo), np.array(ko.hi)
+            C = w = None
+            d, s, _ = segment_box_distance(A, Bp, lo, hi)
+        else:
+            if ko.frame == "platform":
+                C = np.broadcast_to(ctx.C, (n, 3))[:, None, :]
+                w = np.broadcast_to(tool_axis(ctx.pose), (n, 3))[:, None, :]
+            else:
+                C = np.array([ko.center[0], ko.center[1], 0.0])[None, None, :]
+                w = np.array([0.0, 0.0, 1.0])[None, None, :]
+            C, w = (np.broadcast_to(v, (n, 6, 3)) for v in (C, w))
+            need = np.broadcast_to(keepout_need(robot, k)[None, :], (n, 6))
+            # legs far from the axis: their distance to it less the radius, a lower bound
+            # at least 1.5 times what is needed (so the verdict, clear, is that of the
+            # distance)
+            d, s, _ = segment_cylinder_distance(A, Bp, C, w, ko.radius, ko.start, ko.stop,
+                                                far=1.5 * need + 1e-9)
+        # close calls are searched again over the whole leg (golden section)
+        need = np.broadcast_to(keepout_need(robot, k)[None, :], d.shape)
+        close = np.abs(d - need) <= 0.05 * need + 1e-9
+        if close.any():
+            if ko.kind == "box":
+                nearest = lambda x, lo=lo, hi=hi: point_box_distance(x, lo, hi)  # noqa: E731
+            else:
+                nearest = (lambda x, C=C[close], w=w[close], ko=ko:  # noqa: E731
+                           point_cylinder_distance(x, C, w, ko.radius, ko.start, ko.stop))
+            d2, s2, _ = segment_body_distance(A[close], Bp[close], nearest)
+            better = d2 < d[close]
+            d, s = d.copy(), s.copy()
+            d[close] = np.where(better, d2, d[close])
+            s[close] = np.where(better, s2, s[close])
+        out[:, :, k], where[:, :, k] = d, s
+    return out, where
+
+
+
+def closest_pair(ctx, k: int):
+    """``(i, j, distance, need)`` of the pair of legs (0-based) whose gap beyond what is
+    needed is the least at pose ``k`` (floats; the pair to mark in a drawing)."""
+    d = pair_distances(ctx)[k]
+    need = pair_need(ctx.robot)
+    p = int(np.argmin(d - need))
+    return int(PAIR_I[p]), int(PAIR_J[p]), float(d[p]), float(need[p])
+
