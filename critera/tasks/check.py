@@ -106,7 +106,37 @@ def _check_robot(path, registry) -> dict:
         out["tolerance"] = (f"{words}; leg margin up to {float(max(r.leg_margin)):.4g} before a "
                             "problem's [tracking] adds to it" if r.has_tolerances else
                             "all zero: the nominal robot")
+    out.update(leg_body_rows(r))
     out["extra tables"] = ", ".join(f"[{t}]" for t in r.tables) or "none"
+    return out
+
+
+def leg_body_rows(robot) -> dict:
+    """The rows of the robot's ``[legs]`` and ``[[keepout]]`` tables, each naming the
+    constraint it enables (``leg_interference``, ``keepout``); none without ``[legs]``
+    (the keep-outs are checked only with it)."""
+    legs = robot.legs
+    if legs is None:
+        return {}
+    d = 2.0 * legs.radius
+    diam = f"{d[0]:g} (all legs)" if bool((d == d[0]).all()) else ", ".join(f"{v:g}" for v in d)
+    pieces = ("over the whole legs" if not legs.zones else
+              f"({len(legs.zones)} of them from joint_zone {legs.joint_zone:g} off the joints "
+              "they share)")
+    out = {"legs": f"diameter {diam}, clearance {legs.clearance:g}: leg_interference, the "
+                   f"15 pairs {pieces}"}
+    if robot.keepouts:
+        words = []
+        for ko in robot.keepouts:
+            if ko.kind == "box":
+                where = f" {_points([ko.lo])} to {_points([ko.hi])}"
+            elif ko.frame == "platform":
+                where = f", from {ko.start:g} to {ko.stop:g} along the tool axis"
+            else:
+                where = f", axis through {_points([ko.center])}, z from {ko.start:g} to {ko.stop:g}"
+            gap = "" if ko.clearance is None else f", clearance {ko.clearance:g}"
+            words.append(ko.describe() + where + gap)
+        out["keep-out volumes"] = "; ".join(words) + ": keepout, every leg clear of each"
     return out
 
 
@@ -163,6 +193,9 @@ def _check_problem(path, registry) -> dict:
                 from critera.model.cldata import describe_records
 
                 out["CAM records"] = describe_records(tr.table.records)
+    out["constraints"] = ", ".join(c.name for c in registry.constraints.values()
+                                   if c.enabled(p)) or "none"
+    out.update(leg_body_rows(p.robot))
     from critera.model.tolerance import tolerance_words
 
     out["tolerances"] = tolerance_words(p.robot)
