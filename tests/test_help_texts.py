@@ -10,7 +10,11 @@ from critera.cli import main
 
 
 def _commands(group, prefix=()):
-    for name, cmd in sorted(group.commands.items()):
+    # through list_commands/get_command: the group imports a command's module when asked
+    ctx = click.Context(group)
+    for name in group.list_commands(ctx):
+        cmd = group.get_command(ctx, name)
+        assert cmd is not None, name
         yield prefix + (name,)
         if isinstance(cmd, click.Group):
             yield from _commands(cmd, prefix + (name,))

@@ -10,8 +10,8 @@ errors found by click itself (a missing option, a value that is not a number)
 are printed by click, also with exit code 2.
 """
 
-# the commands: each module adds its own to ``main``
-from critera.cli import exporting, files, maps, placing, solving, verifying, views  # noqa: E402,F401
+# the commands: each module adds its own to ``main`` when it is imported, which the group
+# does the first time one of its commands is asked for (critera.cli.common.COMMAND_MODULES)
 from critera.cli.common import main
 
 __all__ = ["main"]

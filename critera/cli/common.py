@@ -8,6 +8,7 @@ only code that imports rich.
 from __future__ import annotations
 
 import functools
+import importlib
 import sys
 
 import click
@@ -84,7 +85,31 @@ def handle_errors(fn):
     return wrapper
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]},
+#: Each command's module in :mod:`critera.cli`, imported only when the command is run (or
+#: its help, or the list of commands, is drawn): a run of ``critera solve`` imports none
+#: of the other commands' modules (tests/cli/test_cold_start.py checks it).
+COMMAND_MODULES = {
+    "animate": "views", "check": "files", "eval": "files", "export": "exporting",
+    "init": "files", "map": "maps", "place": "placing", "plugins": "files",
+    "show": "views", "solve": "solving", "verify": "verifying",
+}
+
+
+class LazyGroup(click.Group):
+    """A click group whose commands are defined by the modules of
+    :data:`COMMAND_MODULES`, each imported the first time one of its commands is asked
+    for (the module adds its commands to the group as it is imported)."""
+
+    def list_commands(self, ctx):
+        return sorted(set(self.commands) | set(COMMAND_MODULES))
+
+    def get_command(self, ctx, cmd_name):
+        if cmd_name not in self.commands and cmd_name in COMMAND_MODULES:
+            importlib.import_module(f"critera.cli.{COMMAND_MODULES[cmd_name]}")
+        return self.commands.get(cmd_name)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]},
              epilog="Start with: critera init myproject && critera solve myproject/problem.toml. "
                     "Shell completion (bash): eval \"$(_CRITERA_COMPLETE=bash_source critera)\" "
                     "(zsh_source, fish_source for zsh and fish; README).")

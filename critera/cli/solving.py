@@ -162,9 +162,11 @@ class TerminalView:
         self.quiet = quiet
 
     def progress(self):
-        from critera.report.progress import progress_callback
+        from critera.report.progress import progress_callback, quiet_callback
 
-        return progress_callback(make_console(stderr=True), enabled=not self.quiet)
+        if self.quiet:  # no console (nor rich) unless a warning is to be printed
+            return quiet_callback(lambda: make_console(stderr=True))
+        return progress_callback(make_console(stderr=True))
 
     def summary(self, result, prob, law, ruled_out, to_stderr) -> None:
         from rich.text import Text

@@ -41,11 +41,8 @@ from critera.errors import InputError
 from critera.model.apt_files import read_apt
 from critera.model.cl_tables import angles_to_axis, axis_angles
 from critera.model.pose_csv_files import read_pose_csv
+from critera.model.file_kinds import APT_EXTENSIONS, CL_EXTENSIONS, CSV_EXTENSIONS  # noqa: F401
 from critera.model.toolpath import ToolPathTable
-
-APT_EXTENSIONS = (".apt", ".cl", ".cls", ".cldata")
-CSV_EXTENSIONS = (".csv",)
-CL_EXTENSIONS = APT_EXTENSIONS + CSV_EXTENSIONS
 
 
 # -- time from the feeds -------------------------------------------------------------

@@ -17,7 +17,6 @@ import re
 from pathlib import Path
 
 from critera.errors import InputError
-from critera.model.cldata import CL_EXTENSIONS
 from critera.model.problem import WRENCH_NAMES
 from critera.model.tomlsource import read_text
 
@@ -30,6 +29,11 @@ TOML_PROBLEM_KEY = re.compile(r"^\s*(robot|criterion)\s*=", re.M)
 #: the names a trajectory file assigns (``x y z p t`` and the long spellings)
 TRAJECTORY_ASSIGNED = frozenset({"x", "y", "z", "p", "t", "psi", "theta"})
 MAPLE_EXTENSIONS = (".mpl", ".maple")
+#: CL data: APT/CLDATA and CSV tables of poses (read by :mod:`critera.model.cldata`,
+#: imported only when such a file is read)
+APT_EXTENSIONS = (".apt", ".cl", ".cls", ".cldata")
+CSV_EXTENSIONS = (".csv",)
+CL_EXTENSIONS = APT_EXTENSIONS + CSV_EXTENSIONS
 CRITERIA_EXTENSIONS = (".crit",)
 
 

@@ -21,9 +21,8 @@ import sympy
 import critera.model.problem as pm
 from critera.dsl import parse_expression
 from critera.errors import InputError, suggest
-from critera.model.cldata import CL_EXTENSIONS
 from critera.model.criteria_files import function_table, load_criterion, symbol_table
-from critera.model.file_kinds import content_kind, first_statement
+from critera.model.file_kinds import CL_EXTENSIONS, content_kind, first_statement
 from critera.model.guards import check_load
 from critera.model.maple_files import load_trajectory_file, load_wrench_file
 from critera.model.problem import (

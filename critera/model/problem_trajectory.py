@@ -10,7 +10,6 @@ from pathlib import Path
 
 import critera.model.problem as pm
 from critera.errors import InputError, suggest, warn_input
-from critera.model.cldata import table_seconds
 from critera.model.guards import check_maple_angles
 from critera.model.maple_files import load_trajectory_file
 from critera.model.problem import Trajectory, degrees_to_radians, format_number, setting_error
@@ -26,7 +25,6 @@ from critera.model.problem_schema import (
     string_at,
 )
 from critera.model.robot import check_number, type_name
-from critera.model.apt_files import read_apt
 from critera.model.toolpath import DEFAULT_PATH_TOLERANCE_MM, MM_PER_UNIT, default_path_tolerance
 
 def trajectory_table(ctx: ProblemContext) -> Trajectory:
@@ -173,6 +171,8 @@ def arcs_within(table, path, tolerance: float, robot_units: str | None):
     mm = tolerance * MM_PER_UNIT.get(robot_units or "mm", 1.0)
     if mm == DEFAULT_PATH_TOLERANCE_MM:
         return table
+    from critera.model.apt_files import read_apt  # the APT reader: only for a CL file
+
     return read_apt(path, mm)
 
 
@@ -238,6 +238,8 @@ def _timed(ctx: ProblemContext, d: dict, traj: Trajectory, time: str, rapid_feed
             raise ctx.err(f"time = \"feed\": '{d['file']}' has no feed (no FEDRAT or RAPID "
                           "record, no feed or t column): its time cannot be computed",
                           ctx.at_value(*table, "time"))
+        from critera.model.cldata import table_seconds
+
         seconds = table_seconds(tab, rapid_feed)  # an error points into the CL file
         info = dict(tab.info or {}, T="time in seconds from the feeds (FEDRAT"
                     + (f"; RAPID at rapid_feed = {format_number(rapid_feed)}" if rapid_feed else "")

@@ -91,6 +91,23 @@ def _k(n: int) -> str:
 
 
 @contextmanager
+def quiet_callback(make_console):
+    """Yield a function to give the solver as ``progress`` under ``--quiet``: it draws
+    nothing and prints the warning events (:class:`CheckpointRejected`) as a line
+    ``warning: …`` on the console ``make_console()`` makes, the first time one comes (a
+    run with no warning never makes a console, nor imports rich)."""
+    made = []
+
+    def warnings_only(event) -> None:
+        if isinstance(event, CheckpointRejected):
+            if not made:
+                made.append(make_console())
+            _warning(made[0], event)
+
+    yield warnings_only
+
+
+@contextmanager
 def progress_callback(console, enabled: bool = True):
     """Yield a function to give the solver as ``progress``.
 

@@ -73,3 +73,48 @@ def test_the_smooth_laws_of_the_command_line_are_the_models():
     assert solving.SMOOTH_LAWS == SMOOTH_LAWS
     (opt,) = [p for p in solving.solve.params if p.name == "smooth_law"]
     assert tuple(opt.type.choices) == SMOOTH_LAWS
+
+
+#: what a pose solve never needs: the CL data readers (APT/CLDATA, CSV poses), the
+#: other commands, the program verifier, maps, placement, plots, Dask, rich (--quiet)
+NOT_FOR_A_POSE = ("critera.model.cldata", "critera.model.apt_files", "critera.model.apt_cam",
+                  "critera.model.apt_arcs", "critera.model.pose_csv_files",
+                  "critera.cli.files", "critera.cli.maps", "critera.cli.placing",
+                  "critera.cli.verifying", "critera.cli.views", "critera.cli.exporting",
+                  "critera.verify", "critera.mapping", "critera.placement_search",
+                  "critera.report.pose_plot", "critera.report.plots")
+
+
+def _loaded(names, roots=("matplotlib", "dask", "distributed", "rich")):
+    return sorted(m for m in names if m in NOT_FOR_A_POSE or m.split(".")[0] in roots
+                  or any(m.startswith(p + ".") for p in NOT_FOR_A_POSE))
+
+
+def test_a_quiet_pose_solve_imports_only_what_it_needs(tmp_path):
+    """``critera solve pose.toml --quiet`` (and with ``--json``) imports no other command's
+    module, no CL data reader, no verifier, map, placement, plot, Dask nor rich."""
+    DRIVER_ALL = DRIVER.replace("m.split(\".\")[0] in %r" % (list(HEAVY),), "True")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    for extra in ([], ["--json", str(tmp_path / "pose.json")]):
+        args = ["solve", "examples/paper/pose.toml", "--quiet", *extra]
+        r = subprocess.run([sys.executable, "-c", DRIVER_ALL, json.dumps(args)], capture_output=True,
+                           text=True, cwd=ROOT, env=env, timeout=300)
+        seen = json.loads(r.stderr.strip().splitlines()[-1])
+        assert seen["code"] == 0, r.stderr
+        assert "critera.solver.pose" in seen["heavy"] and "sympy" in seen["heavy"]  # read right
+        assert _loaded(seen["heavy"]) == [], extra
+
+
+def test_every_command_is_in_its_module():
+    """The lazy group's table (critera.cli.common.COMMAND_MODULES) names every command
+    and the module that defines it, and no module defines a command it does not name."""
+    import importlib
+
+    from critera.cli.common import COMMAND_MODULES, main
+
+    for module in set(COMMAND_MODULES.values()):
+        importlib.import_module(f"critera.cli.{module}")
+    assert sorted(main.commands) == sorted(COMMAND_MODULES)
+    for name, module in COMMAND_MODULES.items():
+        assert main.commands[name].callback.__module__ == f"critera.cli.{module}", name

@@ -8,9 +8,9 @@ import pytest
 from handmade_trajectory import REASON, circle_functions, scan_steps, trajectory_result
 from rich.console import Console
 
-from critera.report.progress import progress_callback
+from critera.report.progress import progress_callback, quiet_callback
 from critera.report.summary import print_trajectory_result
-from critera.solver.events import PoseProgress, TrajectoryProgress
+from critera.solver.events import CheckpointRejected, PoseProgress, TrajectoryProgress
 from critera.solver.result import TrajectoryStep
 
 
@@ -133,6 +133,28 @@ def test_progress_disabled_on_a_terminal():
         for e in EVENTS:
             cb(e)
     assert buf.getvalue() == ""
+
+
+def test_quiet_progress_makes_a_console_only_for_a_warning():
+    """--quiet: nothing drawn, no console made for the progress events; a warning event
+    (a checkpoint line not trusted) is still printed, on the console made then."""
+    buf = io.StringIO()
+    made = []
+
+    def make():
+        made.append(Console(file=buf, width=120, force_terminal=True, color_system=None))
+        return made[-1]
+
+    with quiet_callback(make) as cb:
+        for e in EVENTS:
+            cb(e)
+        cb(PoseProgress(1, 10, 100, 5.0, 1.0, 0.1))
+        assert made == [] and buf.getvalue() == ""
+        first, second = (CheckpointRejected("ck.jsonl", n, None, "bad", False) for n in (3, 4))
+        cb(first)
+        cb(second)
+    assert len(made) == 1
+    assert buf.getvalue().splitlines() == [f"warning: {first.message}", f"warning: {second.message}"]
 
 
 def test_progress_on_a_terminal():
