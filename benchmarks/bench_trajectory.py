@@ -2,6 +2,7 @@
 
     python benchmarks/bench_trajectory.py [--repeat 3] [--only circle50|circle10|cone50]
                                           [--grid-only] [--no-memory]
+                                          [--kernel both|numpy|compiled]
 
 Problems: the circle at ε = 50 (examples/paper/circle_eps50.toml) and ε = 10
 (circle.toml), the cone at ε = 50 (cone.toml).  Solver: the median wall time of
@@ -26,6 +27,10 @@ max over T at a sampled φ, so it may fall below LB or above UB without anything
 wrong): ``grid−UB`` is the largest ``grid_worst − UB``, ``in [LB,UB]`` the fraction of
 ok steps whose grid value lies in the bracket.  Halved steps are compared with a grid
 run on the halves themselves.
+
+``--kernel both`` times the solver on the numpy bounding path and on the compiled kernel,
+interleaved (bench_pose.py's ``interleaved_medians``), and prints both; the table shows the
+compiled path's.  ``numpy`` / ``compiled`` run one path throughout.
 """
 
 from __future__ import annotations
@@ -46,7 +51,7 @@ from critera.api import load_problem, solve
 from critera.evaluation import ProblemFunctions
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_pose import median_time  # noqa: E402
+from bench_pose import interleaved_medians, median_time, use_kernel  # noqa: E402
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper"
 PROBLEMS = {  # name -> problem file
@@ -194,8 +199,12 @@ def main():
     ap.add_argument("--grid-only", action="store_true", help="time the dense grid only")
     ap.add_argument("--no-memory", action="store_true",
                     help="skip the peak-memory measurements (subprocess per problem)")
+    ap.add_argument("--kernel", choices=("auto", "numpy", "compiled", "both"), default="auto",
+                    help="the bounding path(s) to time (both: interleaved)")
     ap.add_argument("--_peak", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.kernel not in ("auto", "both"):
+        use_kernel(args.kernel)
     if args._peak:
         _peak_child(args._peak)
         return
@@ -218,7 +227,20 @@ def main():
             row["grid_mb"] = grid_peak_mb(path)
         if not args.grid_only:
             result = solve(load_problem(path))
-            row["t_solve"] = median_time(lambda: solve(load_problem(path)), args.repeat)
+            if args.kernel == "both":
+                ts = interleaved_medians({p: (lambda: solve(load_problem(path)))
+                                          for p in ("numpy", "compiled")}, args.repeat)
+                row["t_solve"] = ts["compiled"]
+                print(f"{name}: solver, numpy path {ts['numpy']:.3f} s (ratio "
+                      f"{ts['numpy'] / t_grid:.3f}), compiled kernel {ts['compiled']:.3f} s "
+                      f"(ratio {ts['compiled'] / t_grid:.3f}); kernel / numpy "
+                      f"{ts['compiled'] / ts['numpy']:.2f} (medians of {args.repeat}, "
+                      "interleaved)", flush=True)
+                use_kernel("compiled")
+                result = solve(load_problem(path))
+                use_kernel("auto")
+            else:
+                row["t_solve"] = median_time(lambda: solve(load_problem(path)), args.repeat)
             row["ok"] = sum(s.status == "ok" for s in result.steps)
             row["failed"] = sum(s.status != "ok" for s in result.steps)
             row["status"] = result.status

@@ -18,6 +18,17 @@ from critera.errors import CriteraError, InputWarning
 from critera.tasks.options import EXIT_BAD_INPUT
 
 
+def _bounding_line() -> str:
+    """``bounding: compiled kernel`` or ``bounding: numpy`` (:mod:`critera.kernel`, which
+    imports no numpy), for ``critera --version``."""
+    from critera import kernel
+
+    try:
+        return f"bounding: {kernel.path()}"
+    except RuntimeError as exc:  # a CRITERA_KERNEL the kernel does not know
+        return f"bounding: {exc}"
+
+
 #: The width of the tables when the output is not a terminal (a file, a pipe): wide
 #: enough that no cell is ever cut (rich's default there is 80 columns).
 FILE_WIDTH = 10_000
@@ -113,7 +124,8 @@ class LazyGroup(click.Group):
              epilog="Start with: critera init myproject && critera solve myproject/problem.toml. "
                     "Shell completion (bash): eval \"$(_CRITERA_COMPLETE=bash_source critera)\" "
                     "(zsh_source, fish_source for zsh and fish; README).")
-@click.version_option(__version__, "-V", "--version", prog_name="critera")
+@click.version_option(__version__, "-V", "--version", prog_name="critera",
+                      message="%(prog)s, version %(version)s\n" + _bounding_line())
 def main():
     """Certified planning of the free rotation φ of a hexapod machine tool.
 

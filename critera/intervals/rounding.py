@@ -37,7 +37,11 @@ a relative margin for a bound computed in floats (:func:`grow`), the floats arou
 This module is the only place where bounds are moved outward: every other module of
 critera (and of its plugins) calls it; ``tests/intervals/test_rounding_owner.py`` greps
 for the primitives (``nextafter``, ``spacing``, ``ulp``, ``finfo(…).eps``, a factor
-``1 ± 1e-k``) elsewhere.
+``1 ± 1e-k``) elsewhere.  The compiled kernel (:mod:`critera.kernel`) has its own one
+rounding place, ``critera/kernel/rounding.h``: the same argument (``nudge_down`` /
+``nudge_up`` after round-to-nearest, libm's cos widened by the absolute margin of
+:mod:`critera.intervals.cosrange`), the same results bit for bit, written in C; the same
+test greps the kernel's other C sources.
 
 All functions are vectorised, preserve nan (except where stated), and never warn.
 

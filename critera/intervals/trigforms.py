@@ -28,6 +28,14 @@ from .rounding import add_down, add_up, mul_down, mul_up, nudge_down, nudge_up, 
 from .rounding import widen_hi, widen_lo
 
 
+#: The compiled pass of :meth:`PreparedForms.over`: ``f(forms, phi_lo, phi_hi)`` returns
+#: ``(lo, hi)`` with the guarantee of :meth:`PreparedForms.over_numpy`, or None for arrays it
+#: does not take.  None here (critera.intervals depends on numpy only); the compiled kernel
+#: installs itself (:func:`critera.kernel.forms.install`, called by
+#: :mod:`critera.kinematics.interval`), and then follows ``CRITERA_KERNEL`` at each call.
+compiled_over = None
+
+
 @dataclass
 class PreparedForms:
     r_lo: np.ndarray
@@ -43,7 +51,19 @@ class PreparedForms:
                                                                self.s_hi, self.g_lo, self.g_hi)))
 
     def over(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds of every form over every φ-interval (φ arrays broadcast against the forms)."""
+        """Bounds of every form over every φ-interval (φ arrays broadcast against the forms).
+
+        Through :data:`compiled_over` where one is installed and it takes these arrays
+        (the compiled kernel, :mod:`critera.kernel`: the same guarantee, bounds inside
+        :meth:`over_numpy`'s); otherwise :meth:`over_numpy`."""
+        if compiled_over is not None:
+            out = compiled_over(self, phi_lo, phi_hi)
+            if out is not None:
+                return out
+        return self.over_numpy(phi_lo, phi_hi)
+
+    def over_numpy(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`over` on the numpy path (the reference), whatever is installed."""
         with np.errstate(all="ignore"):
             x_lo = add_down(phi_lo, self.s_lo)
             x_hi = add_up(phi_hi, self.s_hi)

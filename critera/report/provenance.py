@@ -133,6 +133,13 @@ def units(problem) -> dict:
     }
 
 
+def _bounding() -> str:
+    """The bounding path of this process: ``"compiled kernel"`` or ``"numpy"``."""
+    from critera import kernel
+
+    return kernel.path()
+
+
 def provenance(problem, reads=None, result=None, backend: str | None = None,
                argv=None, registry=None) -> dict:
     """The ``"provenance"`` object of the JSON of ``problem``'s ``result``.  ``reads``:
@@ -166,6 +173,7 @@ def provenance(problem, reads=None, result=None, backend: str | None = None,
         "seed": problem.seed,
         "backend": backend or (result.backend if result is not None else None)
         or problem.backend,
+        "bounding": _bounding(),
         "units": units(problem),
         "conventions": dict(CONVENTIONS),
         # [tool]: the CL data's tool tip moved to the platform origin C (tip = C - L*axis)

@@ -20,6 +20,7 @@ module.  The checker is run on small synthetic sources too, so that it is known 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -150,3 +151,54 @@ def test_the_checker_leaves_the_rest_alone():
     assert outward_moves(source) == []
     assert outward_moves("y = dt_min * (1 - 1e-9)\n") == []  # a listed tolerance
     assert outward_moves("y = dt_min * (1 - 1e-9)\n", tolerances={}) != []
+
+
+# ------------------------------------------------------------- the compiled kernel's C
+#: the compiled kernel's one rounding place (critera/kernel/rounding.h states its argument)
+C_OWNER = Path("critera/kernel/rounding.h")
+
+#: what moves a float outward in C: the stepping functions, the rounding modes, the
+#: machine epsilon and the literals of a relative step (2^-52, 2^-53, 2^-1074, 1 ± 1e-k)
+C_PRIMITIVES = re.compile(
+    r"\b(nextafter[fl]?|nexttoward[fl]?|fesetround|DBL_EPSILON|DBL_TRUE_MIN|DBL_MIN)\b"
+    r"|0x1p-(5[0-9]|10[0-9][0-9])\b"
+    r"|\b1(\.0*)?\s*[-+]\s*(1e-\d+|0\.0*1)\b")
+
+
+def c_outward_moves(source: str) -> list[tuple[int, str]]:
+    """``(line, what)`` for each float-stepping primitive of a C source, comments left out."""
+    no_comments = re.sub(r"/\*.*?\*/", lambda m: "\n" * m.group(0).count("\n"), source,
+                         flags=re.S)
+    no_comments = re.sub(r"//[^\n]*", "", no_comments)
+    return [(i, m.group(0)) for i, line in enumerate(no_comments.splitlines(), 1)
+            for m in C_PRIMITIVES.finditer(line)]
+
+
+def c_sources() -> list[Path]:
+    return sorted(p for ext in ("*.c", "*.h") for p in (REPO / "critera").rglob(ext))
+
+
+def test_no_c_source_but_the_kernels_rounding_moves_a_bound_outward():
+    sources = c_sources()
+    assert REPO / C_OWNER in sources and REPO / "critera/kernel/_bounds.c" in sources
+    found = [f"{p.relative_to(REPO)}:{line}: {what}" for p in sources
+             if p.relative_to(REPO) != C_OWNER
+             for line, what in c_outward_moves(p.read_text(encoding="utf-8"))]
+    assert found == [], ("bounds moved outward outside critera/kernel/rounding.h:\n  "
+                         + "\n  ".join(found))
+    # the owner holds the kernel's primitives, and rounding.py points to it
+    owner = {w for _, w in c_outward_moves((REPO / C_OWNER).read_text(encoding="utf-8"))}
+    assert {"0x1p-52", "0x1p-1074"} <= owner
+    assert "critera/kernel/rounding.h" in (REPO / OWNER).read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("source, what", [
+    ("double y = nextafter(x, INFINITY);", "nextafter"),
+    ("fesetround(FE_UPWARD);", "fesetround"),
+    ("double y = x + fabs(x) * DBL_EPSILON;", "DBL_EPSILON"),
+    ("double y = x - fabs(x) * 0x1p-52;", "0x1p-52"),
+    ("double y = x * (1 + 1e-12);", "1 + 1e-12"),
+])
+def test_the_c_checker_finds_each_primitive(source, what):
+    assert [w for _, w in c_outward_moves(source)] == [what]
+    assert c_outward_moves("/* " + source + " */\n// " + source) == []

@@ -1,0 +1,143 @@
+/* critera's compiled bounding kernel: the prepared trigonometric forms
+ * r cos(phi + s) + g' over a batch of phi-boxes in one call (critera.intervals.trigforms,
+ * PreparedForms.over, is the numpy reference).  Every bound is moved outward by the
+ * functions of rounding.h, the kernel's one rounding place; this file holds no rounding
+ * of its own.  Arrays come through the buffer protocol (C-contiguous float64), so the
+ * build needs Python's headers only, not numpy's.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include "rounding.h"
+
+/* One form over one box: the sequence of PreparedForms.over, element by element. */
+static inline void form_over(double rl, double rh, double sl, double sh, double gl, double gh,
+                             double pl, double ph, double *lo, double *hi) {
+    double cl, ch;
+    ck_cos_enclosure(ck_add_down(pl, sl), ck_add_up(ph, sh), &cl, &ch);
+    /* r >= 0: r c over r in [rl, rh], c in [cl, ch] */
+    double p_lo = cl >= 0 ? rl * cl : rh * cl;
+    double p_hi = ch >= 0 ? rh * ch : rl * ch;
+    *lo = ck_add_down(ck_nudge_down(p_lo), gl);
+    *hi = ck_add_up(ck_nudge_up(p_hi), gh);
+}
+
+/* forms (R, F) with R = 1 (shared by every box) or n; phi (n, P) with P = 1 or F;
+ * out (n, F). */
+static void forms_over_batch(Py_ssize_t n, Py_ssize_t F, int per_box_forms, int per_form_phi,
+                             const double *rl, const double *rh, const double *sl,
+                             const double *sh, const double *gl, const double *gh,
+                             const double *pl, const double *ph, double *lo, double *hi) {
+    for (Py_ssize_t i = 0; i < n; i++) {
+        Py_ssize_t fo = per_box_forms ? i * F : 0;
+        for (Py_ssize_t f = 0; f < F; f++) {
+            Py_ssize_t p = per_form_phi ? i * F + f : i;
+            form_over(rl[fo + f], rh[fo + f], sl[fo + f], sh[fo + f], gl[fo + f], gh[fo + f],
+                      pl[p], ph[p], &lo[i * F + f], &hi[i * F + f]);
+        }
+    }
+}
+
+/* ---------------------------------------------------------------- Python glue */
+typedef struct { Py_buffer b[10]; int got; } Buffers;
+
+static void release(Buffers *B) {
+    for (int j = 0; j < B->got; j++) PyBuffer_Release(&B->b[j]);
+    B->got = 0;
+}
+
+static int get_doubles(PyObject *o, Py_buffer *b, int writable) {
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(o, b, flags) < 0) return -1;
+    if (b->itemsize != 8 || b->format == NULL || strcmp(b->format, "d") != 0) {
+        PyBuffer_Release(b);
+        PyErr_SetString(PyExc_TypeError, "critera kernel: arrays must be C-contiguous float64");
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *py_forms_over(PyObject *self, PyObject *args) {
+    PyObject *o[10];
+    Py_ssize_t n, F;
+    if (!PyArg_ParseTuple(args, "nnOOOOOOOOOO", &n, &F, &o[0], &o[1], &o[2], &o[3], &o[4],
+                          &o[5], &o[6], &o[7], &o[8], &o[9]))
+        return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 10; j++) {
+        if (get_doubles(o[j], &B.b[j], j >= 8) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    Py_ssize_t nf = B.b[0].len / 8, np_ = B.b[6].len / 8;
+    int ok = n >= 0 && F >= 0 && B.b[8].len / 8 == n * F && B.b[9].len / 8 == n * F
+             && (nf == F || nf == n * F) && (np_ == n || np_ == n * F)
+             && B.b[7].len == B.b[6].len;
+    for (int j = 1; j < 6; j++) ok = ok && B.b[j].len == B.b[0].len;
+    if (!ok) {
+        release(&B);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: forms_over: array sizes do not fit");
+        return NULL;
+    }
+    const double *d[8];
+    for (int j = 0; j < 8; j++) d[j] = (const double *)B.b[j].buf;
+    int per_box = nf == n * F, per_form = np_ == n * F;
+    Py_BEGIN_ALLOW_THREADS
+    forms_over_batch(n, F, per_box, per_form, d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7],
+                     (double *)B.b[8].buf, (double *)B.b[9].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
+/* the primitives, one float at a time, for the tests against mpmath */
+static PyObject *py_nudge_down(PyObject *s, PyObject *a) {
+    double x = PyFloat_AsDouble(a);
+    if (x == -1.0 && PyErr_Occurred()) return NULL;
+    return PyFloat_FromDouble(ck_nudge_down(x));
+}
+static PyObject *py_nudge_up(PyObject *s, PyObject *a) {
+    double x = PyFloat_AsDouble(a);
+    if (x == -1.0 && PyErr_Occurred()) return NULL;
+    return PyFloat_FromDouble(ck_nudge_up(x));
+}
+static PyObject *py_binary(PyObject *args, int op) {
+    double a, b;
+    if (!PyArg_ParseTuple(args, "dd", &a, &b)) return NULL;
+    double r = op == 0 ? ck_add_down(a, b) : op == 1 ? ck_add_up(a, b)
+             : op == 2 ? ck_mul_down(a, b) : ck_mul_up(a, b);
+    return PyFloat_FromDouble(r);
+}
+static PyObject *py_add_down(PyObject *s, PyObject *a) { return py_binary(a, 0); }
+static PyObject *py_add_up(PyObject *s, PyObject *a) { return py_binary(a, 1); }
+static PyObject *py_mul_down(PyObject *s, PyObject *a) { return py_binary(a, 2); }
+static PyObject *py_mul_up(PyObject *s, PyObject *a) { return py_binary(a, 3); }
+static PyObject *py_cos_enclosure(PyObject *s, PyObject *args) {
+    double a, b, lo, hi;
+    if (!PyArg_ParseTuple(args, "dd", &a, &b)) return NULL;
+    ck_cos_enclosure(a, b, &lo, &hi);
+    return Py_BuildValue("dd", lo, hi);
+}
+static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
+    return PyBool_FromLong(kernel_environment_ok());
+}
+
+static PyMethodDef methods[] = {
+    {"forms_over", py_forms_over, METH_VARARGS,
+     "forms_over(n, F, r_lo, r_hi, s_lo, s_hi, g_lo, g_hi, phi_lo, phi_hi, out_lo, out_hi):\n"
+     "bounds of the prepared forms r cos(phi + s) + g over each phi-box, written into out\n"
+     "(n, F); forms (1 or n, F), phi (n, 1 or F), all C-contiguous float64."},
+    {"nudge_down", py_nudge_down, METH_O, "A lower bound of the exact result of one rounded operation."},
+    {"nudge_up", py_nudge_up, METH_O, "An upper bound of the exact result of one rounded operation."},
+    {"add_down", py_add_down, METH_VARARGS, "A lower bound of the exact a + b."},
+    {"add_up", py_add_up, METH_VARARGS, "An upper bound of the exact a + b."},
+    {"mul_down", py_mul_down, METH_VARARGS, "A lower bound of the exact a * b."},
+    {"mul_up", py_mul_up, METH_VARARGS, "An upper bound of the exact a * b."},
+    {"cos_enclosure", py_cos_enclosure, METH_VARARGS, "(lo, hi) enclosing cos over [a, b]."},
+    {"environment_ok", py_environment_ok, METH_NOARGS,
+     "True when the floating-point environment is round-to-nearest with gradual underflow."},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_bounds",
+                                    "critera's compiled bounding kernel (see critera.kernel).",
+                                    -1, methods};
+
+PyMODINIT_FUNC PyInit__bounds(void) { return PyModule_Create(&module); }

@@ -1,0 +1,84 @@
+"""The prepared forms over φ-boxes through the compiled kernel (numpy arrays in and out).
+
+:func:`forms_over` is :meth:`critera.intervals.trigforms.PreparedForms.over` on the
+compiled path, for the layouts the hot pass uses: forms of shape ``(..., F)`` with one row
+shared by every box or one row per box, and φ with one interval per box (broadcast over the
+forms) or one per box and form (the harmonics of det M).  Other layouts return None and
+the numpy path runs.  Guarantee: every returned interval contains the form's value at every
+φ of the box, for every coefficient in the prepared enclosures (the argument of
+``rounding.h`` and of :mod:`critera.intervals.cosrange`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernel
+
+
+def install() -> None:
+    """Make :func:`forms_over` the compiled pass of
+    :meth:`critera.intervals.trigforms.PreparedForms.over` (it still follows
+    ``CRITERA_KERNEL`` at each call: on the numpy path it returns None)."""
+    from critera.intervals import trigforms
+
+    trigforms.compiled_over = forms_over
+
+
+def _c(a):
+    a = np.asarray(a)
+    if a.dtype != np.float64 or not a.flags.c_contiguous:
+        a = np.ascontiguousarray(a, dtype=np.float64)
+    return a
+
+
+def forms_over(prep, phi_lo, phi_hi):
+    """``(lo, hi)`` as ``prep.over(phi_lo, phi_hi)`` from the kernel, or None (the compiled
+    path is off, or the arrays' layout is not one the kernel takes)."""
+    k = kernel()
+    if k is None:
+        return None
+    phi_lo, phi_hi = np.asarray(phi_lo), np.asarray(phi_hi)
+    parts = [np.asarray(getattr(prep, a)) for a in ("r_lo", "r_hi", "s_lo", "s_hi", "g_lo", "g_hi")]
+    fshape = parts[0].shape
+    if phi_lo.shape != phi_hi.shape or any(p.shape != fshape for p in parts):
+        return None
+    try:
+        shape = np.broadcast_shapes(fshape, phi_lo.shape)
+    except ValueError:
+        return None
+    nd = len(shape)
+    fpad = (1,) * (nd - len(fshape)) + fshape
+    ppad = (1,) * (nd - phi_lo.ndim) + phi_lo.shape
+    if nd == 0 or 0 in shape:
+        return None
+    if ppad == shape:  # one φ per box and form: the forms are shared by leading axes
+        j = _lead_ones(fpad)
+        if fpad[j:] != shape[j:]:
+            return None
+    else:  # one φ per leading index, the trailing axes of size 1
+        j = nd - _lead_ones(ppad[::-1])
+        if ppad[:j] != shape[:j] or fpad[j:] != shape[j:] or not (
+                fpad[:j] == shape[:j] or all(d == 1 for d in fpad[:j])):
+            return None
+    F = _prod(shape[j:])
+    n = _prod(shape) // F
+    lo = np.empty(shape)
+    hi = np.empty(shape)
+    k.forms_over(n, F, *(_c(p) for p in parts), _c(phi_lo), _c(phi_hi), lo, hi)
+    return lo, hi
+
+
+def _lead_ones(shape) -> int:
+    """The number of leading axes of size 1 (all but the last may count)."""
+    j = 0
+    while j < len(shape) - 1 and shape[j] == 1:
+        j += 1
+    return j
+
+
+def _prod(shape) -> int:
+    out = 1
+    for d in shape:
+        out *= int(d)
+    return out

@@ -1,0 +1,227 @@
+"""The compiled bounding kernel (critera.kernel): its rounding primitives against mpmath,
+its bounds against the numpy path (the reference) and against the point kinematics, and
+the choice of path (CRITERA_KERNEL).  Skipped where the kernel is not built."""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+
+from critera import kernel
+from critera.intervals import rounding
+from critera.intervals.backend import NUMPY_BACKEND as B
+from critera.intervals.trigforms import prepare
+from critera.kernel.forms import forms_over
+from critera.kinematics import IntervalContext, PointContext
+from critera.model.robot import Robot
+
+from helpers import BASE, PLATFORM
+
+_bounds = pytest.importorskip("critera.kernel._bounds", reason="the compiled kernel is not built")
+
+MAX = rounding.MAX
+SUB = 5e-324
+SPECIAL = [0.0, -0.0, SUB, -SUB, 3 * SUB, 2.0**-1022, -(2.0**-1022), 2.0**-1030, 1.0, -1.0,
+           1.0 + 2.0**-52, 0.1, -0.3, math.pi, 1e300, -1e300, MAX, -MAX, math.inf, -math.inf,
+           math.nan, 2.0**53 + 2, 1e-310]
+
+
+@pytest.fixture
+def compiled(monkeypatch):
+    monkeypatch.setenv(kernel.ENV, "compiled")
+    kernel.reset()
+    yield
+    kernel.reset()
+
+
+def _exact(a, b, op):
+    """The exact a op b (mpmath, enough bits for any two floats), or None when undefined."""
+    if math.isnan(a) or math.isnan(b):
+        return None
+    if math.isinf(a) or math.isinf(b):
+        with np.errstate(all="ignore"):
+            r = float(np.add(a, b) if op == "+" else np.multiply(a, b))
+        return None if math.isnan(r) else r
+    with mpmath.workprec(2200):
+        x, y = mpmath.mpf(a), mpmath.mpf(b)
+        return x + y if op == "+" else x * y
+
+
+def _pairs():
+    rng = np.random.default_rng(3)
+    rand = list(rng.normal(size=40) * 10.0 ** rng.integers(-300, 300, 40))
+    vals = SPECIAL + rand
+    return [(a, b) for a in vals for b in vals[::3]]
+
+
+@pytest.mark.parametrize("op, down, up", [("+", _bounds.add_down, _bounds.add_up),
+                                          ("*", _bounds.mul_down, _bounds.mul_up)])
+def test_one_operation_is_enclosed(op, down, up):
+    for a, b in _pairs():
+        lo, hi = down(a, b), up(a, b)
+        v = _exact(a, b, op)
+        if v is None:
+            assert math.isnan(lo) and math.isnan(hi), (a, b, lo, hi)
+            continue
+        assert lo <= v <= hi, (a, op, b, lo, hi)
+        assert lo < hi or (math.isinf(lo) and lo == hi), (a, b)
+
+
+def test_the_nudges_are_rounding_pys_bit_for_bit():
+    rng = np.random.default_rng(5)
+    xs = np.array(SPECIAL + list(rng.normal(size=200) * 10.0 ** rng.integers(-320, 308, 200)))
+    want_lo, want_hi = rounding.nudge_down(xs), rounding.nudge_up(xs)
+    got_lo = np.array([_bounds.nudge_down(float(x)) for x in xs])
+    got_hi = np.array([_bounds.nudge_up(float(x)) for x in xs])
+    np.testing.assert_array_equal(got_lo, want_lo)
+    np.testing.assert_array_equal(got_hi, want_hi)
+    assert math.copysign(1.0, _bounds.nudge_down(-0.0)) == -1.0 and _bounds.nudge_up(-0.0) == SUB
+
+
+def _cos_cases():
+    rng = np.random.default_rng(11)
+    out = [(0.0, 0.0), (-0.0, 0.0), (SUB, SUB), (-SUB, SUB), (math.pi, math.pi),
+           (-math.pi, math.pi), (3.0, 3.3), (1.5, 1.6), (-1e-8, 1e-8), (1e22, 1e22),
+           (-1e300, 1e300), (2.0**40, 2.0**40 + 1), (2.0**39, 2.0**39 + 1e-6),
+           (MAX, MAX), (0.0, math.inf), (-math.inf, 0.0), (math.nan, 1.0), (0.0, 6.5)]
+    for w in (0.0, 1e-12, 1e-8, 1e-7, 2e-7, 1e-3, 0.5, 1.0, 1.5, 3.0, 5.9):
+        for c in rng.uniform(-50, 50, 12):
+            out.append((float(c), float(c + w)))
+        for j in rng.integers(-30, 30, 6):  # an extremum just inside, at or just outside
+            p = float(j) * math.pi
+            out += [(p - w, p), (p, p + w), (p - w / 2, p + w / 2), (p + 1e-15, p + w)]
+    return out
+
+
+def _exact_cos_range(a, b):
+    """Exact cos at the ends and its extrema inside [a, b] (mpmath)."""
+    with mpmath.workprec(300):
+        A, Bm = mpmath.mpf(a), mpmath.mpf(b)
+        vals = [mpmath.cos(A), mpmath.cos(Bm)]
+        j = mpmath.ceil(A / mpmath.pi)
+        while j * mpmath.pi <= Bm and len(vals) < 8:
+            vals.append(mpmath.cos(j * mpmath.pi))
+            j += 1
+        return min(vals), max(vals)
+
+
+@pytest.mark.parametrize("a, b", _cos_cases())
+def test_cos_enclosure_against_mpmath(a, b):
+    lo, hi = _bounds.cos_enclosure(a, b)
+    assert -1.0 <= lo <= hi <= 1.0
+    if not (math.isfinite(a) and math.isfinite(b)) or abs(a) >= 2.0**40 or abs(b) >= 2.0**40 \
+            or b - a >= 6.0:
+        assert (lo, hi) == (-1.0, 1.0)  # beyond the kernel's argument: everything
+        return
+    mn, mx = _exact_cos_range(a, b)
+    assert lo <= mn and mx <= hi, (a, b, lo, hi, mn, mx)
+    if b - a <= 1e-3:  # tight: the margins only
+        assert hi - lo <= float(mx - mn) + 1e-14
+
+
+def _random_forms(rng, shape, coef_width):
+    a = rng.normal(size=shape) * 50
+    b = rng.normal(size=shape) * 50
+    g = rng.normal(size=shape) * 3000
+    w = coef_width * rng.uniform(0, 1, size=shape)
+    return prepare(a - w, a + w, b - w, b + w, g - w, g + w), (a, b, g)
+
+
+@pytest.mark.parametrize("fshape, pshape", [((1, 7, 6), (64, 1, 1)), ((64, 7, 6), (64, 1, 1)),
+                                            ((7, 6), (64, 1, 1)), ((6,), (64, 6)),
+                                            ((1, 6), (64, 6))])
+@pytest.mark.parametrize("width", [0.0, 1e-9, 1e-5, 0.01, 0.7, 2.5, 7.0])
+def test_forms_inside_the_numpy_path_and_as_wide(compiled, fshape, pshape, width):
+    rng = np.random.default_rng(int(width * 1e9) % 2**31 + len(fshape))
+    prep, (a, b, g) = _random_forms(rng, fshape, 1e-6)
+    plo = rng.uniform(-4, 4, size=pshape)
+    phi = plo + width
+    lo, hi = forms_over(prep, plo, phi)
+    nlo, nhi = prep.over_numpy(plo, phi)
+    assert lo.shape == nlo.shape
+    assert np.all(lo >= nlo) and np.all(hi <= nhi)  # inside the reference's bounds ...
+    assert np.all(hi - lo >= 0.99 * (nhi - nlo))  # ... and within a percent of them
+    # every point value inside (the midpoint coefficients, sampled φ)
+    for t in np.linspace(0, 1, 9):
+        p = plo + t * (phi - plo)
+        v = a * np.cos(p) + b * np.sin(p) + g
+        assert np.all(v >= lo) and np.all(v <= hi)
+
+
+def test_forms_with_special_values(compiled):
+    prep, _ = _random_forms(np.random.default_rng(1), (1, 6), 1e-3)
+    plo = np.array([[math.nan], [math.inf], [-math.inf], [1e300], [0.0], [-0.0]])
+    phi = np.array([[1.0], [math.inf], [0.0], [1e300], [SUB], [0.0]])
+    lo, hi = forms_over(prep, plo, phi)
+    nlo, nhi = prep.over_numpy(plo, phi)
+    for x, y in ((lo, nlo), (hi, nhi)):
+        assert np.array_equal(np.isnan(x), np.isnan(y))
+    ok = ~np.isnan(lo) & ~np.isnan(nlo)
+    assert np.all(lo[ok] >= nlo[ok]) and np.all(hi[ok] <= nhi[ok])
+
+
+ROBOT = Robot(name="spec", base=BASE, platform=PLATFORM, leg_min=np.full(6, 55.0),
+              leg_max=np.full(6, 59.0), tables={}, path=None)
+WRENCH = np.array([100.0, -60.0, 900.0, 350.0, -200.0, 120.0])
+
+
+def _context(pose, phi_lo, phi_hi):
+    n = phi_lo.size
+    iv = {k: B.interval(np.array([v]), np.array([v])) for k, v in pose.items()}
+    iv["phi"] = B.interval(phi_lo, phi_hi)
+    W = [B.interval(np.full(n, w), np.full(n, w)) for w in WRENCH]
+    T = B.interval(np.zeros(n), np.zeros(n))
+    return IntervalContext(ROBOT, iv, W, T, B, det_min=1e9, shared={})
+
+
+@pytest.mark.parametrize("width", [1e-4, 0.05])
+def test_kinematics_on_both_paths(monkeypatch, width):
+    """ρ, M, det M, σ and τ of a fixed pose: the compiled path's enclosures hold the point
+    kinematics' samples and lie within a few percent of the numpy path's."""
+    pose = dict(x=1.0, y=-2.0, z=56.5, psi=math.radians(30), theta=math.radians(10))
+    rng = np.random.default_rng(2)
+    phi_lo = rng.uniform(-math.pi, math.pi, 30)
+    phi_hi = phi_lo + width
+    out = {}
+    for path in ("numpy", "compiled"):
+        monkeypatch.setenv(kernel.ENV, path)
+        kernel.reset()
+        ic = _context(pose, phi_lo, phi_hi)
+        out[path] = {q: getattr(ic, q) for q in ("rho", "det", "sigma", "tau")}
+        out[path]["M"] = B.wrap(*ic.M_arrays)
+    kernel.reset()
+    t = np.linspace(0, 1, 17)
+    phis = phi_lo[:, None] + (phi_hi - phi_lo)[:, None] * t
+    pc = PointContext(ROBOT, dict(pose, phi=phis.ravel()), WRENCH)
+    samples = {"rho": pc.rho.reshape(30, 17, 6), "M": pc.M.reshape(30, 17, 6, 6),
+               "det": pc.det.reshape(30, 17), "tau": pc.tau.reshape(30, 17, 6)}
+    for q, v in samples.items():
+        c = out["compiled"][q]
+        lo = np.expand_dims(np.asarray(c.lo), 1)
+        hi = np.expand_dims(np.asarray(c.hi), 1)
+        assert np.all(v >= lo) and np.all(v <= hi), q
+    for q in out["numpy"]:
+        n_, c = out["numpy"][q], out["compiled"][q]
+        wn = np.asarray(n_.hi) - np.asarray(n_.lo)
+        wc = np.asarray(c.hi) - np.asarray(c.lo)
+        fin = np.isfinite(wn)
+        assert np.all(wc[fin] <= wn[fin] * 1.03 + 1e-9), q
+        assert np.all(wc[fin] >= wn[fin] * 0.97 - 1e-9), q
+
+
+def test_the_path_is_chosen_by_the_environment(monkeypatch):
+    monkeypatch.setenv(kernel.ENV, "numpy")
+    kernel.reset()
+    assert kernel.path() == "numpy" and kernel.kernel() is None
+    monkeypatch.setenv(kernel.ENV, "compiled")
+    kernel.reset()
+    assert kernel.kernel() is _bounds and kernel.path() == "compiled kernel"
+    monkeypatch.setenv(kernel.ENV, "no such path")
+    kernel.reset()
+    with pytest.raises(RuntimeError, match="CRITERA_KERNEL"):
+        kernel.kernel()
+    kernel.reset()
+    assert _bounds.environment_ok()
