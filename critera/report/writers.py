@@ -50,6 +50,10 @@ class LazyList:
     def __iter__(self):
         return map(self.fn, self.items)
 
+    def json_items(self):
+        """The items as JSON text, one string each (what :func:`write_json` writes)."""
+        return map(json.dumps, self)
+
 
 def result_document(result) -> dict:
     """``result.to_json()`` (the document of docs/formats.md, "Outputs of solve") with
@@ -74,8 +78,9 @@ def _dump(f, obj, level: int) -> None:
         f.write("\n" + "  " * level + "}")
     elif isinstance(obj, LazyList) or (isinstance(obj, (list, tuple)) and len(obj) > _LONG_LIST):
         f.write("[")
-        for k, item in enumerate(obj):
-            f.write(("," if k else "") + "\n" + pad + json.dumps(item))
+        items = obj.json_items() if isinstance(obj, LazyList) else map(json.dumps, obj)
+        for k, text in enumerate(items):
+            f.write(("," if k else "") + "\n" + pad + text)
         f.write(("\n" + "  " * level if len(obj) else "") + "]")
     else:
         f.write(json.dumps(obj, indent=2).replace("\n", "\n" + "  " * level))

@@ -7,11 +7,17 @@ import math
 import numpy as np
 
 from critera.model.tolerance import tolerance_record
+from critera.report.writers import LazyList
 from critera.verify.program import RELATIVE_ACCURACY
 
 
 def _finite(v):
     return float(v) if v is not None and math.isfinite(v) else None
+
+
+def _json_float(v: float) -> str:
+    """``json.dumps(_finite(v))`` for a float ``v``."""
+    return repr(v) if math.isfinite(v) else "null"
 
 
 def verify_document(result, problem=None, per_move: bool = True) -> dict:
@@ -66,10 +72,46 @@ def verify_document(result, problem=None, per_move: bool = True) -> dict:
                        "program; its maximum >= lower_bound_of_max",
         }
     if per_move:
-        doc["per_move"] = [[int(line), int(st), _finite(u), _finite(lo)] for line, st, u, lo in
-                           zip(result.line, result.seg_status, result.upper, result.lower)]
+        doc["per_move"] = _PerMove(result)
         doc["per_move_columns"] = ["line", "status", "criterion_upper", "criterion_lower"]
     return doc
+
+
+class _PerMove(LazyList):
+    """The rows ``[line, status, upper, lower]`` of a result's moves, made while they
+    are written (:func:`~critera.report.writers.write_json`), a chunk of arrays at a
+    time: a program of a million blocks never holds a million rows as Python lists.
+    Indexing and ``len`` work as on the list."""
+
+    CHUNK = 65536
+
+    def __init__(self, result):  # noqa: D107 (no items nor fn: __iter__ makes the rows)
+        self.result = result
+
+    def __len__(self) -> int:
+        return len(self.result.line)
+
+    def __getitem__(self, i):
+        return list(self)[i]
+
+    def _chunks(self):
+        r = self.result
+        for a in range(0, len(r.line), self.CHUNK):
+            b = a + self.CHUNK
+            yield zip(r.line[a:b].tolist(), r.seg_status[a:b].tolist(), r.upper[a:b].tolist(),
+                      r.lower[a:b].tolist())
+
+    def __iter__(self):
+        for rows in self._chunks():
+            for line, st, u, lo in rows:
+                yield [line, st, _finite(u), _finite(lo)]
+
+    def json_items(self):
+        """Each row as ``json.dumps`` writes it (the same text: ``repr`` of the floats,
+        ``null`` where not finite), without a ``json.dumps`` call a row."""
+        for rows in self._chunks():
+            for line, st, u, lo in rows:
+                yield (f"[{line}, {st}, {_json_float(u)}, {_json_float(lo)}]")
 
 
 def _detail(result, d):
