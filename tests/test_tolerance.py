@@ -347,9 +347,12 @@ def test_gcode_header_states_the_tolerances():
         mine = [ln for ln in head if want in ln]
         assert len(mine) == 1, head[:8]
         assert mine[0].isascii()  # +- and deg, not ± and °
-        if robot is tol:
-            assert any("the singularity measure, the criterion and the other constraints are "
-                       "certified for the nominal robot" in ln for ln in head)
+        if robot is tol:  # what is covered, in the comment lines (wrapped between words)
+            words = " ".join(" ".join(head).replace("(", " ").replace(")", " ").split())
+            assert ("the leg-length limits, the leg interference and the keep-outs hold for "
+                    "every robot within the tolerances") in words, head
+            assert ("the singularity measure, the criterion and the plugins' constraints are "
+                    "certified for the nominal robot") in words, head
 
 
 def test_shipped_nategh2009_states_its_tolerances():

@@ -13,6 +13,12 @@ Leg ``i`` is the capsule of radius ``r_i`` around the segment from its base join
 * ``keepout``: for every leg and volume, ``dist(A_iB_i, volume) ≥ r_i + clearance``
   (the volume's clearance when it states one).
 
+With tolerances or a tracking error, each need is increased by the margin that covers
+every robot within the tolerances at every pose within the tracking box
+(:mod:`critera.model.body_margins`: the needs of :mod:`critera.builtin.leg_points` and
+:mod:`critera.builtin.leg_gaps` include it, summed exactly and rounded outward; the reasons
+name it).
+
 ``classify`` decides from the enclosures of :mod:`critera.builtin.leg_gaps`: ``1`` only
 where every pair (leg and volume) is proved clear on the whole box, ``-1`` only where one
 is proved too close on the whole box.  The point checks and the explanations at a pose
@@ -36,6 +42,7 @@ from critera.builtin.leg_points import (
     keepout_closest,
     keepout_distances,
     keepout_need,
+    margin_words,
     pair_closest,
     pair_distances,
     pair_need,
@@ -69,7 +76,7 @@ def _pair_explain(ctx, k):
     if not bad:
         return "leg_interference: every pair of legs is clear"
     words = [f"legs {PAIR_I[p] + 1} and {PAIR_J[p] + 1} are {d[p]:.4g} apart (axis to axis), "
-             f"less than {need[p]:.4g} (radii plus clearance), at {100 * fi[p]:.0f}% and "
+             f"less than {need[p]:.4g} (radii plus clearance{margin_words(ctx.robot, None, p)}), at {100 * fi[p]:.0f}% and "
              f"{100 * fj[p]:.0f}% of their lengths from the base" for p in bad[:3]]
     more = f"; {len(bad) - 3} more pairs" if len(bad) > 3 else ""
     return "leg_interference: " + "; ".join(words) + more
@@ -86,7 +93,7 @@ def _keepout_explain(ctx, k):
         for i in range(6):
             if d[i, v] < need[i]:
                 words.append(f"leg {i + 1} is {d[i, v]:.4g} from {ko.describe()}, less than "
-                             f"{need[i]:.4g} (radius plus clearance), at {100 * f[i, v]:.0f}% "
+                             f"{need[i]:.4g} (radius plus clearance{margin_words(robot, v, i)}), at {100 * f[i, v]:.0f}% "
                              "of its length from the base")
     return "keepout: " + ("; ".join(words[:4]) if words else "every leg is clear of every volume")
 
@@ -127,7 +134,8 @@ def _pair_explain_box(ictx, k):
         bad = [p for p in np.argsort(lo - need_hi) if lo[p] < need_hi[p]]
         verdict = "not proved clear"
     words = [f"legs {PAIR_I[p] + 1} and {PAIR_J[p] + 1} {_range(lo[p], hi[p])} apart (axis to axis), "
-             f"need {need_hi[p]:.10g}" for p in bad[:3]]
+             f"need {need_hi[p]:.10g}{margin_words(ictx.robot, None, p, box=True)}"
+             for p in bad[:3]]
     return f"leg_interference ({verdict}): " + ("; ".join(words) or "every pair proved clear")
 
 
@@ -149,11 +157,11 @@ def _keepout_explain_box(ictx, k):
     if robot.legs is None or not robot.keepouts:
         return "keepout: no [[keepout]] volume"
     proved, open_ = [], []
-    for ko, (lo, hi) in zip(robot.keepouts, keepout_gaps(ictx)):
+    for v, (ko, (lo, hi)) in enumerate(zip(robot.keepouts, keepout_gaps(ictx))):
         need_lo, need_hi = keepout_need_interval(ictx.B, robot, ko)
         for i in range(6):
             words = (f"leg {i + 1} {_range(lo[k, i], hi[k, i])} from {ko.describe()}, "
-                     f"need {need_hi[i]:.10g}")
+                     f"need {need_hi[i]:.10g}{margin_words(robot, v, i, box=True)}")
             if hi[k, i] < need_lo[i]:
                 proved.append(words)
             elif lo[k, i] < need_hi[i]:

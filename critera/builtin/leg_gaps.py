@@ -22,6 +22,7 @@ from critera.kinematics.segment_gaps import (
     segment_cylinder_gap,
     segment_segment_gap,
 )
+from critera.model.body_margins import body_needs
 
 
 def _exact(B, x):
@@ -43,6 +44,12 @@ def _along(B, A, AB, f):
 
 
 def pair_need_interval(B, robot):
+    """``(lo, hi)`` floats (15,), ``lo ≤ need ≤ hi`` for each pair: the radii plus the
+    clearance, plus the tolerance margin when there is one (exact sums rounded outward,
+    :mod:`critera.model.body_margins`)."""
+    needs = body_needs(robot)
+    if needs is not None:
+        return needs.pair[0], needs.pair[1]
     legs = robot.legs
     s = B.add(B.add(_exact(B, legs.radius[PAIR_I]), _exact(B, legs.radius[PAIR_J])),
               _exact(B, np.full(15, legs.clearance)))
@@ -296,6 +303,12 @@ def keepout_gaps(ictx, skip_upper: bool = False):
 
 
 def keepout_need_interval(B, robot, ko):
+    """``(lo, hi)`` floats (6,) around each leg's need from keep-out ``ko``, as
+    :func:`pair_need_interval`."""
+    needs = body_needs(robot)
+    if needs is not None:
+        lo, hi, _ = needs.keepout[robot.keepouts.index(ko)]
+        return lo, hi
     clearance = robot.legs.clearance if ko.clearance is None else ko.clearance
     need = B.add(_exact(B, robot.legs.radius), _exact(B, np.full(6, clearance)))
     return np.asarray(need.lo, float), np.asarray(need.hi, float)

@@ -22,6 +22,7 @@ from critera.kinematics.segment_gaps import (
     segment_box_distance,
     segment_cylinder_distance,
 )
+from critera.model.body_margins import body_needs
 from critera.model.leg_bodies import PAIRS
 
 #: the first and the second leg of each pair of :data:`~critera.model.leg_bodies.PAIRS`
@@ -50,13 +51,34 @@ def pair_fractions(robot):
 
 
 def pair_need(robot):
+    """What each pair's pieces must be apart (floats (15,), messages and points): the
+    radii plus the clearance, plus the pair's tolerance margin when the robot's tolerances
+    move its joints (:mod:`critera.model.body_margins`, the sum rounded up)."""
+    needs = body_needs(robot)
+    if needs is not None:
+        return needs.pair[1]
     legs = robot.legs
-    return legs.radius[PAIR_I] + legs.radius[PAIR_J] + legs.clearance  # floats (messages, points)
+    return legs.radius[PAIR_I] + legs.radius[PAIR_J] + legs.clearance
 
 
 def keepout_need(robot, k):
+    """What each leg must be from keep-out ``k`` (floats (6,)), as :func:`pair_need`."""
+    needs = body_needs(robot)
+    if needs is not None:
+        return needs.keepout[k][1]
     legs, ko = robot.legs, robot.keepouts[k]
     return legs.radius + (legs.clearance if ko.clearance is None else ko.clearance)
+
+
+def margin_words(robot, k, p, box: bool = False) -> str:
+    """The tolerance margin in the need of pair ``p`` (``k`` None) or of leg ``p`` against
+    keep-out ``k``, for messages: `` plus tolerance margin 0.0352`` (``box``: `` (with
+    tolerance margin 0.0352)``); ``''`` when the tolerances add none."""
+    needs = body_needs(robot)
+    if needs is None:
+        return ""
+    m = float((needs.pair if k is None else needs.keepout[k])[2][p])
+    return f" (with tolerance margin {m:.4g})" if box else f" plus tolerance margin {m:.4g}"
 
 
 # ---------------------------------------------------------------------- point distances

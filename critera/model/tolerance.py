@@ -32,9 +32,10 @@ pose, are within ``[leg_min, leg_max]`` when the nominal legs at the commanded p
 within ``[leg_min + m_i + e, leg_max − m_i − e]``: the *certified leg limits*
 (:func:`certified_limits`, computed in exact rational arithmetic and rounded outward).
 
-Only the leg-length limits are certified over the tolerances so far; the singularity
-measure, the criterion and the other constraints are certified for the nominal geometry at
-the commanded poses (:data:`COVERS`).
+The leg interference and the keep-outs are certified over the tolerances too, with their
+clearances increased by margins of the same kind (:mod:`critera.model.body_margins`); the
+singularity measure, the criterion and the plugins' constraints are certified for the
+nominal geometry at the commanded poses (:data:`COVERS`).
 """
 
 from __future__ import annotations
@@ -51,10 +52,10 @@ TRACKING_KEYS = ("position", "orientation_deg")
 
 #: What a certificate covers when tolerances or a tracking error are given (the reports
 #: print it; never more than is proved).
-COVERS = ("the leg-length limits hold for every robot within the tolerances and every pose "
-          "within the tracking box of the commanded pose; the singularity measure, the "
-          "criterion and the other constraints are certified for the nominal robot at the "
-          "commanded pose only")
+COVERS = ("the leg-length limits, the leg interference and the keep-outs hold for every robot "
+          "within the tolerances and every pose within the tracking box of the commanded "
+          "pose; the singularity measure, the criterion and the plugins' constraints are "
+          "certified for the nominal robot at the commanded pose only")
 #: What the reports say when none is given.
 NOMINAL_ONLY = "certified for the nominal robot only (no [tolerance], no [tracking])"
 
@@ -112,6 +113,22 @@ def _sqrt_up(q: Fraction) -> Fraction:
 float_up, float_down = fraction_up, fraction_down
 
 
+def margin_terms(platform, tolerance: Tolerance | None, tracking: Tracking | None):
+    """The exact terms of the margins: ``(sqrt3, ta, tb, tp, delta, norm_b, e)``, √3 and
+    each ``|b_i|`` from above, ``delta`` the angle tolerance in radians from above (π
+    taken from above), the rest the decimals as written."""
+    tol = tolerance or Tolerance()
+    trk = tracking or Tracking()
+    sqrt3 = _sqrt_up(Fraction(3))
+    tp = decimal(trk.position)
+    delta = decimal(trk.orientation_deg) * _PI_UP / 180
+    P = np.asarray(platform, float)
+    norm_b = [_sqrt_up(sum(Fraction(float(c)) ** 2 for c in P[i])) if delta else Fraction(0)
+              for i in range(6)]
+    return (sqrt3, [decimal(v) for v in tol.base_joint], [decimal(v) for v in tol.platform_joint],
+            tp, delta, norm_b, decimal(tol.leg_length))
+
+
 def exact_margins(platform, tolerance: Tolerance | None, tracking: Tracking | None) -> list:
     """``m_i + leg_length`` for each leg, as exact Fractions that bound the true margin from
     above (√3, |b_i| and π taken from above)."""
@@ -119,18 +136,8 @@ def exact_margins(platform, tolerance: Tolerance | None, tracking: Tracking | No
     trk = tracking or Tracking()
     if tol.is_zero and trk.is_zero:
         return [Fraction(0)] * 6
-    sqrt3 = _sqrt_up(Fraction(3))
-    tp = decimal(trk.position)
-    delta = decimal(trk.orientation_deg) * _PI_UP / 180
-    e = decimal(tol.leg_length)
-    out = []
-    for i in range(6):
-        b = [Fraction(float(c)) for c in np.asarray(platform, float)[i]]
-        norm_b = _sqrt_up(sum(c * c for c in b)) if delta else Fraction(0)
-        m = sqrt3 * (decimal(tol.base_joint[i]) + decimal(tol.platform_joint[i]) + tp) \
-            + 3 * delta * norm_b + e
-        out.append(m)
-    return out
+    sqrt3, ta, tb, tp, delta, norm_b, e = margin_terms(platform, tol, trk)
+    return [sqrt3 * (ta[i] + tb[i] + tp) + 3 * delta * norm_b[i] + e for i in range(6)]
 
 
 def certified_limits(leg_min, leg_max, platform, tolerance, tracking):

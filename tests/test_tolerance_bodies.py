@@ -1,0 +1,306 @@
+"""Leg interference and keep-outs under the tolerances ([tolerance] in the robot file,
+[tracking] in the problem file): the clearances are certified with margins that cover
+every robot within the tolerances at every pose within the tracking box
+(critera.model.body_margins).
+
+The checks draw robots in the tolerance box (its corners included) and poses in the
+tracking box, and compute the legs (R = Rz(ψ)·Rx(θ)·Rz(φ), A_i and B_i = C + R·b_i) and
+their distances by methods of this file: two segments by the least of their candidate
+pieces (the interior critical point when it lies in the unit square, and the four
+end-point-to-segment distances); a segment to a convex volume (a solid cylinder, a box) by
+golden-section search of the point distance along the segment (convex in the fraction).
+"""
+
+import dataclasses
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from critera import api
+from critera.model.body_margins import body_needs
+from critera.model.leg_bodies import Keepout
+from critera.model.tolerance import Tolerance, Tracking
+
+DATA = Path(__file__).parent / "data" / "interference"
+PAIRS = [(i, j) for i in range(6) for j in range(i + 1, 6)]
+TOL = Tolerance((0.004,) * 6, (0.003,) * 6, 0.01)
+TRK = Tracking(0.005, 0.01)
+
+
+# -- independent geometry -----------------------------------------------------------------
+
+def _rz(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rx(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def joints(base, platform, C, psi, theta, phi):
+    """(A, B, C, R): the base and platform joints (6, 3), C and R."""
+    R = _rz(psi) @ _rx(theta) @ _rz(phi)
+    C = np.asarray(C, float)
+    return np.asarray(base, float), C + platform @ R.T, C, R
+
+
+def _point_segment(x, q0, q1):
+    d = q1 - q0
+    t = min(max(float(np.dot(x - q0, d) / np.dot(d, d)), 0.0), 1.0)
+    return float(np.linalg.norm(x - q0 - t * d))
+
+
+def segment_distance(p0, p1, q0, q1):
+    cands = [_point_segment(p0, q0, q1), _point_segment(p1, q0, q1),
+             _point_segment(q0, p0, p1), _point_segment(q1, p0, p1)]
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, b, e, c, f = d1 @ d1, d1 @ d2, d2 @ d2, d1 @ r, d2 @ r
+    den = a * e - b * b
+    if den > 1e-12 * a * e:
+        s, t = (b * f - c * e) / den, (a * f - b * c) / den
+        if 0 <= s <= 1 and 0 <= t <= 1:
+            cands.append(float(np.linalg.norm(p0 + s * d1 - q0 - t * d2)))
+    return min(cands)
+
+
+def convex_distance(p0, p1, dist):
+    """min over f in [0, 1] of dist(p0 + f (p1 − p0)), ``dist`` convex (golden section)."""
+    g = (math.sqrt(5) - 1) / 2
+    a, b = 0.0, 1.0
+    for _ in range(90):
+        x1, x2 = b - g * (b - a), a + g * (b - a)
+        if dist(p0 + x1 * (p1 - p0)) <= dist(p0 + x2 * (p1 - p0)):
+            b = x2
+        else:
+            a = x1
+    return min(dist(p0), dist(p1), dist(p0 + 0.5 * (a + b) * (p1 - p0)))
+
+
+def cylinder_distance(C, w, ko):
+    """The distance from a point to the solid cylinder of axis w through C."""
+    def dist(x):
+        v = x - C
+        h = float(v @ w)
+        rad = math.sqrt(max(float(v @ v) - h * h, 0.0))
+        return math.hypot(max(rad - ko.radius, 0.0), max(ko.start - h, h - ko.stop, 0.0))
+    return dist
+
+
+def box_distance(lo, hi):
+    return lambda x: float(np.linalg.norm(np.maximum(np.maximum(np.asarray(lo) - x, x - np.asarray(hi)), 0.0)))
+
+
+def slacks(robot, A, B, C, R):
+    """Each pair's and each (leg, keep-out)'s distance less r_i + r_j + clearance (less
+    r_i + clearance): ``(pairs (15,), keepouts (6, K))`` for the legs A_i B_i."""
+    legs = robot.legs
+    r, c = legs.radius, legs.clearance
+    pair = np.array([segment_distance(A[i], B[i], A[j], B[j]) - (r[i] + r[j] + c)
+                     for i, j in PAIRS])
+    ko_out = np.zeros((6, len(robot.keepouts)))
+    for k, ko in enumerate(robot.keepouts):
+        ck = c if ko.clearance is None else ko.clearance
+        if ko.kind == "box":
+            dist = box_distance(ko.lo, ko.hi)
+        elif ko.frame == "platform":
+            dist = cylinder_distance(C, R[:, 2], ko)
+        else:
+            dist = cylinder_distance(np.array([ko.center[0], ko.center[1], 0.0]),
+                                     np.array([0.0, 0.0, 1.0]), ko)
+        for i in range(6):
+            ko_out[i, k] = convex_distance(A[i], B[i], dist) - (r[i] + ck)
+    return pair, ko_out
+
+
+def _draws(rng, n, half):
+    """n draws in [−half, half]: the first half at random corners, the rest uniform."""
+    half = np.asarray(half, float)
+    return [half * (rng.choice([-1.0, 1.0], size=half.shape) if k < n // 2
+                    else rng.uniform(-1.0, 1.0, size=half.shape)) for k in range(n)]
+
+
+def worst_slack(robot, tol, trk, poses, rng, n=24, m=3):
+    """The least slack (< 0: two legs too close, or a leg too close to a keep-out) over
+    ``n`` robots drawn in the tolerance box, each at ``poses`` (C, ψ, θ, φ) moved ``m``
+    times within the tracking box."""
+    ta = np.asarray(tol.base_joint, float)[:, None] * np.ones((6, 3))
+    tb = np.asarray(tol.platform_joint, float)[:, None] * np.ones((6, 3))
+    d = math.radians(trk.orientation_deg)
+    worst = math.inf
+    for dA, db in zip(_draws(rng, n, ta), _draws(rng, n, tb)):
+        for C, psi, theta, phi in poses:
+            for dC, da in zip(_draws(rng, m, np.full(3, trk.position)), _draws(rng, m, np.full(3, d))):
+                g = joints(robot.base + dA, robot.platform + db, np.asarray(C) + dC,
+                           psi + da[0], theta + da[1], phi + da[2])
+                pair, ko = slacks(robot, *g)
+                worst = min(worst, float(pair.min()), float(ko.min()) if ko.size else math.inf)
+    return worst
+
+
+def _pose(p):
+    return np.array([p.pose.x, p.pose.y, p.pose.z]), p.pose.psi, p.pose.theta
+
+
+def _answers(result):
+    a = result.pose
+    return (result.status, a.phi, a.phi_range, a.lower_bound, a.upper_bound, a.boxes)
+
+
+# -- the margins ----------------------------------------------------------------------------
+
+def test_the_margins_computed_here():
+    """s_i = max(√3·ta_i, √3·(tb_i + tp) + 3δ|b_i|) for each leg; a pair needs s_i + s_j
+    more, a leg s_i more from a base volume and s_i + √3·tp + 3δ·√(r² + max(from², to²))
+    more from a platform cylinder."""
+    p = api.load_problem(DATA / "pose_max_phi.toml")
+    tol = Tolerance(tuple(0.004 * (k + 1) for k in range(6)), (0.003,) * 6, 0.01)
+    base_box = Keepout("table", "base", "box", lo=(-30.0, -30.0, -9.0), hi=(30.0, 30.0, -3.0),
+                       clearance=0.25)
+    robot = dataclasses.replace(p.robot, tolerance=tol, tracking=TRK,
+                                keepouts=p.robot.keepouts + (base_box,))
+    needs = body_needs(robot)
+    delta = math.radians(TRK.orientation_deg)
+    b = np.linalg.norm(robot.platform, axis=1)
+    s = np.maximum(math.sqrt(3) * np.array(tol.base_joint),
+                   math.sqrt(3) * (0.003 + TRK.position) + 3 * delta * b)
+    assert s[5] == pytest.approx(math.sqrt(3) * 0.024) and s[0] > math.sqrt(3) * 0.004  # the base joint's term can be the larger
+    r, c = robot.legs.radius, robot.legs.clearance
+    pm = np.array([s[i] + s[j] for i, j in PAIRS])
+    close = lambda got, want: np.all(got >= want) and np.all(got <= want * (1 + 1e-12))  # noqa: E731
+    assert close(needs.pair[2], pm)
+    assert close(needs.pair[1], np.array([r[i] + r[j] + c for i, j in PAIRS]) + pm)
+    assert np.all(needs.pair[0] <= needs.pair[1])
+    housing = robot.keepouts[0]
+    k = math.sqrt(3) * TRK.position + 3 * delta * math.hypot(housing.radius, max(abs(housing.start),
+                                                                               abs(housing.stop)))
+    assert close(needs.keepout[0][2], s + k)
+    assert close(needs.keepout[0][1], r + c + s + k)
+    assert close(needs.keepout[1][2], s) and close(needs.keepout[1][1], r + 0.25 + s)
+    # the leg-length offset moves no joint; no tolerance at all: the constraints are as today
+    assert body_needs(dataclasses.replace(robot, tolerance=Tolerance(leg_length=0.01),
+                                          tracking=None)) is None
+    assert body_needs(dataclasses.replace(robot, tolerance=Tolerance(), tracking=Tracking())) is None
+
+
+def test_zero_tolerances_give_todays_answers():
+    p = api.load_problem(DATA / "pose_max_phi.toml")
+    zero = dataclasses.replace(p.robot, tolerance=Tolerance(), tracking=Tracking())
+    assert _answers(api.solve(p)) == _answers(api.solve(dataclasses.replace(p, robot=zero)))
+
+
+# -- certified under the tolerances ---------------------------------------------------------
+
+def test_interference_certificate_holds_in_the_tolerance_box():
+    """Criterion −φ: the largest φ at which the legs are clear (two legs limit it).  Under
+    the tolerances the certified φ is smaller, and at it every robot and pose drawn in the
+    boxes keeps every pair of legs and every leg from the housing clear; at the nominal
+    certified φ some do not (the check can fail)."""
+    rng = np.random.default_rng(2612)
+    p = api.load_problem(DATA / "pose_max_phi.toml")
+    C, psi, theta = _pose(p)
+    nominal = api.solve(p)
+    robot = dataclasses.replace(p.robot, tolerance=TOL, tracking=TRK)
+    res = api.solve(dataclasses.replace(p, robot=robot))
+    assert nominal.status == "ok" and res.status == "ok"
+    assert res.pose.phi < nominal.pose.phi - math.radians(0.1)
+    poses = [(C, psi, theta, f) for f in (*res.pose.phi_range, res.pose.phi)]
+    assert worst_slack(p.robot, TOL, TRK, poses, rng) >= 0.0
+    edge = [(C, psi, theta, nominal.pose.phi)]
+    assert worst_slack(p.robot, TOL, TRK, edge, rng) < 0.0
+
+
+def _tight_clearance(p, slack):
+    """The robot of ``p`` with its legs' clearance raised so that, over the φ where the legs
+    are within their limits (with room for the tolerances' leg margin), the best φ leaves
+    the closest pair ``slack`` beyond what it needs."""
+    r = p.robot
+    C, psi, theta = _pose(p)
+    bare = dataclasses.replace(r, keepouts=())
+
+    def best_of(phis):
+        best, at = -math.inf, None
+        for phi in phis:
+            A, B, _, _ = joints(r.base, r.platform, C, psi, theta, phi)
+            rho = np.linalg.norm(B - A, axis=1)
+            if np.all(rho >= r.leg_min + 0.1) and np.all(rho <= r.leg_max - 0.1):
+                pair, _ = slacks(bare, A, B, C, None)
+                if pair.min() > best:
+                    best, at = float(pair.min()), phi
+        return best, at
+
+    _, at = best_of(np.radians(np.arange(-180.0, 180.0, 0.5)))
+    best, at = best_of(at + np.radians(np.arange(-0.5, 0.5, 0.002)))
+    legs = dataclasses.replace(r.legs, clearance=r.legs.clearance + best - slack)
+    return dataclasses.replace(r, legs=legs, keepouts=()), at
+
+
+def test_certified_nominally_refused_under_tolerances_pair_named():
+    """With the clearance raised until the best φ leaves 0.01: certified nominally, refused
+    under tolerances whose pair margins are 0.035; the reason names a pair that is clear
+    nominally at the φ it gives but not by its clearance plus the margin it names."""
+    p = dataclasses.replace(api.load_problem(DATA / "pose_max_phi.toml"), det_min=1.0)  # legs only
+    tight, phi = _tight_clearance(p, 0.01)
+    nominal = api.solve(dataclasses.replace(p, robot=tight))
+    assert nominal.status == "ok", nominal.reason
+    robot = dataclasses.replace(tight, tolerance=TOL, tracking=TRK)
+    refused = api.solve(dataclasses.replace(p, robot=robot))
+    assert refused.status == "infeasible"
+    reason = refused.reason
+    assert reason.startswith("leg_interference"), reason
+    m = re.search(r"φ ≈ (-?[\d.]+)°: legs (\d) and (\d) are ([\d.]+) apart \(axis to axis\), less "
+                  r"than ([\d.]+) \(radii plus clearance plus tolerance margin ([\d.]+)\)", reason)
+    assert m, reason
+    i, j = int(m.group(2)) - 1, int(m.group(3)) - 1
+    margin = float(m.group(6))
+    assert margin == pytest.approx(float(body_needs(robot).pair[2][PAIRS.index((i, j))]), rel=1e-3)
+    C, psi, theta = _pose(p)
+    A, B, _, _ = joints(tight.base, tight.platform, C, psi, theta, math.radians(float(m.group(1))))
+    d = segment_distance(A[i], B[i], A[j], B[j])
+    need = tight.legs.radius[i] + tight.legs.radius[j] + tight.legs.clearance
+    assert need - 0.05 < d < need + margin
+
+
+def test_base_keepout_refused_under_tolerances_leg_named():
+    """A table (a base box) just under the base joints: 0.003 beyond what the legs need, so
+    certified nominally; the base joints' tolerance 0.004 moves them closer than that, and
+    the solve under the tolerances refuses the pose naming the leg and the table."""
+    rng = np.random.default_rng(3)
+    p = dataclasses.replace(api.load_problem(DATA / "pose_max_phi.toml"), det_min=1.0)
+    p = dataclasses.replace(p, robot=dataclasses.replace(
+        p.robot, legs=dataclasses.replace(p.robot.legs, radius=np.full(6, 1.0))))  # legs only
+    r = p.robot
+    top = -float(r.legs.radius[0] + 0.25) - 0.003
+    table = Keepout("table", "base", "box", lo=(-40.0, -40.0, top - 5), hi=(40.0, 40.0, top),
+                    clearance=0.25)
+    robot = dataclasses.replace(r, keepouts=(table,))
+    nominal = api.solve(dataclasses.replace(p, robot=robot))
+    assert nominal.status == "ok", nominal.reason
+    tol = Tolerance((0.004,) * 6)
+    refused = api.solve(dataclasses.replace(p, robot=dataclasses.replace(robot, tolerance=tol)))
+    assert refused.status == "infeasible"
+    assert re.search(r"keepout: .*leg \d is [\d.]+ from 'table' \(base box\), less than [\d.]+ "
+                     r"\(radius plus clearance plus tolerance margin 0\.006928\)", refused.reason), \
+        refused.reason
+    # the refusal is not for nothing: a robot in the box has its base joints that much lower
+    C, psi, theta = _pose(p)
+    assert worst_slack(robot, tol, Tracking(), [(C, psi, theta, nominal.pose.phi)], rng, n=8) < 0.0
+
+
+def test_largest_scale_covers_the_interference():
+    """The bisection on the tolerance scale (pose problems) finds a scale at which the
+    interference is certified, and the margins scale with the tolerances."""
+    from critera.model.tolerance import largest_scale, scaled
+
+    p = dataclasses.replace(api.load_problem(DATA / "pose_max_phi.toml"), det_min=1.0)
+    tight, _ = _tight_clearance(p, 0.01)
+    q = dataclasses.replace(p, robot=dataclasses.replace(tight, tolerance=TOL, tracking=TRK))
+    lo, hi = largest_scale(q, api.solve)
+    assert 0.0 < lo < hi <= 0.5
+    m = body_needs(scaled(q.robot, lo)).pair[2]
+    assert np.all(m >= lo * body_needs(q.robot).pair[2] * (1 - 1e-12))
+    assert api.solve(dataclasses.replace(q, robot=scaled(q.robot, lo))).status == "ok"
