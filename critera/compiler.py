@@ -25,6 +25,7 @@ import numpy as np
 import sympy
 
 from critera.errors import CriteraError
+from critera.intervals.fpstate import quiet
 
 Env = Mapping[str, Any]
 
@@ -49,11 +50,11 @@ class CompiledExpression:
     _interval: Callable[[Env, Any], Any]
 
     def point(self, env: Env):
-        with np.errstate(all="ignore"):
+        with quiet():
             return self._point(env)
 
     def interval(self, env: Env, backend):
-        with np.errstate(all="ignore"):
+        with quiet():
             return self._interval(env, backend)
 
 

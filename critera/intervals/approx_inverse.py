@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from critera.intervals.fpstate import quiet
+
 
 def _approx_inverse(M):
     """Batched approximate inverse; ``good`` is False where ``M`` is not
@@ -25,7 +27,7 @@ def _approx_inverse(M):
     eye = np.eye(m)
     good = np.all(np.isfinite(M), axis=(-2, -1))
     M = np.where(good[:, None, None], M, eye)
-    with np.errstate(all="ignore"):
+    with quiet():
         try:
             Y = np.linalg.inv(M)
         except np.linalg.LinAlgError:

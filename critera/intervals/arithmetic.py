@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .fpstate import quiet
 from .interval import Interval, _empty_mask, _finish, as_interval
 from .rounding import down, nudge_down, nudge_up, up
 
@@ -38,7 +39,7 @@ def add(x, y) -> Interval:
     when Knuth's TwoSum residual shows that the rounding went inward (or is unknown because of
     an infinity or an overflow)."""
     x, y = as_interval(x), as_interval(y)
-    with np.errstate(all="ignore"):
+    with quiet():
         lo, elo = _two_sum(x.lo, y.lo)
         hi, ehi = _two_sum(x.hi, y.hi)
         # err is the exact residual (true sum - rounded sum) unless an infinity or an
@@ -63,7 +64,7 @@ def mul(x, y) -> Interval:
     (``[0, 0] * [entire]``), where the result is exactly ``[0, 0]``.
     """
     x, y = as_interval(x), as_interval(y)
-    with np.errstate(all="ignore"):
+    with quiet():
         p1, p2, p3, p4 = x.lo * y.lo, x.lo * y.hi, x.hi * y.lo, x.hi * y.hi
         lo = np.fmin(np.fmin(p1, p2), np.fmin(p3, p4))
         hi = np.fmax(np.fmax(p1, p2), np.fmax(p3, p4))
@@ -82,7 +83,7 @@ def scale(x, c) -> Interval:
     is 0, as in :func:`mul`."""
     x = as_interval(x)
     c = np.asarray(c, float)
-    with np.errstate(all="ignore"):
+    with quiet():
         a, b = x.lo * c, x.hi * c
         pos = c >= 0
         lo, hi = np.where(pos, a, b), np.where(pos, b, a)
@@ -118,7 +119,7 @@ def div(x, y) -> Interval:
     (e.g. ``[1, 2] / [0, 1] = [1, +inf]``).  Bounds are rounded outward by one ulp.
     """
     x, y = as_interval(x), as_interval(y)
-    with np.errstate(all="ignore"):
+    with quiet():
         xl, xh, yl, yh = np.broadcast_arrays(x.lo, x.hi, y.lo, y.hi)
         empty = np.isnan(xl) | np.isnan(yl) | ((yl == 0) & (yh == 0))
         zero_num = (xl == 0) & (xh == 0)

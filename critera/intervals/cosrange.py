@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .fpstate import quiet
 from .rounding import add_down, add_up, nudge_up, widen_hi, widen_lo
 
 __all__ = ["THIN", "cos_range", "thin_range"]
@@ -29,7 +30,7 @@ def cos_range(x_lo: np.ndarray, x_hi: np.ndarray) -> tuple[np.ndarray, np.ndarra
     and a width below 6 leaves room for at most ``k`` and ``k + 1``; a borderline
     extremum is included (over-approximation), never missed.
     """
-    with np.errstate(all="ignore"):
+    with quiet():
         width = x_hi - x_lo
         if np.all(width <= THIN):  # also False for nan
             return _cos_range_thin(x_lo, x_hi, width)

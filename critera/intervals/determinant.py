@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .fpstate import quiet
 from .matrix_products import (
     _as_pair,
     _mid_rad,
@@ -91,7 +92,7 @@ def _lu_batched(M):
     rows = np.arange(n)
     perm = np.tile(np.arange(m), (n, 1))
     sign = np.ones(n)
-    with np.errstate(all="ignore"):
+    with quiet():
         for k in range(m):
             piv = k + np.argmax(np.abs(A[:, k:, k]), axis=1)
             sign = np.where(piv != k, -sign, sign)
@@ -120,7 +121,7 @@ def _inv_upper(U):
     LAPACK for 6x6).  Zero diagonals give non-finite entries."""
     N, m, _ = U.shape
     X = np.zeros_like(U)
-    with np.errstate(all="ignore"):
+    with quiet():
         for i in range(m - 1, -1, -1):
             xi = 1.0 / U[:, i, i]
             X[:, i, i] = xi
@@ -141,7 +142,7 @@ def hadamard_bound(A_lo, A_hi):
     are those of the magnitudes, every operation rounded up."""
     A_lo, A_hi = _as_pair(A_lo, A_hi)
     mag = np.maximum(np.abs(A_lo), np.abs(A_hi))
-    with np.errstate(all="ignore"):
+    with quiet():
         sq = _rup(mag * mag)
         best = None
         for axis in (-1, -2):
@@ -178,7 +179,7 @@ def _ige_det(lo, hi, pivot):
     dhi = np.ones(N)
     sign = np.ones(N)
     active = np.ones(N, dtype=bool)
-    with np.errstate(all="ignore"):
+    with quiet():
         for k in range(m):
             if pivot and k < m - 1:
                 midk = np.abs(0.5 * lo[:, k:, k] + 0.5 * hi[:, k:, k])
@@ -295,7 +296,7 @@ def det_enclosure(A_lo, A_hi):
     N = A_lo.shape[0]
     rows = np.arange(N)
 
-    with np.errstate(all="ignore"):
+    with quiet():
         perm, sign, XL, XU, dg, xu_ok = _triangular_preconditioners(A_lo, A_hi)
 
         PA_lo = A_lo[rows[:, None], perm]

@@ -15,6 +15,7 @@ import numpy as np
 
 from .arithmetic import _two_sum, add, div, mul, neg, scale, sub
 from .cosrange import THIN, thin_range
+from .fpstate import quiet
 from .interval import Interval, _empty_mask, _finish, as_interval
 from .rounding import down, up, widen_hi, widen_lo
 
@@ -68,7 +69,7 @@ def hull(x, y) -> Interval:
 def intersect(x, y) -> Interval:
     """Intersection (exact; empty where disjoint)."""
     x, y = as_interval(x), as_interval(y)
-    with np.errstate(all="ignore"):
+    with quiet():
         lo = np.maximum(x.lo, y.lo)
         hi = np.minimum(x.hi, y.hi)
         bad = ~(lo <= hi)
@@ -109,7 +110,7 @@ def sqr(x) -> Interval:
     """``X**2`` = ``[mig**2, mag**2]`` rounded outward (lower bound clamped at 0)."""
     x = as_interval(x)
     m, M = x.mig(), x.mag()
-    with np.errstate(all="ignore"):
+    with quiet():
         lo = np.where(m == 0, 0.0, np.maximum(down(m * m), 0.0))
         hi = np.where(M == 0, 0.0, up(M * M))
     return Interval._make(lo, hi)
@@ -118,7 +119,7 @@ def sqr(x) -> Interval:
 def sqrt(x) -> Interval:
     """``sqrt(X ∩ [0, inf])``; empty if ``X`` is entirely negative."""
     x = as_interval(x)
-    with np.errstate(all="ignore"):
+    with quiet():
         empty = np.isnan(x.lo) | (x.hi < 0)
         lo = np.maximum(x.lo, 0.0)
         hi = np.maximum(x.hi, 0.0)
@@ -132,7 +133,7 @@ def sqrt(x) -> Interval:
 def exp(x) -> Interval:
     """``exp(X)``, lower bound clamped at 0."""
     x = as_interval(x)
-    with np.errstate(all="ignore"):
+    with quiet():
         lo = np.where(x.lo == 0, 1.0, np.maximum(widen_lo(np.exp(x.lo)), 0.0))
         hi = np.where(x.hi == 0, 1.0, widen_hi(np.exp(x.hi)))
     return _iv(lo, hi, np.isnan(x.lo))
@@ -141,7 +142,7 @@ def exp(x) -> Interval:
 def log(x) -> Interval:
     """``log(X ∩ (0, inf))``: lower bound -inf if ``X`` reaches 0; empty if ``X <= 0``."""
     x = as_interval(x)
-    with np.errstate(all="ignore"):
+    with quiet():
         empty = np.isnan(x.lo) | (x.hi <= 0)
         lo = np.where(x.lo <= 0, -_INF, widen_lo(np.log(np.maximum(x.lo, 0.0))))
         lhi = np.log(np.maximum(x.hi, 0.0))
@@ -153,7 +154,7 @@ def log(x) -> Interval:
 def atan(x) -> Interval:
     """``atan(X)``, clamped to ``[-pi/2, pi/2]`` (outward-rounded)."""
     x = as_interval(x)
-    with np.errstate(all="ignore"):
+    with quiet():
         lo = np.maximum(widen_lo(np.arctan(x.lo)), -_PI2_HI)
         hi = np.minimum(widen_hi(np.arctan(x.hi)), _PI2_HI)
         lo = np.where(x.lo == 0, 0.0, lo)
@@ -176,7 +177,7 @@ def _abs_pow_bounds(v, n: int):
 
     ``|0|**n`` and ``|inf|**n`` are the limits (0 or inf)."""
     a = np.abs(v)
-    with np.errstate(all="ignore"):
+    with quiet():
         special = (a == 0) | (a == 1) | np.isinf(a)
         if abs(n) <= 8:
             # Repeated multiplication with directed rounding (no libm; tighter for small n).
@@ -263,7 +264,7 @@ def pow(x, y) -> Interval:
     hull of the four corner values (limits at 0 and inf), evaluated with libm ``pow`` and widened.
     """
     x, y = as_interval(x), as_interval(y)
-    with np.errstate(all="ignore"):
+    with quiet():
         xl, xh, yl, yh = np.broadcast_arrays(x.lo, x.hi, y.lo, y.hi)
         empty = np.isnan(xl) | np.isnan(yl) | (xh < 0)
         xl = np.maximum(xl, 0.0)
@@ -306,7 +307,7 @@ def _quarter(x):
     ``|D| <= 1.5 < pi/2``).  Uses exact error-free transformations (TwoSum, Dekker TwoProduct)
     for ``x - k*H`` and interval arithmetic for the tail ``k*(pi/2 - H)``.
     """
-    with np.errstate(all="ignore"):
+    with quiet():
         finite = np.isfinite(x) & (np.abs(x) <= _REDUCE_MAX)
         xs = np.where(finite, x, 0.0)
         k = np.rint(xs * _TWO_OVER_PI)
@@ -348,7 +349,7 @@ def _sincos(x, max_r, min_r, f):
     x = as_interval(x)
     lo_x, hi_x = x.lo, x.hi
     empty = np.isnan(lo_x)
-    with np.errstate(all="ignore"):
+    with quiet():
         if not empty.any() and np.all(hi_x - lo_x <= THIN) and np.all(np.abs(lo_x) <= 1e6):
             return _sincos_thin(lo_x, hi_x, f)
         first, last, ok = _critical(x)
@@ -396,7 +397,7 @@ def tan(x) -> Interval:
     x = as_interval(x)
     lo_x, hi_x = x.lo, x.hi
     empty = np.isnan(lo_x)
-    with np.errstate(all="ignore"):
+    with quiet():
         first, last, ok = _critical(x)
         point = (lo_x == hi_x) & np.isfinite(lo_x)
         pole = _has(first, last, 1.0) | _has(first, last, 3.0)
@@ -427,7 +428,7 @@ def acos_bsin(a, b, phi) -> Interval:
     """
     A, B, P = as_interval(a), as_interval(b), as_interval(phi)
     empty = _empty_mask(A, B, P)
-    with np.errstate(all="ignore"):
+    with quiet():
         am, bm = A.mid(), B.mid()
         am, bm = np.where(np.isnan(am), 0.0, am), np.where(np.isnan(bm), 0.0, bm)
         ra, rb = A.rad(), B.rad()

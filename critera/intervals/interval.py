@@ -24,6 +24,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from .fpstate import quiet
 from .rounding import MAX, down, fraction_bounds, up
 
 __all__ = ["Interval", "as_interval", "constant", "pi", "e"]
@@ -67,7 +68,7 @@ class Interval:
                 setattr(cls, name, fn)
 
     def __init__(self, lo, hi=None):
-        with np.errstate(all="ignore"):
+        with quiet():
             lo = _arr(lo)
             hi = lo if hi is None else _arr(hi)
             lo, hi = np.broadcast_arrays(lo, hi)
@@ -191,7 +192,7 @@ class Interval:
         ``[a, inf] -> MAX``.
         """
         lo, hi = self.lo, self.hi
-        with np.errstate(all="ignore"):
+        with quiet():
             m = lo + (hi - lo) * 0.5
             m = np.where(np.isfinite(m), m, lo * 0.5 + hi * 0.5)
             m = np.where(lo == -_INF, np.where(hi == _INF, 0.0, -MAX), m)
@@ -201,13 +202,13 @@ class Interval:
     def rad(self):
         """An upper bound of ``max(hi - mid, mid - lo)`` (so ``[mid - rad, mid + rad]`` covers it)."""
         m = self.mid()
-        with np.errstate(all="ignore"):
+        with quiet():
             r = np.maximum(self.hi - m, m - self.lo)
             return np.where(r == 0.0, 0.0, up(r))
 
     def width(self):
         """An upper bound of ``hi - lo`` (inf if unbounded, nan if empty)."""
-        with np.errstate(all="ignore"):
+        with quiet():
             w = self.hi - self.lo
             return np.where(w == 0.0, 0.0, up(w))
 

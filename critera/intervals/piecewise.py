@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from critera.intervals.fpstate import quiet
 from critera.intervals.rounding import U as _U, nudge_down, nudge_up
 
 
@@ -63,7 +64,7 @@ class PiecewiseLinear:
         self._values = _SparseTable(self.v, self.v)
         dt = np.diff(self.t)
         dv = np.diff(self.v)
-        with np.errstate(all="ignore"):
+        with quiet():
             s = dv / dt
         # dv and dt are each one rounding off the exact differences; the quotient one more:
         # |fl(s) − s| <= 4u|s| (+ a subnormal margin), so widen by that
@@ -83,7 +84,7 @@ class PiecewiseLinear:
         i = np.clip(np.searchsorted(self.t, x, side="right") - 1, 0, self.t.size - 2)
         t0, t1 = self.t[i], self.t[i + 1]
         v0, v1 = self.v[i], self.v[i + 1]
-        with np.errstate(all="ignore"):
+        with quiet():
             val = v0 + (x - t0) / (t1 - t0) * (v1 - v0)
         # a handful of roundings, each relative to |v0| + |v1| at most; the exact value
         # also lies between the segment's end values

@@ -56,11 +56,12 @@ warnings are silenced (``np.errstate``); the scalar helpers are for Python float
 
 from __future__ import annotations
 
-import contextlib
 import math
 from fractions import Fraction
 
 import numpy as np
+
+from critera.intervals.fpstate import quiet
 
 __all__ = [
     "MAX",
@@ -98,9 +99,6 @@ ELEM_ABS = 8.0 * TINY
 
 _NEG_INF = -np.inf
 _POS_INF = np.inf
-#: what stands for ``np.errstate(all="ignore")`` under another namespace (the array API has
-#: no floating-point warnings to silence)
-_NO_ERRSTATE = contextlib.nullcontext()
 
 
 def _f(x, xp=np):
@@ -125,13 +123,13 @@ def array_namespace(*arrays):
 
 def down(x, *, xp=np):
     """Largest float strictly below ``x`` (-inf stays -inf, +inf becomes MAX, nan stays)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return xp.nextafter(_f(x, xp), _NEG_INF)
 
 
 def up(x, *, xp=np):
     """Smallest float strictly above ``x`` (+inf stays +inf, -inf becomes -MAX, nan stays)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return xp.nextafter(_f(x, xp), _POS_INF)
 
 
@@ -143,7 +141,7 @@ next_up = up
 def down_n(x, k: int, *, xp=np):
     """``down`` applied ``k`` times (``k`` ulps toward -inf)."""
     x = _f(x, xp)
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         for _ in range(int(k)):
             x = xp.nextafter(x, _NEG_INF)
     return x
@@ -152,7 +150,7 @@ def down_n(x, k: int, *, xp=np):
 def up_n(x, k: int, *, xp=np):
     """``up`` applied ``k`` times (``k`` ulps toward +inf)."""
     x = _f(x, xp)
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         for _ in range(int(k)):
             x = xp.nextafter(x, _POS_INF)
     return x
@@ -160,7 +158,7 @@ def up_n(x, k: int, *, xp=np):
 
 def _margin(x, xp=np):
     """Upper bound of ELEM_REL*|x| + ELEM_ABS for finite ``x`` (``x`` has no inf)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return up(xp.abs(x) * ELEM_REL, xp=xp) + ELEM_ABS
 
 
@@ -172,7 +170,7 @@ def widen_lo(x, *, xp=np):
     rounded up by the error) is treated as MAX; -inf and nan are preserved.
     """
     x = _f(x, xp)
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         x = xp.where(x == _POS_INF, MAX, x)
         finite = xp.isfinite(x)
         m = xp.where(finite, _margin(xp.where(finite, x, 0.0), xp), 0.0)
@@ -195,7 +193,7 @@ def check_environment() -> bool:
     Checks round-to-nearest-even and gradual underflow (no flush-to-zero /
     denormals-are-zero), which some native libraries switch on process-wide.
     """
-    with np.errstate(all="ignore"):
+    with quiet():
         one = np.float64(1.0)
         eps = np.float64(2.0**-53)
         nearest = (one + eps == one) and (one + np.float64(2.0**-52) != one) and (
@@ -218,7 +216,7 @@ def nudge_down(x, *, xp=np):
     half ulp of round-to-nearest), and costs about a fifth of ``np.nextafter``.
     +inf becomes MAX; −inf and nan are preserved.
     """
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         y = x - (xp.abs(x) * _NUDGE + TINY)
         nan = xp.isnan(y)
         if nan.any() if xp is np else xp.any(nan):  # inf - inf: +inf becomes MAX, -inf, nan stay
@@ -229,7 +227,7 @@ def nudge_down(x, *, xp=np):
 def nudge_up(x, *, xp=np):
     """An upper bound of the exact result of one correctly rounded operation ``x``
     (see :func:`nudge_down`).  −inf becomes −MAX; +inf and nan are preserved."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         y = x + (xp.abs(x) * _NUDGE + TINY)
         nan = xp.isnan(y)
         if nan.any() if xp is np else xp.any(nan):  # -inf + inf: -inf becomes -MAX, +inf, nan stay
@@ -260,49 +258,49 @@ def nudge_up_normal(x, *, xp=np):
 # -- one operation, rounded outward ---------------------------------------------
 def add_down(a, b, *, xp=np):
     """A lower bound of the exact ``a + b`` (floats or arrays)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_down(xp.add(a, b), xp=xp)
 
 
 def add_up(a, b, *, xp=np):
     """An upper bound of the exact ``a + b``."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_up(xp.add(a, b), xp=xp)
 
 
 def sub_down(a, b, *, xp=np):
     """A lower bound of the exact ``a − b``."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_down(xp.subtract(a, b), xp=xp)
 
 
 def sub_up(a, b, *, xp=np):
     """An upper bound of the exact ``a − b``."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_up(xp.subtract(a, b), xp=xp)
 
 
 def mul_down(a, b, *, xp=np):
     """A lower bound of the exact ``a · b`` (nan for ``0 · inf``)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_down(xp.multiply(a, b), xp=xp)
 
 
 def mul_up(a, b, *, xp=np):
     """An upper bound of the exact ``a · b`` (nan for ``0 · inf``)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_up(xp.multiply(a, b), xp=xp)
 
 
 def div_down(a, b, *, xp=np):
     """A lower bound of the exact ``a / b`` (``b ≠ 0``; nan for ``0/0``, ``inf/inf``)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_down(xp.divide(a, b), xp=xp)
 
 
 def div_up(a, b, *, xp=np):
     """An upper bound of the exact ``a / b`` (``b ≠ 0``)."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_up(xp.divide(a, b), xp=xp)
 
 
@@ -310,7 +308,7 @@ def scale_up(x, k: int, *, xp=np):
     """An upper bound of the exact ``x·(1 + k·2⁻⁵²)``: ``x`` widened by ``k`` ulps
     relative (a magnitude grown by ``k`` units of its last place), the product's
     own rounding included."""
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         return nudge_up(x * (1.0 + k * _NUDGE), xp=xp)
 
 
@@ -320,7 +318,7 @@ def sum_up(x, axis: int = -1, *, xp=np):
     sum moved up by :func:`nudge_up_normal`)."""
     x = xp.moveaxis(_f(x, xp), axis, -1)
     acc = xp.asarray(x[..., 0], copy=True)
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         for j in range(1, x.shape[-1]):
             acc = nudge_up_normal(acc + x[..., j], xp=xp)
     return acc
@@ -338,7 +336,7 @@ def sum_bounds(lo, hi, *, xp=np):
     lo, hi = _f(lo, xp), _f(hi, xp)
     N = lo.shape[-1]
     f = (N + 1) * _NUDGE
-    with np.errstate(all="ignore") if xp is np else _NO_ERRSTATE:
+    with quiet(xp):
         s_lo = xp.sum(lo, axis=-1) - (f * xp.sum(xp.abs(lo), axis=-1) + N * TINY)
         s_hi = xp.sum(hi, axis=-1) + (f * xp.sum(xp.abs(hi), axis=-1) + N * TINY)
     return nudge_down(s_lo, xp=xp), nudge_up(s_hi, xp=xp)

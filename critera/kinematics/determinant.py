@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from critera.intervals.determinant import det_enclosure
+from critera.intervals.fpstate import quiet
 from critera.intervals.rounding import nudge_up, sum_bounds
 from critera.intervals.trigforms import trig_polynomial_from_samples
 from critera.kinematics.forms import interval_rows
@@ -103,7 +104,7 @@ def det_mean_value(ctx):
     if time is not None and ctx._prepared_dT is not None:
         delta = delta + trace(*ctx._prepared_dT.over(plo[:, None, None], phi_hi[:, None, None])) \
             * B.wrap(-time.T_rad, time.T_rad)
-    with np.errstate(all="ignore"):
+    with quiet():
         mv = B.wrap(dc_lo, dc_hi) * B.exp(delta)
     lo, hi = np.asarray(mv.lo, float).copy(), np.asarray(mv.hi, float).copy()
     bad = ~ok | np.isnan(lo) | np.isnan(hi)

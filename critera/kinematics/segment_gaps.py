@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from critera.intervals.fpstate import quiet
+
 __all__ = ["segment_segment_gap", "segment_box_gap", "segment_cylinder_gap",
            "closest_parameters", "closest_parameters_c", "point_segment_distance", "point_box_distance",
            "point_cylinder_distance", "segment_body_distance", "segment_body_projection",
@@ -47,7 +49,7 @@ def _mid(V):
     out = []
     for c in V:
         lo, hi = np.asarray(c.lo, float), np.asarray(c.hi, float)
-        with np.errstate(all="ignore"):
+        with quiet():
             m = 0.5 * lo + 0.5 * hi
         out.append(np.where(np.isfinite(m), m, 0.0))
     return np.stack(np.broadcast_arrays(*out), axis=-1)
@@ -70,7 +72,7 @@ def closest_parameters_c(p0, p1, q0, q1):
     a, e, b = _dot_c(d1, d1), _dot_c(d2, d2), _dot_c(d1, d2)
     c, f = _dot_c(d1, r), _dot_c(d2, r)
     tiny = 1e-300
-    with np.errstate(all="ignore"):
+    with quiet():
         denom = a * e - b * b
         s = np.where(denom > 1e-14 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
         t = np.where(e > tiny, (b * s + f) / e, 0.0)
@@ -86,7 +88,7 @@ def point_segment_distance(x, q0, q1):
     """Distance from points ``x`` to segments q0q1 (floats (..., 3)), in floating point."""
     d = q1 - q0
     e = np.einsum("...k,...k", d, d)
-    with np.errstate(all="ignore"):
+    with quiet():
         t = np.where(e > 0, np.einsum("...k,...k", x - q0, d) / np.where(e > 0, e, 1.0), 0.0)
     t = np.clip(t, 0.0, 1.0)
     return np.linalg.norm(x - q0 - t[..., None] * d, axis=-1)
@@ -108,7 +110,7 @@ def point_cylinder_distance(x, C, w, radius, start, stop):
     r = d - h[..., None] * w
     rad = np.linalg.norm(r, axis=-1)
     hc = np.clip(h, start, stop)
-    with np.errstate(all="ignore"):
+    with quiet():
         scale = np.where(rad > radius, radius / np.where(rad > 0, rad, 1.0), 1.0)
     c = C + hc[..., None] * w + scale[..., None] * r
     return np.linalg.norm(x - c, axis=-1), c
@@ -158,7 +160,7 @@ def segment_body_projection(p0, p1, nearest, s0, steps: int = _PROJECTION_STEPS)
     s = np.clip(np.broadcast_to(s0, dd.shape), 0.0, 1.0)
     for _ in range(steps):
         _, c = nearest(p0 + s[..., None] * d)
-        with np.errstate(all="ignore"):
+        with quiet():
             s = np.where(dd > 0, np.clip(np.einsum("...k,...k", c - p0, d) / safe, 0.0, 1.0), 0.0)
         s = np.where(np.isfinite(s), s, 0.0)
     dist, c = nearest(p0 + s[..., None] * d)
@@ -253,7 +255,7 @@ def _length(B, V):
 def _finish(B, gap_low, n, upper):
     """``(lo, hi)`` floats: ``lo = max(gap/|n|, 0)`` (lower bound), ``hi`` the upper bound
     (None: not computed, ``inf``); NaN bounds become 0 and inf."""
-    with np.errstate(all="ignore"):
+    with quiet():
         lo = np.asarray(B.div(gap_low, _norm(B, n)).lo, float)
         hi = np.full(lo.shape, np.inf) if upper is None else np.asarray(upper.hi, float)
     lo = np.where(np.isnan(lo), 0.0, np.maximum(lo, 0.0))

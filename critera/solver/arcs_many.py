@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from critera.intervals.fpstate import quiet
 from critera.intervals.rounding import step_down as _dn
 from critera.intervals.rounding import step_up as _up
 from critera.intervals.rounding import widen16_hi as _widen_hi
@@ -61,7 +62,7 @@ def _limit_intervals(U_lo, U_hi, V_lo, V_hi, W_lo, W_hi, rmin, rmax):
     """Per (pose, leg), the two limit sets as ``(state, s, e)`` each: state 0 empty,
     1 whole circle, 2 the real interval [s, e] to be wrapped (the scalar
     ``leg_arc_set``'s cases, in its order)."""
-    with np.errstate(all="ignore"):
+    with quiet():
         q_lo = np.where(rmin > 0.0, _dn(rmin * rmin), -_INF)
         Q_hi = _up(rmax * rmax)
         zero_u = (U_lo <= 0.0) & (U_hi >= 0.0)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from critera.errors import CriteraError
+from critera.intervals.fpstate import quiet, quietly
 from critera.model.toolpath import COORDS, ToolPathTable
 from critera.solver.bnb.closing import Status, batch_status, no_arcs_status, verdict
 from critera.solver.bnb.problems import solve_problems
@@ -141,6 +142,7 @@ def solve_poses(funcs, poses, accuracy: float, width_min: float | None = None,
     return out
 
 
+@quietly  # one errstate for the chunk, not one per interval operation
 def _solve_chunk(funcs, poses, a, b, accuracy, width_min, limits, measure=False) -> list[BatchPose]:
     T = np.arange(a, b, dtype=float)
     res = arcs_at(funcs, T)
@@ -199,7 +201,7 @@ def _point_values(funcs, outs, T) -> np.ndarray:
     out = np.full(T.size, np.nan)
     has = np.flatnonzero(np.isfinite(mid))
     if has.size:
-        with np.errstate(all="ignore"):
+        with quiet():
             c = funcs.criterion_point(funcs.point_context(mid[has], T[has]))
         out[has] = np.broadcast_to(np.asarray(c, float), (has.size,))
     return out

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from critera.intervals import compare
+from critera.intervals.fpstate import quiet
 from critera.solver.arcs import PI_HI
 from critera.solver.bisection import spread
 from critera.solver.boxes import first_of_groups, lead_cells
@@ -101,7 +102,7 @@ class CandidateFinder:
         s = np.linspace(0.0, 1.0, S)
         T = self.t0[owner][:, None] + (self.t1 - self.t0)[owner][:, None] * s[None, :]
         P = np.broadcast_to(phi[:, None], T.shape)
-        with np.errstate(all="ignore"):
+        with quiet():
             ctx = self.funcs.point_context(P.ravel(), T.ravel())
             ok = np.broadcast_to(self.funcs.feasible_point(ctx), (P.size,)).reshape(T.shape)
             c = np.broadcast_to(np.asarray(self.funcs.criterion_point(ctx), float),
@@ -162,7 +163,7 @@ class CandidateFinder:
             phi = np.array([cands[j][0] for j in has])
             T = self.t0[has][:, None] + (self.t1 - self.t0)[has][:, None] \
                 * np.linspace(0, 1, S)[None, :]
-            with np.errstate(all="ignore"):
+            with quiet():
                 ctx = self.funcs.point_context(np.repeat(phi, S), T.ravel())
                 c = np.asarray(self.funcs.criterion_point(ctx), float).reshape(T.shape)
             self.sample_lead[has] = np.argmax(np.where(np.isfinite(c), c, -np.inf), axis=1)
@@ -217,7 +218,7 @@ class CandidateFinder:
         if cells.size == 0:
             return
         own = F.c_owner[cells]
-        with np.errstate(all="ignore"):
+        with quiet():
             ctx = self.funcs.point_context(0.5 * (F.r_lo[own] + F.r_hi[own]), F.c_Tlo[cells])
             c = self.funcs.criterion_point(ctx)
             ok = self.funcs.feasible_point(ctx) & np.isfinite(c)
@@ -282,7 +283,7 @@ class CandidateFinder:
         S = PEAK_SAMPLES
         T = t0[steps][:, None] + (t1 - t0)[steps][:, None] * np.linspace(0.0, 1.0, S)[None, :]
         T[:, -1] = t1[steps]
-        with np.errstate(all="ignore"):
+        with quiet():
             ctx = self.funcs.point_context(np.repeat(best_phi[steps], S), T.ravel())
             c = np.asarray(self.funcs.criterion_point(ctx), float).reshape(T.shape)
         c = np.where(np.isfinite(c), c, -np.inf)

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from critera.errors import CriteraError
+from critera.intervals.fpstate import quiet
 
 
 class CriterionDomainError(CriteraError):
@@ -73,7 +74,7 @@ def _culprit(ctx, i: int, problem_file: str | None) -> str | None:
     if ctx is None:
         return None
     where = f" ({problem_file})" if problem_file else ""
-    with np.errstate(all="ignore"):
+    with quiet():
         W = np.asarray(ctx.wrench, float).reshape(-1, 6)[i]
         if not np.all(np.isfinite(W)):
             return f"the load is not a finite number{where}: W = {W.tolist()}"

@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from critera.intervals.fpstate import quietly
 from critera.solver.bnb.closing import (Next, Outcome, Status, dead_outcome, merge_failed,
                                         settle, steps_status)
 from critera.solver.bnb.problems import solve_problems
@@ -103,6 +104,7 @@ class StepSolve:
             self.bounder.evaluated, self.round, time.perf_counter() - self.t_start))
 
 
+@quietly  # one errstate for the chunk, not one per interval operation
 def solve_chunk(funcs, accuracy: float, seed: int, width_min, t0, t1, progress=None,
                 limits=None) -> list[TrajectoryStep]:
     """Certify the nominal steps ``[t0[j], t1[j]]`` (one chunk) with halving; returns

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from critera.errors import InputError
+from critera.intervals.fpstate import quiet
 
 #: Most times sampled along a path (the grid's boundaries and midpoints, thinned).
 MAX_PATH_SAMPLES = 20_001
@@ -37,7 +38,7 @@ def check_path(funcs) -> None:
     filename = str(problem.path) if problem.path else None
     if tr is not None:
         filename = tr.filename or filename
-    with np.errstate(all="ignore"):
+    with quiet():
         pose = funcs.partial_pose_point(T)
         for key, values in pose.items():
             bad = ~np.isfinite(values)

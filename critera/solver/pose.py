@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from critera.intervals.fpstate import quiet, quietly
 from critera.solver.bnb.closing import Verdict, no_arcs_status, verdict
 from critera.solver.bnb.problems import solve_problems
 from critera.solver.bounding import CellBounder
@@ -26,13 +27,15 @@ from critera.solver.reasons import pose_reason
 from critera.solver.result import PoseAnswer
 
 
+@quietly
 def solve_pose(funcs, accuracy: float, seed: int = 0, width_min: float | None = None,
                progress=None, limits=None) -> tuple[str, PoseAnswer | None, str | None]:
     """Solve the pose problem of ``funcs.problem``; return (status, answer, reason).
 
     ``status`` is ``"ok"``, ``"infeasible"`` (no φ proved feasible; ``reason``
     names the constraint that emptied the set) or ``"not_closed"``.  ``limits``
-    (:class:`critera.solver.limits.Limits`) may stop the search by raising.
+    (:class:`critera.solver.limits.Limits`) may stop the search by raising.  The whole
+    solve runs under ``np.errstate(all="ignore")`` (:func:`critera.intervals.fpstate.quietly`).
     """
     check_environment_or_raise()
     problem = funcs.problem
@@ -72,7 +75,7 @@ def pose_answer(funcs, out, names, v: Verdict, value: float | None = None) -> Po
     phi_lo, phi_hi = out.best_range
     phi = 0.5 * (phi_lo + phi_hi)
     if value is None:
-        with np.errstate(all="ignore"):
+        with quiet():
             value = float(np.asarray(funcs.criterion_point(funcs.point_context(phi)),
                                      float).ravel()[0])
     dropped_by = {n: float(w) for n, w in zip(names, out.dropped_by) if w > 0}

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from critera.intervals.fpstate import quiet
 from critera.intervals.rounding import ulp_float
 from critera.solver.bnb.closing import RESOLUTION_ULPS, Status, Verdict, verdict
 from critera.solver.bnb.loop import MAX_CELLS_PER_STEP
@@ -170,7 +171,7 @@ def sampled_example(funcs, name: str, Ts, n_phi: int = 720) -> str:
     phi = np.linspace(-np.pi, np.pi, n_phi, endpoint=False)
     P, T = np.meshgrid(phi, np.asarray(Ts, float))
     ctx = funcs.point_context(P.ravel(), T.ravel())
-    with np.errstate(all="ignore"):
+    with quiet():
         inside = np.all((ctx.rho >= r.cert_leg_min) & (ctx.rho <= r.cert_leg_max), axis=1)
         bad = np.flatnonzero(inside & ~np.asarray(c.point(ctx), bool))
     if bad.size == 0:
@@ -246,7 +247,7 @@ def pose_reason(out, v: Verdict, names, funcs, eps: float, width_min: float) -> 
                   "or every box that was not discarded was an undecided sliver")
         if out.unbounded_range is not None:
             a, b = out.unbounded_range
-            with np.errstate(all="ignore"):
+            with quiet():
                 c = float(np.asarray(funcs.criterion_point(
                     funcs.point_context(0.5 * (a + b))), float).ravel()[0])
             reason = unbounded_reason(a, b, c)
