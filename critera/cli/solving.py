@@ -183,7 +183,7 @@ class TerminalView:
                        style="yellow" if not prob.robot.has_tolerances else ""))
         scale = result.tolerance_scale
         if scale is not None:
-            con.print(Text(scale_words(scale), style="yellow"))
+            con.print(Text(scale_words(scale, result.kind), style="yellow"))
 
     def note(self, text: str) -> None:
         click.echo(text, err=True)

@@ -155,10 +155,11 @@ def certified_limits(leg_min, leg_max, platform, tolerance, tracking):
     return margin, lo, hi
 
 
-def tolerance_record(robot, scale=None) -> dict:
+def tolerance_record(robot, scale=None, kind: str = "pose") -> dict:
     """What is certified under tolerances, for the JSON (``provenance.tolerance``, verify's
     ``tolerance``): the tolerances and tracking error given, each leg's margin and its
-    certified limits, and what they cover."""
+    certified limits, and what they cover; ``scale``: the largest scale found of a pose
+    or a trajectory (``kind``) refused under them."""
     tol, trk = robot.tolerance, robot.tracking
     if not robot.has_tolerances:
         return {"given": False, "covers": NOMINAL_ONLY,
@@ -175,18 +176,20 @@ def tolerance_record(robot, scale=None) -> dict:
                       "certified within [leg_min + m_i, leg_max - m_i]"}
     if scale is not None:
         out["largest_scale"] = {"certified": scale[0], "refused": scale[1],
-                                "meaning": scale_words(scale)}
+                                "meaning": scale_words(scale, kind)}
     return out
 
 
-def scale_words(scale) -> str:
-    """The sentence for a pose refused under the tolerances (:func:`largest_scale`)."""
+def scale_words(scale, kind: str = "pose") -> str:
+    """The sentence for a pose (``kind`` "pose") or a trajectory (``"trajectory"``) refused
+    under the tolerances (:func:`largest_scale`, :func:`largest_trajectory_scale`)."""
     lo, hi = scale
+    what = "every step " if kind == "trajectory" else ""
     if lo == 0.0:
         return (f"refused even with every tolerance and tracking error scaled by {hi:g} "
                 "(bisection): certified for the nominal robot only")
-    return (f"certified with every tolerance and tracking error scaled by {lo:g}, not with "
-            f"those given (bisection: refused at {hi:g})")
+    return (f"{what}certified with every tolerance and tracking error scaled by {lo:g}, not "
+            f"with those given (bisection: refused at {hi:g})")
 
 
 def tolerance_words(robot, ascii: bool = False) -> str:
@@ -241,6 +244,55 @@ def largest_scale(problem, solve, halvings: int = 6):
 
     def ok(s):
         return solve(dataclasses.replace(problem, robot=scaled(problem.robot, s))).status == "ok"
+
+    if not ok(0.0):
+        return None
+    lo, hi = 0.0, 1.0
+    for _ in range(halvings):
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
+def refused_ranges(steps) -> list:
+    """``[(a, b), …]``: the T-ranges of the runs of consecutive steps not certified (status
+    other than ok), in order."""
+    out = []
+    for s in steps:
+        if s.status == "ok":
+            continue
+        if out and out[-1][1] == s.t0:
+            out[-1] = (out[-1][0], s.t1)
+        else:
+            out.append((s.t0, s.t1))
+    return out
+
+
+def largest_trajectory_scale(problem, steps, certified, halvings: int = 6):
+    """For a trajectory ``problem`` whose robot has tolerances and whose ``steps`` (solved
+    under them) are not all certified: ``(lo, hi)``, a scale factor ``lo`` of the tolerance
+    box at which every step is certified and ``hi`` one at which some T is not, by
+    bisection on [0, 1] (``halvings`` rounds after the nominal one); None when the nominal
+    robot itself is not certified on every refused T-range, or when every step is
+    certified.  ``certified(q)``: True when every step of the trajectory problem ``q`` is
+    certified.  Only the refused T-ranges (:func:`refused_ranges`) are solved again, each
+    alone (the trajectory restricted to it, no comparison laws): a step certified under
+    the given tolerances holds for every robot and pose of their box, which holds the box
+    of any smaller scale, so it is certified at ``lo`` as well.  Each ``lo`` is proved by the
+    solves run at it; between ``lo`` and ``hi`` nothing is claimed; the laws are not rebuilt."""
+    import dataclasses
+
+    ranges = refused_ranges(steps)
+    if not ranges:
+        return None
+    parts = [dataclasses.replace(problem, compare=[], trajectory=dataclasses.replace(
+        problem.trajectory, T0=a, T1=b)) for a, b in ranges]
+
+    def ok(s):
+        return all(certified(dataclasses.replace(q, robot=scaled(q.robot, s))) for q in parts)
 
     if not ok(0.0):
         return None

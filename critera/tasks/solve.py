@@ -177,14 +177,21 @@ def _program(result, prob, o: SolveOptions, law, verify_gcode, started, start, v
 
 
 def _tolerance_scale(prob, result, backend) -> None:
-    """A pose refused under the tolerances but certified for the nominal robot: the largest
-    scale of the tolerance box that still certifies it, by bisection (pose problems only:
-    a few solves of one pose), kept on the result as ``tolerance_scale`` for the outputs."""
-    if result.kind != "pose" or result.status == "ok" or not prob.robot.has_tolerances:
+    """A pose, or some steps of a trajectory, refused under the tolerances but certified
+    for the nominal robot: the largest scale of the tolerance box that still certifies it
+    (every step of a trajectory), by bisection (a few solves of the pose, or of the refused
+    T-ranges alone), kept on the result as ``tolerance_scale`` for the outputs."""
+    if result.status == "ok" or not prob.robot.has_tolerances:
         return
-    from critera.model.tolerance import largest_scale
+    from critera.model.tolerance import largest_scale, largest_trajectory_scale
 
-    found = largest_scale(prob, lambda q: solve_problem(q, backend=backend))
+    if result.kind == "pose":
+        found = largest_scale(prob, lambda q: solve_problem(q, backend=backend))
+    elif result.stopped is not None:  # a run stopped early: its steps are not all tried
+        return
+    else:
+        found = largest_trajectory_scale(
+            prob, result.steps, lambda q: solve_problem(q, backend=backend).status == "ok")
     if found is not None:
         result.tolerance_scale = found
 
