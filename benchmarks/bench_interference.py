@@ -2,6 +2,7 @@
 the spindle housing must not make the circle or the pocket more than 1.5× slower).
 
     python benchmarks/bench_interference.py [--repeat 3] [--only circle|pocket|mm_pocket]
+                                            [--clock wall|cpu]
 
 Problems: the reference circle (examples/paper/circle.toml, robot example.toml) and the
 pocket passes of examples/nategh2009/pocket.toml and examples/mm_hexapod/pocket.toml.
@@ -16,8 +17,10 @@ file otherwise:
 
 Each variant is solved once to warm up, then ``--repeat`` times, the variants taking turns
 (so that a shared machine's load falls on all of them alike), the garbage collector
-paused while timing; the median wall time of ``solve(problem)`` is printed with its ratio
-to ``lines``, and whether the certified steps are the same (status and φ) as ``lines``'.
+paused while timing; the median time of ``solve(problem)`` is printed with its ratio to
+``lines``, and whether the certified steps are the same (status and φ) as ``lines``'.
+``--clock cpu``: the process's CPU time (:func:`time.process_time`) instead of the wall
+time, steadier on a machine whose cores other jobs share (the solve runs on one core).
 """
 
 from __future__ import annotations
@@ -57,7 +60,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--only", action="append", choices=sorted(PROBLEMS))
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     args = ap.parse_args()
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     print(f"{'problem':<10} {'variant':<14} {'median s':>9} {'ratio':>6}  steps ok/failed  same as lines")
     for name in args.only or list(PROBLEMS):
         problem = load_problem(PROBLEMS[name])
@@ -70,9 +75,9 @@ def main():
         try:
             for _ in range(args.repeat):
                 for k, p in vs.items():
-                    t0 = time.perf_counter()
+                    t0 = clock()
                     solve(p)
-                    times[k].append(time.perf_counter() - t0)
+                    times[k].append(clock() - t0)
         finally:
             if was:
                 gc.enable()

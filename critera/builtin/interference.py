@@ -28,9 +28,13 @@ prove nothing.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
+from critera.builtin.constraints import _sing_classify, _ws_classify
 from critera.builtin.leg_gaps import (
+    BoxRows,
     keepout_gaps,
     keepout_need_interval,
     pair_gaps,
@@ -111,11 +115,62 @@ def _decide(lo, hi, need):
 
 
 def _pair_classify(ictx):
+    n = ictx.n
     if ictx.robot.legs is None:
-        return np.full(ictx.n, compare.TRUE, np.int8)
-    need = pair_need_interval(ictx.B, ictx.robot)
-    lo, hi = pair_gaps(ictx, skip_upper=need[1])  # a pair proved clear needs no upper bound
-    return _decide(lo, hi, need)
+        return np.full(n, compare.TRUE, np.int8)
+    out = np.full(n, compare.UNDECIDED, np.int8)
+    rows = ~_ruled_out_before(ictx, "leg_interference")
+    if rows.any():
+        need = pair_need_interval(ictx.B, ictx.robot)
+        # a pair proved clear needs no upper bound
+        lo, hi = pair_gaps(ictx if rows.all() else BoxRows(ictx, rows), skip_upper=need[1])
+        out[rows] = _decide(lo, hi, need)
+    _remember(ictx, "leg_interference", out)
+    return out
+
+
+def _ruled_out_before(ictx, name):
+    """Boolean (n,): the boxes that a constraint evaluated before ``name`` on this context
+    proves violated on the whole box: the leg limits (``workspace``), the singularity
+    distance where its enclosures are already computed, and ``leg_interference`` (for
+    ``keepout``) where it was classified on this context.  There the constraint is left
+    undecided (``0``, always a valid answer) instead of being enclosed: the box's status
+    is that constraint's ``-1`` either way, and the constraint named as violated is the
+    first one proved violated, that one (the bounder and ``verify`` take the first)."""
+    n = ictx.n
+    problem = getattr(ictx, "problem", None)
+    registry = getattr(problem, "registry", None)
+    order = list(getattr(registry, "constraints", None) or ())
+    if name not in order or "workspace" not in order or \
+            order.index("workspace") > order.index(name) or \
+            registry.constraints["workspace"].classify is not _ws_classify:
+        return np.zeros(n, bool)
+    out = np.broadcast_to(_ws_classify(ictx) == compare.FALSE, (n,)).copy()
+    sing = "singularity" in order and order.index("singularity") < order.index(name) and \
+        registry.constraints["singularity"].classify is _sing_classify
+    needs = [k for k, on in (("det", getattr(ictx, "det_min", 0) > 0),
+                                       ("det_n", (getattr(ictx, "det_rel_min", 0) or 0) > 0)) if on]
+    if sing and all(k in vars(ictx) for k in needs):  # already enclosed: no new work
+        out |= np.broadcast_to(_sing_classify(ictx) == compare.FALSE, (n,))
+    if name == "keepout" and "leg_interference" in order and \
+            order.index("leg_interference") < order.index(name):
+        pairs = _REMEMBERED.get(id(ictx))
+        if pairs is not None and pairs[0]() is ictx and pairs[1] == "leg_interference":
+            out |= pairs[2] == compare.FALSE
+    return out
+
+
+#: the last ``leg_interference`` classification, by context: (a weak reference to the
+#: context, the constraint's name, its states)
+_REMEMBERED: dict = {}
+
+
+def _remember(ictx, name, states):
+    _REMEMBERED.clear()
+    try:
+        _REMEMBERED[id(ictx)] = (weakref.ref(ictx), name, states)
+    except TypeError:  # a context that takes no weak reference: nothing remembered
+        pass
 
 
 def _range(lo, hi) -> str:
@@ -141,12 +196,17 @@ def _pair_explain_box(ictx, k):
 
 
 def _keepout_classify(ictx):
-    robot = ictx.robot
-    out = np.full(ictx.n, compare.TRUE, np.int8)
+    robot, n = ictx.robot, ictx.n
     if robot.legs is None or not robot.keepouts:
-        return out
-    for ko, (lo, hi) in zip(robot.keepouts, keepout_gaps(ictx, skip_upper=True)):
-        out = np.minimum(out, _decide(lo, hi, keepout_need_interval(ictx.B, robot, ko)))
+        return np.full(n, compare.TRUE, np.int8)
+    out = np.full(n, compare.UNDECIDED, np.int8)
+    rows = ~_ruled_out_before(ictx, "keepout")
+    if rows.any():
+        sub = ictx if rows.all() else BoxRows(ictx, rows)
+        states = np.full(sub.n, compare.TRUE, np.int8)
+        for ko, (lo, hi) in zip(robot.keepouts, keepout_gaps(sub, skip_upper=True)):
+            states = np.minimum(states, _decide(lo, hi, keepout_need_interval(ictx.B, robot, ko)))
+        out[rows] = states
     return out
 
 

@@ -12,6 +12,8 @@ gets that bound and no more work.  Every bound returned holds at every pose of i
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from critera.builtin.leg_points import PAIR_I, PAIR_J, pair_fractions
@@ -75,6 +77,9 @@ def pair_box_gaps(ictx):
     each pair at every pose of each box: the distance between the axis-aligned boxes that
     hold the two pieces over the whole box (a cheap first test; 0 where they overlap)."""
     robot = ictx.robot
+    if not robot.legs.zones:  # whole legs: the boxes of the six legs, taken in pairs
+        lo, hi = _leg_boxes(ictx)
+        return box_distance(lo[:, PAIR_I], hi[:, PAIR_I], lo[:, PAIR_J], hi[:, PAIR_J])
     lo, hi = ictx.M_arrays  # (n, 6, 6), row = leg, columns 0..2 = AB_i
     f0, f1 = pair_fractions(robot)
     A = robot.base
@@ -238,11 +243,29 @@ def _take(B, V, shape, mask):
                         np.broadcast_to(np.asarray(c.hi, float), shape)[mask]) for c in V)
 
 
-class _Rows:
-    """The rows ``rows`` of an interval context, for :func:`axis_from_legs`."""
+class BoxRows:
+    """The boxes ``rows`` (boolean (n,)) of an interval context, as a context of their own
+    for the functions of this module: its backend, robot, ``n``, ``M_arrays`` and pose
+    (each taken at those rows; what is computed from them holds on those boxes)."""
 
     def __init__(self, ictx, rows):
         self.B, self.robot, self.n = ictx.B, ictx.robot, int(rows.sum())
+        self._ictx, self._rows = ictx, rows
+
+    @cached_property
+    def M_arrays(self):
+        lo, hi = self._ictx.M_arrays
+        return lo[self._rows], hi[self._rows]
+
+    @cached_property
+    def pose(self):
+        n, B = self._ictx.n, self.B
+        out = {}
+        for k, iv in self._ictx.pose.items():
+            lo = np.broadcast_to(np.asarray(iv.lo, float).reshape(-1), (n,))[self._rows]
+            hi = np.broadcast_to(np.asarray(iv.hi, float).reshape(-1), (n,))[self._rows]
+            out[k] = B.wrap(lo, hi)
+        return out
 
 
 def keepout_gaps(ictx, skip_upper: bool = False):
@@ -268,28 +291,7 @@ def keepout_gaps(ictx, skip_upper: bool = False):
         if ko.frame == "platform" and skip_upper:
             pose_axis = axis_from_pose(ictx) if pose_axis is None else pose_axis
             legs = _leg_boxes(ictx) if legs is None else legs
-            first = box_distance(*legs, *cylinder_box(B, *pose_axis, ko))  # (n, 6)
-            rows = np.any(~(first >= skip[None, :]), axis=1)
-            lo, hi = first.copy(), np.full(first.shape, np.inf)
-            if rows.any():
-                sub = lambda V: tuple(B.wrap(np.asarray(c.lo, float)[rows],  # noqa: E731
-                                             np.asarray(c.hi, float)[rows]) for c in V)
-                C2, W2 = axis_from_legs(_Rows(ictx, rows), sub(AB))
-                C1, W1 = (sub(V) for V in pose_axis)
-                todo = ~(first[rows] >= skip[None, :])  # (r, 6): the legs left open
-                shape = todo.shape
-                each = lambda V: _take(B, V, shape, todo)  # noqa: E731
-                C = each(tuple(B.intersect(a, b) for a, b in zip(C1, C2)))
-                W = each(tuple(B.intersect(a, b) for a, b in zip(W1, W2)))
-                A_open = np.broadcast_to(A, shape + (3,))[todo]
-                P1_open = _along(B, A_open, each(sub(AB)), np.ones(len(A_open)))
-                l2, h2 = segment_cylinder_gap(B, each(P0), P1_open,
-                                              C, W, ko.radius, ko.start, ko.stop,
-                                              skip_upper=np.broadcast_to(skip, shape)[todo])
-                open_ = np.zeros(first.shape, bool)
-                open_[rows] = todo
-                lo[open_], hi[open_] = np.maximum(l2, first[open_]), h2
-            out.append((lo, hi))
+            out.append(_platform_cylinder_gaps(ictx, ko, AB, pose_axis, legs, skip))
             continue
         if ko.frame == "platform":
             axis = _axis_interval(ictx, AB) if axis is None else axis
@@ -300,6 +302,63 @@ def keepout_gaps(ictx, skip_upper: bool = False):
         out.append(segment_cylinder_gap(B, P0, P1, C, W, ko.radius, ko.start, ko.stop,
                                         skip_upper=skip))
     return out
+
+
+#: a pose's enclosure of C and of the tool axis this narrow (relative to ``1 + |value|``)
+#: is taken alone: the one from the leg vectors could not make it narrower by more than
+#: rounding (it is computed for the wider ones: a T-cell's, a controller's segment's)
+THIN_AXIS = 1e-10
+
+
+def _thin(V):
+    """Boolean (n,): every interval of the vector ``V`` ((n, 1) each) is within
+    :data:`THIN_AXIS` of its size."""
+    out = None
+    for c in V:
+        lo, hi = np.asarray(c.lo, float)[:, 0], np.asarray(c.hi, float)[:, 0]
+        ok = (hi - lo) <= THIN_AXIS * (1.0 + np.abs(lo))
+        out = ok if out is None else out & ok
+    return out
+
+
+def _platform_cylinder_gaps(ictx, ko, AB, pose_axis, legs, skip):
+    """``(lo, hi)`` (n, 6) for the platform cylinder ``ko``, ``hi = inf`` where ``lo``
+    reaches ``skip``: the boxes' first test (``legs``, the boxes of the legs, against the
+    cylinder's box over the pose's axis) for every leg, then the separating planes for the
+    legs it leaves open, on an axis from the pose's angles narrowed by the one from the
+    leg vectors (where the pose's is not already thin, :data:`THIN_AXIS`)."""
+    B, A = ictx.B, ictx.robot.base
+    first = box_distance(*legs, *cylinder_box(B, *pose_axis, ko))  # (n, 6)
+    rows = np.any(~(first >= skip[None, :]), axis=1)
+    lo, hi = first.copy(), np.full(first.shape, np.inf)
+    if not rows.any():
+        return lo, hi
+    sub = lambda V, r=rows: tuple(B.wrap(np.asarray(c.lo, float)[r],  # noqa: E731
+                                         np.asarray(c.hi, float)[r]) for c in V)
+    C, W = (list(sub(V)) for V in pose_axis)
+    wide = ~(_thin(C) & _thin(W))  # (r,): the rows whose axis the legs may narrow
+    if wide.any():
+        r_wide = np.zeros(rows.shape, bool)
+        r_wide[np.flatnonzero(rows)[wide]] = True
+        C2, W2 = axis_from_legs(BoxRows(ictx, r_wide), sub(AB, r_wide))
+        for V, V2 in ((C, C2), (W, W2)):
+            for k in range(3):
+                lo_k, hi_k = np.asarray(V[k].lo, float).copy(), np.asarray(V[k].hi, float).copy()
+                both = B.intersect(B.wrap(lo_k[wide], hi_k[wide]), V2[k])
+                lo_k[wide], hi_k[wide] = np.asarray(both.lo, float), np.asarray(both.hi, float)
+                V[k] = B.wrap(lo_k, hi_k)
+    todo = ~(first[rows] >= skip[None, :])  # (r, 6): the legs left open
+    shape = todo.shape
+    each = lambda V: _take(B, V, shape, todo)  # noqa: E731
+    A_open = np.broadcast_to(A, shape + (3,))[todo]
+    P0 = tuple(_exact(B, A_open[:, k]) for k in range(3))
+    P1 = _along(B, A_open, each(sub(AB)), np.ones(len(A_open)))
+    l2, h2 = segment_cylinder_gap(B, P0, P1, each(C), each(W), ko.radius, ko.start, ko.stop,
+                                  skip_upper=np.broadcast_to(skip, shape)[todo])
+    open_ = np.zeros(first.shape, bool)
+    open_[rows] = todo
+    lo[open_], hi[open_] = np.maximum(l2, first[open_]), h2
+    return lo, hi
 
 
 def keepout_need_interval(B, robot, ko):

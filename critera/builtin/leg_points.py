@@ -82,6 +82,37 @@ def margin_words(robot, k, p, box: bool = False) -> str:
 
 
 # ---------------------------------------------------------------------- point distances
+#: poses per batch of the point distances: the temporaries of a batch stay in the cache
+#: (batches of 2048 poses are about twice as fast per pose as one of 20 000; the same
+#: operations on each element, so the same numbers)
+CHUNK = 2048
+
+
+class _PoseRows:
+    """Poses ``a:b`` of a point context, as a context of their own for the distances of
+    this module (its robot, ``n``, ``AB``, ``rho``, ``C`` and pose)."""
+
+    def __init__(self, ctx, a, b):
+        n = ctx.n
+        self.robot, self.n = ctx.robot, b - a
+        self.AB, self.rho = ctx.AB[a:b], ctx.rho[a:b]
+        self.C = np.broadcast_to(ctx.C, (n, 3))[a:b]
+        self.pose = {k: np.broadcast_to(np.asarray(v, float).reshape(-1), (n,))[a:b]
+                     for k, v in ctx.pose.items() if k in ("psi", "theta")}
+
+
+def _in_chunks(fn):
+    """``fn(ctx)`` (arrays over the poses first) computed :data:`CHUNK` poses at a time."""
+    def run(ctx):
+        if ctx.n <= CHUNK:
+            return fn(ctx)
+        parts = [fn(_PoseRows(ctx, a, min(a + CHUNK, ctx.n))) for a in range(0, ctx.n, CHUNK)]
+        return tuple(np.concatenate(col) for col in zip(*parts))
+    run.__doc__, run.__name__ = fn.__doc__, fn.__name__
+    return run
+
+
+@_in_chunks
 def pair_closest(ctx):
     """Distances (n, 15) between the checked pieces of the legs of each pair, and where:
     the fractions (n, 15) of each leg's length from its base joint at the closest points."""
@@ -142,6 +173,7 @@ def keepout_distances(ctx) -> np.ndarray:
     return keepout_closest(ctx)[0]
 
 
+@_in_chunks
 def keepout_closest(ctx):
     """Distances (n, 6, K) from each leg's segment to each keep-out volume, and the
     fractions (n, 6, K) of the legs' lengths from the base joints at the closest points.
