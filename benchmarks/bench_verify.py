@@ -2,6 +2,7 @@
 dense sampling of the program (100 poses per segment).
 
     python benchmarks/bench_verify.py [--steps 10000] [--samples 100] [--no-solve]
+    python benchmarks/bench_verify.py --steps 1000 --blocks 1000000   # a long program
 
 The path: examples/paper/circle.toml (the reference circle, its robot, load, criterion
 and det_min) with ``dt = 1/--steps``, so its program has ``--steps + 1`` blocks.
@@ -18,6 +19,15 @@ and det_min) with ``dt = 1/--steps``, so its program has ``--steps + 1`` blocks.
     the six legs against [leg_min, leg_max] and |det M| against det_min; (c') also
     τ = ρ·M⁻ᵀW and the criterion max |τ_i| (one ``numpy.linalg.solve`` per pose).
     Sampling proves nothing between its points; it is the cost a sampler pays.
+
+With ``--blocks N``: a program of N motion blocks is made from that program by going
+along its blocks, then back, then along again … (:func:`long_program`: every segment
+is one of the path's, run one way or the other, so every verdict is the short
+program's), and verified in a fresh process (``critera.verify.program.verify_program``
+of the legs and the singularity, then the JSON written as ``critera verify --json``
+writes it): its time, CPU time, blocks per second and peak memory (VmHWM) are printed,
+for N and for N/10 (memory flat: the peak does not grow with N).  (b) … (c') are then
+not run.
 
 Printed: the times, blocks per second, the ratios verify / solve and verify / sampling,
 and the verdicts (which must agree: a sampled violation where verify proved a segment
@@ -85,6 +95,60 @@ def dense_sampling(path, problem, samples, criterion):
     return bad, worst
 
 
+def long_program(src: Path, blocks: int, out: Path) -> int:
+    """Write to ``out`` the program ``src`` (its header, then its motion blocks) followed
+    by its motion blocks back and forth until ``blocks`` motion blocks; the number
+    written."""
+    lines = src.read_text().splitlines()
+    first = next(i for i, line in enumerate(lines) if line.startswith("G1 "))
+    body = [line for line in lines[first:] if line.startswith("G1 ")]
+    n, i, step = len(body), len(body) - 1, -1
+    with open(out, "w") as f:
+        f.write("\n".join(lines[:first] + body) + "\n")
+        while n < blocks:
+            if not 0 <= i + step < len(body):
+                step = -step
+            i += step
+            f.write(body[i] + "\n")
+            n += 1
+        f.write("M2\n")
+    return n
+
+
+LONG_CHILD = r"""
+import json, resource, sys, time
+from critera.api import load_problem
+from critera.report.writers import write_json
+from critera.verify.document import verify_document
+from critera.verify.program import verify_problem, verify_program
+
+problem = load_problem(sys.argv[1])
+vp = verify_problem(problem.robot, problem.registry, det_min=problem.det_min)
+t, c = time.perf_counter(), time.process_time()
+res = verify_program(sys.argv[2], vp)
+write_json(sys.argv[3], verify_document(res, vp))
+wall, cpu = time.perf_counter() - t, time.process_time() - c
+peak = next(int(l.split()[1]) / 1024 for l in open("/proc/self/status") if l.startswith("VmHWM"))
+print(json.dumps({"wall": wall, "cpu": cpu, "peak_mb": peak, "status": res.status,
+                  "counts": res.counts, "moves": res.moves}))
+"""
+
+
+def verify_long(src: Path, blocks: int) -> dict:
+    """``critera verify`` of a ``blocks``-block :func:`long_program` of ``src``, in a fresh
+    process: its wall and CPU time, peak memory, status and counts."""
+    import json
+    import subprocess
+
+    out = src.with_name(f"long{blocks}.ngc")
+    long_program(src, blocks, out)
+    run = subprocess.run([sys.executable, "-c", LONG_CHILD, str(CIRCLE), str(out),
+                          str(out.with_suffix(".json"))], capture_output=True, text=True,
+                         check=True)
+    out.unlink()
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
 def timed(fn):
     gc.collect()
     gc.disable()
@@ -101,6 +165,9 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=10_000)
     ap.add_argument("--samples", type=int, default=100)
     ap.add_argument("--no-solve", action="store_true")
+    ap.add_argument("--blocks", type=int, default=0,
+                    help="verify a program of this many blocks made from the path's (and of "
+                         "a tenth of it)")
     args = ap.parse_args(argv)
 
     from critera.api import load_problem, solve
@@ -119,6 +186,15 @@ def main(argv=None) -> int:
     tmp = Path(tempfile.mkdtemp()) / "circle.ngc"
     write_program(tmp, program, problem.registry.post("linuxcnc-genhexkins"))
     blocks = len(program.blocks)
+    if args.blocks:
+        print(f"{'run':42s} {'blocks':>9s} {'wall (s)':>9s} {'cpu (s)':>8s} {'us/block':>9s} "
+              f"{'peak MB':>8s}  verdict")
+        for n in (args.blocks // 10, args.blocks):
+            d = verify_long(tmp, n)
+            print(f"{'verify, legs and singularity':42s} {d['moves']:9d} {d['wall']:9.1f} "
+                  f"{d['cpu']:8.1f} {1e6 * d['cpu'] / d['moves']:9.1f} {d['peak_mb']:8.0f}  "
+                  f"{d['status']} {d['counts']}")
+        return 0
     vp = verify_problem(problem.robot, problem.registry, det_min=problem.det_min)
     vpc = verify_problem(problem.robot, problem.registry, problem.criterion, problem.wrench,
                          det_min=problem.det_min, accuracy=problem.accuracy)
