@@ -159,36 +159,60 @@ def _serial(funcs, accuracy, seed, width_min, chunks, t0, t1, progress, limits):
 DASK_POLL_S = 1.0
 
 
+def in_flight(client) -> int:
+    """How many chunks :func:`_dask` keeps submitted at once: two per worker thread
+    (one running, one queued behind it), at least 2."""
+    try:
+        threads = sum(client.nthreads().values())
+    except Exception:  # noqa: BLE001 (a client that cannot say: a safe default)
+        threads = 4
+    return max(2, 2 * int(threads))
+
+
 def _dask(client, funcs, accuracy, seed, width_min, chunks, t0, t1, limits):
     """Yield ``(index, steps)`` as the chunks finish on the cluster; the limits are
     checked every DASK_POLL_S seconds, so ``--time-limit`` holds however long a chunk
-    runs (the futures left are cancelled)."""
+    runs (the futures left are cancelled).  At most :func:`in_flight` chunks are
+    submitted at a time, the next one as one finishes: the client's and the
+    scheduler's memory is that of a few chunks, not of the whole path's task list."""
     from distributed import wait
 
     blob = pickle.dumps(funcs.problem)
     plugins = plugin_list(funcs.registry)  # the workers must load the same
     backend = funcs.backend.name
     problem_future = client.scatter(blob, broadcast=True)
-    futures = {}
-    for index, (a, b) in chunks:
+    tag = hashlib.sha256(blob).hexdigest()[:8]
+    todo = iter(chunks)
+    window = in_flight(client)
+    futures: dict = {}
+
+    def submit() -> bool:
+        item = next(todo, None)
+        if item is None:
+            return False
+        index, (a, b) = item
         fut = client.submit(_chunk_task, problem_future, backend, accuracy, seed, width_min,
                             t0[a:b].tolist(), t1[a:b].tolist(), plugins,
                             None if limits is None else limits.max_boxes,
-                            key=f"critera-chunk-{index}-" + hashlib.sha256(blob).hexdigest()[:8],
-                            pure=False)
+                            key=f"critera-chunk-{index}-{tag}", pure=False)
         futures[fut] = index
+        return True
+
     try:
-        pending = set(futures)
-        while pending:
+        while len(futures) < window and submit():
+            pass
+        while futures:
             if limits is not None:
                 limits.check(0)  # the time limit (the workers check max_boxes)
             try:
-                done = wait(list(pending), timeout=DASK_POLL_S, return_when="FIRST_COMPLETED").done
+                done = wait(list(futures), timeout=DASK_POLL_S, return_when="FIRST_COMPLETED").done
             except TimeoutError:  # nothing finished within the poll: check the limits again
                 continue
             for fut in sorted(done, key=futures.get):
-                pending.discard(fut)
-                yield futures[fut], fut.result()
+                index = futures.pop(fut)
+                steps = fut.result()
+                submit()
+                yield index, steps
     finally:
         for fut in futures:
             fut.cancel()
