@@ -3,7 +3,9 @@
 Each takes anything :func:`~critera.intervals.interval.as_interval` accepts and returns an
 :class:`~critera.intervals.interval.Interval` containing ``{x op y : x in X, y in Y}``
 (IEEE 1788 set-based semantics), rounding included; nothing raises or warns.  The
-outward rounding is :mod:`critera.intervals.rounding`'s.
+outward rounding is :mod:`critera.intervals.rounding`'s.  :func:`add`, :func:`mul` and
+:func:`div` go through the compiled kernel where it is installed (:data:`compiled`), with the
+same bounds.
 """
 
 from __future__ import annotations
@@ -18,6 +20,13 @@ __all__ = ["add", "sub", "mul", "div", "neg", "scale"]
 
 _NAN = np.nan
 _INF = np.inf
+
+#: The compiled :func:`add`, :func:`mul` and :func:`div`: ``f(op, x, y)`` (``op`` "add",
+#: "mul" or "div", ``x`` and ``y`` intervals) returns the bounds ``(lo, hi)`` this module's
+#: numpy code gives, or None for operands it does not take.  None here (critera.intervals
+#: depends on numpy only); the compiled kernel installs itself
+#: (:func:`critera.kernel.hooks.install`) and then follows ``CRITERA_KERNEL`` at each call.
+compiled = None
 
 
 def neg(x) -> Interval:
@@ -39,6 +48,10 @@ def add(x, y) -> Interval:
     when Knuth's TwoSum residual shows that the rounding went inward (or is unknown because of
     an infinity or an overflow)."""
     x, y = as_interval(x), as_interval(y)
+    if compiled is not None:
+        out = compiled("add", x, y)
+        if out is not None:
+            return Interval._make(*out)
     with quiet():
         lo, elo = _two_sum(x.lo, y.lo)
         hi, ehi = _two_sum(x.hi, y.hi)
@@ -64,6 +77,10 @@ def mul(x, y) -> Interval:
     (``[0, 0] * [entire]``), where the result is exactly ``[0, 0]``.
     """
     x, y = as_interval(x), as_interval(y)
+    if compiled is not None:
+        out = compiled("mul", x, y)
+        if out is not None:
+            return Interval._make(*out)
     with quiet():
         p1, p2, p3, p4 = x.lo * y.lo, x.lo * y.hi, x.hi * y.lo, x.hi * y.hi
         lo = np.fmin(np.fmin(p1, p2), np.fmin(p3, p4))
@@ -119,6 +136,10 @@ def div(x, y) -> Interval:
     (e.g. ``[1, 2] / [0, 1] = [1, +inf]``).  Bounds are rounded outward by one ulp.
     """
     x, y = as_interval(x), as_interval(y)
+    if compiled is not None:
+        out = compiled("div", x, y)
+        if out is not None:
+            return Interval._make(*out)
     with quiet():
         xl, xh, yl, yh = np.broadcast_arrays(x.lo, x.hi, y.lo, y.hi)
         empty = np.isnan(xl) | np.isnan(yl) | ((yl == 0) & (yh == 0))

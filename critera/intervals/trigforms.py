@@ -31,7 +31,7 @@ from .rounding import widen_hi, widen_lo
 #: The compiled pass of :meth:`PreparedForms.over`: ``f(forms, phi_lo, phi_hi)`` returns
 #: ``(lo, hi)`` with the guarantee of :meth:`PreparedForms.over_numpy`, or None for arrays it
 #: does not take.  None here (critera.intervals depends on numpy only); the compiled kernel
-#: installs itself (:func:`critera.kernel.forms.install`, called by
+#: installs itself (:func:`critera.kernel.hooks.install`, called by
 #: :mod:`critera.kinematics.interval`), and then follows ``CRITERA_KERNEL`` at each call.
 compiled_over = None
 

@@ -17,7 +17,7 @@ argument as :mod:`critera.intervals.rounding`).
 (the kernel; an error if it is not built) or unset / ``auto`` (the kernel where it is built,
 numpy otherwise).  :func:`path` names the path in use; ``critera --version`` prints it.
 
-Importing this module imports no numpy (``critera --version`` stays light).
+Neither this module nor the extension imports numpy (``critera --version`` stays light).
 """
 
 from __future__ import annotations
@@ -28,6 +28,8 @@ import os
 __all__ = ["ENV", "path", "kernel", "built"]
 
 ENV = "CRITERA_KERNEL"
+#: the version of the extension's functions this code calls (``_bounds.API``)
+API = 2
 _CHOICES = ("auto", "numpy", "compiled")
 _loaded = None  # the extension module, False once known missing or off
 
@@ -67,6 +69,13 @@ def _load():
                                f"({exc}); build it with `pip install .` or "
                                "`python setup.py build_ext --inplace`") from exc
         return False
+    if getattr(_bounds, "API", None) != API:  # an old build (in place, from another commit)
+        if choice == "compiled":
+            raise RuntimeError(f"{ENV}=compiled but the compiled kernel is of another version "
+                               f"(API {getattr(_bounds, 'API', None)}, expected {API}); "
+                               "rebuild it (`pip install .` or "
+                               "`python setup.py build_ext --inplace`)")
+        return False
     if not _bounds.environment_ok():
         if choice == "compiled":
             raise RuntimeError("the compiled kernel needs round-to-nearest and gradual "
@@ -76,14 +85,9 @@ def _load():
 
 
 def path() -> str:
-    """``"compiled kernel"`` or ``"numpy"``: the bounding path this process uses (without
-    loading the extension where it has not been loaded yet)."""
-    if _loaded is not None:
-        return "compiled kernel" if _loaded else "numpy"
-    choice = _choice()
-    if choice == "numpy":
-        return "numpy"
-    return "compiled kernel" if choice == "compiled" or built() else "numpy"
+    """``"compiled kernel"`` or ``"numpy"``: the bounding path this process uses (loading the
+    extension, which imports no numpy, where it has not been loaded yet)."""
+    return "compiled kernel" if kernel() is not None else "numpy"
 
 
 def reset() -> None:

@@ -1,6 +1,7 @@
 /* critera's compiled bounding kernel: the prepared trigonometric forms
  * r cos(phi + s) + g' over a batch of phi-boxes in one call (critera.intervals.trigforms,
- * PreparedForms.over, is the numpy reference).  Every bound is moved outward by the
+ * PreparedForms.over, is the numpy reference), and interval addition, multiplication and
+ * division over arrays (critera.intervals.arithmetic's add, mul and div, bit for bit).  Every bound is moved outward by the
  * functions of rounding.h, the kernel's one rounding place; this file holds no rounding
  * of its own.  Arrays come through the buffer protocol (C-contiguous float64), so the
  * build needs Python's headers only, not numpy's.
@@ -88,6 +89,45 @@ static PyObject *py_forms_over(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* x op y over arrays of n intervals; each operand has n elements or 1 (broadcast). */
+static PyObject *py_interval_op(PyObject *args, int op) {
+    PyObject *o[6];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4], &o[5]))
+        return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 6; j++) {
+        if (get_doubles(o[j], &B.b[j], j >= 4) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    Py_ssize_t nx = B.b[0].len / 8, ny = B.b[2].len / 8;
+    if (n < 0 || B.b[1].len != B.b[0].len || B.b[3].len != B.b[2].len || (nx != n && nx != 1)
+        || (ny != n && ny != 1) || B.b[4].len / 8 != n || B.b[5].len / 8 != n) {
+        release(&B);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: interval operation: sizes do not fit");
+        return NULL;
+    }
+    const double *xl = B.b[0].buf, *xh = B.b[1].buf, *yl = B.b[2].buf, *yh = B.b[3].buf;
+    double *lo = B.b[4].buf, *hi = B.b[5].buf;
+    Py_ssize_t sx = nx == n ? 1 : 0, sy = ny == n ? 1 : 0;
+    Py_BEGIN_ALLOW_THREADS
+    if (op == 0)
+        for (Py_ssize_t i = 0; i < n; i++)
+            ck_interval_add(xl[i * sx], xh[i * sx], yl[i * sy], yh[i * sy], &lo[i], &hi[i]);
+    else if (op == 1)
+        for (Py_ssize_t i = 0; i < n; i++)
+            ck_interval_mul(xl[i * sx], xh[i * sx], yl[i * sy], yh[i * sy], &lo[i], &hi[i]);
+    else
+        for (Py_ssize_t i = 0; i < n; i++)
+            ck_interval_div(xl[i * sx], xh[i * sx], yl[i * sy], yh[i * sy], &lo[i], &hi[i]);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+static PyObject *py_interval_add(PyObject *s, PyObject *a) { return py_interval_op(a, 0); }
+static PyObject *py_interval_mul(PyObject *s, PyObject *a) { return py_interval_op(a, 1); }
+static PyObject *py_interval_div(PyObject *s, PyObject *a) { return py_interval_op(a, 2); }
+
 /* the primitives, one float at a time, for the tests against mpmath */
 static PyObject *py_nudge_down(PyObject *s, PyObject *a) {
     double x = PyFloat_AsDouble(a);
@@ -125,6 +165,15 @@ static PyMethodDef methods[] = {
      "forms_over(n, F, r_lo, r_hi, s_lo, s_hi, g_lo, g_hi, phi_lo, phi_hi, out_lo, out_hi):\n"
      "bounds of the prepared forms r cos(phi + s) + g over each phi-box, written into out\n"
      "(n, F); forms (1 or n, F), phi (n, 1 or F), all C-contiguous float64."},
+    {"interval_add", py_interval_add, METH_VARARGS,
+     "interval_add(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] + [y], tightest, for n\n"
+     "intervals (each operand n or 1 of them), written into out."},
+    {"interval_mul", py_interval_mul, METH_VARARGS,
+     "interval_mul(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] * [y] (IEEE 1788), for n\n"
+     "intervals (each operand n or 1 of them), written into out."},
+    {"interval_div", py_interval_div, METH_VARARGS,
+     "interval_div(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] / [y] (IEEE 1788), for n\n"
+     "intervals (each operand n or 1 of them), written into out."},
     {"nudge_down", py_nudge_down, METH_O, "A lower bound of the exact result of one rounded operation."},
     {"nudge_up", py_nudge_up, METH_O, "An upper bound of the exact result of one rounded operation."},
     {"add_down", py_add_down, METH_VARARGS, "A lower bound of the exact a + b."},
@@ -140,4 +189,14 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_bounds",
                                     "critera's compiled bounding kernel (see critera.kernel).",
                                     -1, methods};
 
-PyMODINIT_FUNC PyInit__bounds(void) { return PyModule_Create(&module); }
+/* bumped with every change of the functions above: critera.kernel loads only its own */
+#define CK_API 2
+
+PyMODINIT_FUNC PyInit__bounds(void) {
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddIntConstant(m, "API", CK_API) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

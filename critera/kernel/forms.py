@@ -16,15 +16,6 @@ import numpy as np
 from . import kernel
 
 
-def install() -> None:
-    """Make :func:`forms_over` the compiled pass of
-    :meth:`critera.intervals.trigforms.PreparedForms.over` (it still follows
-    ``CRITERA_KERNEL`` at each call: on the numpy path it returns None)."""
-    from critera.intervals import trigforms
-
-    trigforms.compiled_over = forms_over
-
-
 def _c(a):
     a = np.asarray(a)
     if a.dtype != np.float64 or not a.flags.c_contiguous:

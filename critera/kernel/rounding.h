@@ -65,6 +65,85 @@ static inline double ck_add_up(double a, double b) { return ck_nudge_up(a + b); 
 static inline double ck_mul_down(double a, double b) { return ck_nudge_down(a * b); }
 static inline double ck_mul_up(double a, double b) { return ck_nudge_up(a * b); }
 
+/* One float toward -inf / +inf (IEEE nextDown / nextUp: -inf stays, +inf becomes MAX and
+ * its mirror; nan stays): a bound of the exact result of one correctly rounded operation
+ * that gave x, as rounding.py's down / up. */
+static inline double ck_down(double x) { return nextafter(x, -INFINITY); }
+static inline double ck_up(double x) { return nextafter(x, INFINITY); }
+
+/* [xl, xh] + [yl, yh], tightest (rounding.py's argument for arithmetic.add): the
+ * round-to-nearest sums, each moved one float outward only where Knuth's TwoSum residual
+ * (exact for finite operands without overflow, in binary64 evaluation with no FMA
+ * contraction) shows the rounding went inward or is unknown (nan: an infinity, an
+ * overflow).  An operand with a nan lower bound (empty) gives nan. */
+static inline void ck_interval_add(double xl, double xh, double yl, double yh,
+                                   double *lo, double *hi) {
+    if (xl != xl || yl != yl) { *lo = NAN; *hi = NAN; return; }
+    double s = xl + yl, bb = s - xl, e = (xl - (s - bb)) + (yl - bb);
+    *lo = e >= 0 ? s : ck_down(s);
+    s = xh + yh; bb = s - xh; e = (xh - (s - bb)) + (yh - bb);
+    *hi = e <= 0 ? s : ck_up(s);
+}
+
+/* [xl, xh] * [yl, yh] (arithmetic.mul's argument, IEEE 1788: 0 * entire = 0): the min / max
+ * of the four endpoint products (fmin / fmax skip the nan of 0 * inf, whose interval value
+ * 0 is then still in the hull; all four nan only for [0, 0] * entire, exactly [0, 0]) moved
+ * outward by ck_nudge_down / ck_nudge_up, then clipped at 0 where the operands' signs fix
+ * the product's sign.  An empty operand (nan lower bound) gives nan. */
+static inline void ck_interval_mul(double xl, double xh, double yl, double yh,
+                                   double *lo, double *hi) {
+    if (xl != xl || yl != yl) { *lo = NAN; *hi = NAN; return; }
+    double p1 = xl * yl, p2 = xl * yh, p3 = xh * yl, p4 = xh * yh;
+    double l = fmin(fmin(p1, p2), fmin(p3, p4)), h = fmax(fmax(p1, p2), fmax(p3, p4));
+    l = l != l ? 0.0 : ck_nudge_down(l);
+    h = h != h ? 0.0 : ck_nudge_up(h);
+    int xp = xl >= 0, xn = xh <= 0, yp = yl >= 0, yn = yh <= 0;
+    if ((xp && yp) || (xn && yn)) l = l > 0.0 ? l : 0.0;
+    if ((xp && yn) || (xn && yp)) h = h < 0.0 ? h : 0.0;
+    *lo = l;
+    *hi = h;
+}
+
+/* One quotient a / b rounded down / up (arithmetic._qdown / _qup): exact where a is 0 or
+ * either is infinite (then a signed zero becomes +0); otherwise one float outward, and a
+ * lower bound of a positive quotient not below 0, an upper bound of a negative one not
+ * above 0. */
+static inline double ck_qdown(double a, double b) {
+    double q = a / b;
+    if (a == 0 || isinf(a) || isinf(b)) return q == 0 ? 0.0 : q;
+    double d = ck_down(q);
+    if ((a > 0) == (b > 0)) d = (d != d) ? d : (d > 0.0 ? d : 0.0);
+    return d;
+}
+static inline double ck_qup(double a, double b) {
+    double q = a / b;
+    if (a == 0 || isinf(a) || isinf(b)) return q == 0 ? 0.0 : q;
+    double u = ck_up(q);
+    if ((a > 0) != (b > 0)) u = (u != u) ? u : (u < 0.0 ? u : 0.0);
+    return u;
+}
+
+/* [xl, xh] / [yl, yh], IEEE 1788 (arithmetic.div's cases): {x / y : y != 0}; a divisor
+ * [0, 0] or an empty operand gives nan (empty), a divisor with 0 inside gives the entire
+ * line, a divisor [0, d] or [c, 0] the half-unbounded result, 0 / Y = 0. */
+static inline void ck_interval_div(double xl, double xh, double yl, double yh,
+                                   double *lo, double *hi) {
+    if (xl != xl || yl != yl || (yl == 0 && yh == 0)) { *lo = NAN; *hi = NAN; return; }
+    int pos0 = yl == 0 && yh > 0, neg0 = yl < 0 && yh == 0, inner = yl < 0 && yh > 0;
+    double l = -INFINITY, h = INFINITY;
+    if (!(pos0 || neg0 || inner)) {
+        l = fmin(fmin(ck_qdown(xl, yl), ck_qdown(xl, yh)), fmin(ck_qdown(xh, yl), ck_qdown(xh, yh)));
+        h = fmax(fmax(ck_qup(xl, yl), ck_qup(xl, yh)), fmax(ck_qup(xh, yl), ck_qup(xh, yh)));
+    }
+    if (pos0 && xh <= 0) h = ck_qup(xh, yh);
+    if (pos0 && xl >= 0) l = ck_qdown(xl, yh);
+    if (neg0 && xh <= 0) l = ck_qdown(xh, yl);
+    if (neg0 && xl >= 0) h = ck_qup(xl, yl);
+    if (xl == 0 && xh == 0) { l = 0.0; h = 0.0; }
+    *lo = l;
+    *hi = h;
+}
+
 /* numpy's minimum / maximum: nan if either is nan */
 static inline double ck_min(double a, double b) { return (a != a || b != b) ? NAN : (a < b ? a : b); }
 static inline double ck_max(double a, double b) { return (a != a || b != b) ? NAN : (a > b ? a : b); }

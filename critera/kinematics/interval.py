@@ -18,7 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from critera.intervals.backend import complete_backend
-from critera.kernel.forms import install as _install_kernel
+from critera.kernel.hooks import install as _install_kernel
 from critera.intervals.linear_system import PreconditionedSystem
 from critera.kinematics.determinant import (
     det_mean_value,
@@ -29,7 +29,7 @@ from critera.kinematics.forms import interval_rows, trig_forms
 from critera.kinematics.leg_forces import box_smear, tau_mean_value
 from critera.kinematics.point import context_rel_min
 
-_install_kernel()  # the prepared forms' hot pass through the compiled kernel, where built
+_install_kernel()  # the compiled kernel's passes into critera.intervals' hooks, where built
 
 
 @dataclass

@@ -225,3 +225,84 @@ def test_the_path_is_chosen_by_the_environment(monkeypatch):
         kernel.kernel()
     kernel.reset()
     assert _bounds.environment_ok()
+
+
+def _operands(rng, shape):
+    """Intervals of random magnitudes with signed zeros, subnormals, infinities, empties."""
+    special = np.array([0.0, -0.0, SUB, -SUB, 1.0, -1.0, MAX, -MAX, math.inf, -math.inf,
+                        2.0**-1022, 1e-310, 3.0])
+    a = rng.normal(size=shape) * 10.0 ** rng.integers(-20, 20, shape)
+    b = rng.normal(size=shape) * 10.0 ** rng.integers(-20, 20, shape)
+    pick = rng.uniform(size=shape) < 0.3
+    a = np.where(pick, rng.choice(special, size=shape), a)
+    pick = rng.uniform(size=shape) < 0.3
+    b = np.where(pick, rng.choice(special, size=shape), b)
+    from critera.intervals import Interval
+
+    iv = Interval(np.minimum(a, b), np.maximum(a, b))
+    empty = rng.uniform(size=shape) < 0.05
+    return Interval(np.where(empty, np.nan, iv.lo), np.where(empty, np.nan, iv.hi))
+
+
+@pytest.mark.parametrize("op", ["add", "mul", "div"])
+@pytest.mark.parametrize("sx, sy", [((500,), (500,)), ((20, 6), (20, 6)), ((1,), (300,)),
+                                    ((40, 6), (1,)), ((), (7,)), ((3,), ())])
+def test_interval_add_mul_div_are_the_numpy_codes(compiled, monkeypatch, op, sx, sy):
+    from critera.intervals import arithmetic
+    from critera.kernel.arith import interval_op
+
+    rng = np.random.default_rng(hash((op, sx, sy)) % 2**32)
+    x, y = _operands(rng, sx), _operands(rng, sy)
+    lo, hi = interval_op(op, x, y)
+    monkeypatch.setattr(arithmetic, "compiled", None)
+    want = getattr(arithmetic, op)(x, y)
+    assert lo.shape == want.lo.shape
+    np.testing.assert_array_equal(lo, want.lo)  # nan where nan; -0.0 == 0.0
+    np.testing.assert_array_equal(hi, want.hi)
+
+
+def test_interval_operations_are_installed(compiled):
+    import critera.kinematics  # noqa: F401  (installs the hooks)
+    from critera.intervals import Interval, arithmetic, trigforms
+
+    assert arithmetic.compiled is not None and trigforms.compiled_over is not None
+    x = Interval(np.array([1.0, -2.0]), np.array([2.0, 3.0]))
+    assert np.array_equal((x * x).lo, [arithmetic.nudge_down(1.0), -6.0 - 6.0 * 2.0**-52 - SUB])
+
+
+@pytest.mark.parametrize("op", ["add", "mul", "div"])
+def test_interval_operations_on_every_kind_of_operand(compiled, monkeypatch, op):
+    """Every pair of [0, 0], [0, d], [c, 0], [c, d] around 0, signed zeros, half-lines, the
+    entire line, subnormal and huge bounds, empty: the numpy code's bounds, bit for bit."""
+    from critera.intervals import Interval, arithmetic
+    from critera.kernel.arith import interval_op
+
+    kinds = [(0.0, 0.0), (-0.0, 0.0), (0.0, 2.0), (-3.0, 0.0), (-3.0, 2.0), (1.0, 4.0),
+             (-4.0, -1.0), (-math.inf, 0.0), (0.0, math.inf), (-math.inf, math.inf),
+             (SUB, 2 * SUB), (-MAX, MAX), (MAX, math.inf), (1e-300, 1e300), (0.1, 0.3),
+             (math.nan, math.nan)]
+    lo = np.array([k[0] for k in kinds])
+    hi = np.array([k[1] for k in kinds])
+    x = Interval(np.repeat(lo, len(kinds)), np.repeat(hi, len(kinds)))
+    y = Interval(np.tile(lo, len(kinds)), np.tile(hi, len(kinds)))
+    got = interval_op(op, x, y)
+    monkeypatch.setattr(arithmetic, "compiled", None)
+    want = getattr(arithmetic, op)(x, y)
+    np.testing.assert_array_equal(got[0], want.lo)
+    np.testing.assert_array_equal(got[1], want.hi)
+
+
+@pytest.mark.parametrize("path, says", [("numpy", "bounding: numpy"),
+                                        ("compiled", "bounding: compiled kernel")])
+def test_version_names_the_bounding_path(path, says):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    env = dict(os.environ, CRITERA_KERNEL=path)
+    env["PYTHONPATH"] = os.pathsep.join([str(root), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    r = subprocess.run([sys.executable, "-m", "critera", "--version"], capture_output=True,
+                       text=True, env=env, cwd=root, timeout=120)
+    assert r.returncode == 0 and says in r.stdout, r.stdout + r.stderr
