@@ -1,7 +1,7 @@
 """Many partial poses: one solve at a time beside the batch API ``critera.api.solve_poses``.
 
     python benchmarks/bench_batch.py [--n 1000] [--subset 100] [--accuracy 0.1] [--seed 20261217]
-                                     [--check] [--no-single]
+                                     [--check] [--no-single] [--no-grid]
 
 Poses: ``--n`` random partial poses of the example robot (examples/robots/example.toml,
 through examples/paper/pose.toml, with that file's load, criterion and det_min):
@@ -22,6 +22,12 @@ the (n, 5) array; it returns n results with ``.status`` ("ok" / "infeasible" /
 warm-up call on the first 10 poses, one timed call on all n (gc paused).  Printed: its
 time, poses per second, and the speed-up over (a) scaled.  While ``solve_poses`` does
 not exist, (b) says so and the script exits 0 after (a).
+
+(c) the uncertified grid of the same poses: per pose, the least point criterion over
+3,601 φ in [−π, π] feasible at the point kinematics (no certificate; the functions of the
+batch's problem, poses at ``T = 0, 1, …``, 50 poses a call, gc paused), after an untimed
+call on the first 50; printed: its time and the batch's time over it (the ratio of the
+issue's targets; ``--no-grid`` leaves it out).
 
 ``--check`` verifies every batch answer by dense point sampling (3,601 φ over
 [−π, π], ``ProblemFunctions.point_context`` / ``criterion_point`` / ``feasible_point``
@@ -105,6 +111,25 @@ def one_at_a_time(problem, poses, accuracy, collect_every=25):
     return answers, times
 
 
+def point_grid(problem, poses, n_phi=N_CHECK_PHI, chunk=50) -> np.ndarray:
+    """(c): per pose, the least criterion over ``n_phi`` φ feasible at the point
+    kinematics (inf where none is), ``chunk`` poses a vectorised call; no certificate."""
+    from critera.solver.batch import batch_problem
+
+    funcs = ProblemFunctions(batch_problem(problem, poses))
+    phi = np.linspace(-math.pi, math.pi, n_phi)
+    best = np.full(poses.shape[0], np.inf)
+    with np.errstate(all="ignore"):
+        for a in range(0, poses.shape[0], chunk):
+            T = np.arange(a, min(a + chunk, poses.shape[0]), dtype=float)
+            P, TT = np.meshgrid(phi, T)
+            ctx = funcs.point_context(P.ravel(), TT.ravel())
+            ok = np.broadcast_to(funcs.feasible_point(ctx), (P.size,))
+            c = np.broadcast_to(np.asarray(funcs.criterion_point(ctx), float), (P.size,))
+            best[a:a + T.size] = np.where(ok, c, np.inf).reshape(T.size, n_phi).min(axis=1)
+    return best
+
+
 def sample_check(problem, row, answer, accuracy) -> str | None:
     """None if the batch answer survives dense sampling, else what is wrong."""
     funcs = ProblemFunctions(pose_problem(problem, row))
@@ -147,6 +172,7 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true",
                     help="check every batch answer by dense sampling, and against (a)")
     ap.add_argument("--no-single", action="store_true", help="skip (a)")
+    ap.add_argument("--no-grid", action="store_true", help="skip (c), the uncertified grid")
     ap.add_argument("--workers", type=int, default=1,
                     help="(b) on this many forked processes (default 1: in process)")
     args = ap.parse_args(argv)
@@ -190,6 +216,11 @@ def main(argv=None) -> int:
     if single is not None:
         line += f"; speed-up over (a) scaled: {single[1] * args.n / dt:.1f}×"
     print(line)
+    if not args.no_grid:
+        point_grid(problem, poses[:50])  # warm-up
+        _, t_grid = timed(lambda: point_grid(problem, poses))
+        print(f"(c) uncertified grid, {args.n} poses × {N_CHECK_PHI} φ: {t_grid:.3f} s; "
+              f"batch / grid {dt / t_grid:.2f}")
 
     if not args.check:
         return 0

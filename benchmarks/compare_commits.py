@@ -1,7 +1,7 @@
 """Time the solver of an older commit beside the working tree's, in one run.
 
     python benchmarks/compare_commits.py [--old REV] [--new REV] [--repeat N]
-                                         [--only pose|circle10|cone50 ...] [--threshold 1.10]
+                                         [--only pose|grid|circle10|cone50 ...] [--threshold 1.10]
 
 ``--old REV`` (default ``HEAD``: the last commit against the uncommitted working
 tree) is exported with ``git archive REV`` into a temporary directory, deleted
@@ -11,6 +11,11 @@ same way).  For the solver-core merge, ``--old caa459f`` (the commit before it).
 Cases (the working tree's example files for both trees, so both solve the same
 problem): the pose at ε = 0.001 (examples/paper/pose.toml), the circle at ε = 10
 (examples/paper/circle.toml), the cone at ε = 50 (examples/paper/cone.toml).
+
+The case ``grid`` is not a solve: bench_pose.py's uncertified grid of the pose (36,000 φ
+evaluated with the point kinematics in one vectorised call), timed the same way; when
+``pose`` and ``grid`` both run, the ratio of their medians (the pose's ratio to the
+grid, as bench_pose.py prints it) is printed per tree below the table.
 
 Per case, one fresh interpreter per tree (``PYTHONPATH`` = the tree; it checks that
 ``critera`` is imported from there; built-ins only, ``CRITERA_PLUGINS=""``) loads the
@@ -47,6 +52,7 @@ REPO = Path(__file__).resolve().parents[1]
 #: name -> (problem file relative to the repository root, accuracy, repeat factor)
 CASES = {
     "pose": ("examples/paper/pose.toml", 0.001, 10),
+    "grid": ("examples/paper/pose.toml", None, 10),  # bench_pose.py's 36,000-φ point grid
     "circle10": ("examples/paper/circle.toml", 10.0, 1),
     "cone50": ("examples/paper/cone.toml", 50.0, 1),
 }
@@ -65,8 +71,13 @@ def worker(problem_path: str, accuracy: float, tree: str) -> int:
         print(json.dumps({"error": f"critera imported from {where}, not from {tree}"}), flush=True)
         return 2
     problem = load_problem(problem_path)
-    result = solve(problem, accuracy=accuracy)  # warm-up
-    print(json.dumps({"ready": str(where), "status": result.status}), flush=True)
+    if accuracy is None:  # the uncertified grid: its status is what it finds, "grid"
+        run = _grid(problem)
+    else:
+        def run():
+            return solve(problem, accuracy=accuracy).status
+    status = run()  # warm-up
+    print(json.dumps({"ready": str(where), "status": status}), flush=True)
     for line in sys.stdin:
         if line.strip() != "solve":
             break
@@ -74,12 +85,31 @@ def worker(problem_path: str, accuracy: float, tree: str) -> int:
         gc.disable()
         try:
             t0 = time.perf_counter()
-            result = solve(problem, accuracy=accuracy)
+            status = run()
             dt = time.perf_counter() - t0
         finally:
             gc.enable()
-        print(json.dumps({"time": dt, "status": result.status}), flush=True)
+        print(json.dumps({"time": dt, "status": status}), flush=True)
     return 0
+
+
+def _grid(problem):
+    """bench_pose.py's grid: the least point criterion over 36,000 φ feasible at the point
+    kinematics, one vectorised call (no certificate)."""
+    import numpy as np
+
+    from critera.evaluation import ProblemFunctions
+
+    funcs = ProblemFunctions(problem)
+    phi = np.linspace(-np.pi, np.pi, 36_000, endpoint=False)
+
+    def run():
+        ctx = funcs.point_context(phi)
+        c = funcs.criterion_point(ctx)
+        ok = funcs.feasible_point(ctx)
+        return "grid" if ok.any() else "grid (none feasible)"
+
+    return run
 
 
 # -- the driver --------------------------------------------------------------------------------
@@ -182,7 +212,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args._worker:
         problem, eps, tree = args._worker
-        return worker(problem, float(eps), tree)
+        return worker(problem, None if eps == "None" else float(eps), tree)
 
     cases = args.only or list(CASES)
     with tempfile.TemporaryDirectory(prefix="critera_compare_") as tmp:
@@ -217,15 +247,21 @@ def main(argv=None) -> int:
     worse = []
     for case, res, ratio in rows:
         eps = CASES[case][1]
+        eps = "—" if eps is None else f"{eps:g}"
         n = len(res["new"]["times"])
         flag = ""
         if ratio > args.threshold:
             flag = f"  > {args.threshold:.2f}"
             worse.append(case)
         same = "" if res["old"]["status"] == res["new"]["status"] else "  (status differs)"
-        print(f"{case:10s} {eps:6g} {n:4d} {_ms(res['old']['median']):>12s} "
+        print(f"{case:10s} {eps:>6s} {n:4d} {_ms(res['old']['median']):>12s} "
               f"{_ms(res['new']['median']):>12s} {ratio:8.3f}  "
               f"{res['old']['status']}/{res['new']['status']}{same}{flag}")
+    medians = {case: res for case, res, _ in rows}
+    if "pose" in medians and "grid" in medians:
+        print("\npose / grid (bench_pose.py's ratio at ε = 0.001): " + ", ".join(
+            f"{who} {medians['pose'][who]['median'] / medians['grid'][who]['median']:.3f}"
+            for who in ("old", "new")))
     if args.json:
         args.json.write_text(json.dumps(out, indent=1) + "\n")
     if worse:
