@@ -9,7 +9,9 @@ every pose ``q0 + s(q1 − q0)``, ``s ∈ [0, 1]``:
 - the boxes of ``s`` start as ``[0, 1]`` (a segment flagged ``point`` is the single
   pose ``s = 1``); each round evaluates every open box of every segment at once
   (:func:`~critera.verify.segments.segment_context` and the constraints' ``classify``),
-  a constraint proved on a box is inherited by its halves;
+  a constraint proved on a box is inherited by its halves; without a criterion a box
+  is first classified on the direct enclosures alone and only where that proves less
+  than every constraint on the full forms (:func:`_classify_tiered`: the same states);
 - a box on which a constraint is proved **violated** makes the segment ``violated``
   (the box is where it is proved; boxes further along the segment are dropped, those
   before it go on, so the first proved box is reported); a box on which every
@@ -80,6 +82,25 @@ def _classify_all(funcs, ctx, known):
     return out
 
 
+def _classify_tiered(funcs, q0, q1, seg, lo, hi, known, arcs):
+    """The states of :func:`_classify_all` on the boxes (``seg``, ``lo``, ``hi``) with the
+    forms of :func:`~critera.verify.segments.segment_context`, the same states: first
+    with the direct enclosures alone (``centred=False``: no derivatives, about a third of
+    the forms' cost), where every constraint is proved on a box — the centred forms,
+    intersected with the direct ones, are inside them and prove it too, so the full
+    evaluation would give every constraint proved as well; then the full forms on the
+    other boxes, whose states are taken from that evaluation alone."""
+    sub = None if arcs is None else arcs[seg]
+    ctx = segment_context(funcs, q0[seg], q1[seg], lo, hi, arcs=sub, centred=False)
+    st = _classify_all(funcs, ctx, known)
+    rest = np.flatnonzero(~np.all(st == compare.TRUE, axis=1))
+    if rest.size:
+        ctx = segment_context(funcs, q0[seg[rest]], q1[seg[rest]], lo[rest], hi[rest],
+                              arcs=None if sub is None else sub[rest])
+        st[rest] = _classify_all(funcs, ctx, known[rest])
+    return st
+
+
 def _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion, tol=(0.0, 0.0), arcs=None):
     """States (k, nc), and the criterion's certified upper and lower bounds on the boxes
     (k,) (−inf without a criterion or off the boxes proved feasible)."""
@@ -90,9 +111,12 @@ def _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion, tol=(0.0, 0.0), arcs
     for a in range(0, k, BATCH):
         b = min(k, a + BATCH)
         sl = slice(a, b)
-        ctx = segment_context(funcs, q0[seg[sl]], q1[seg[sl]], lo[sl], hi[sl],
-                              arcs=None if arcs is None else arcs[seg[sl]])
-        st = _classify_all(funcs, ctx, known[sl])
+        if criterion:
+            ctx = segment_context(funcs, q0[seg[sl]], q1[seg[sl]], lo[sl], hi[sl],
+                                  arcs=None if arcs is None else arcs[seg[sl]])
+            st = _classify_all(funcs, ctx, known[sl])
+        else:
+            st = _classify_tiered(funcs, q0, q1, seg[sl], lo[sl], hi[sl], known[sl], arcs)
         states[sl] = st
         if criterion:
             feasible = np.all(st == compare.TRUE, axis=1)

@@ -120,7 +120,8 @@ def _stack(B, ab, cross, rho2):
     return B.concatenate(parts, axis=1)
 
 
-def segment_forms(B, robot, q0, q1, s_lo, s_hi, parts: bool = False, arcs=None):
+def segment_forms(B, robot, q0, q1, s_lo, s_hi, parts: bool = False, arcs=None,
+                  centred: bool = True):
     """Enclosures (interval (n, 7, 6)) of the 42 quantities over each box
     ``s ∈ [s_lo[i], s_hi[i]]`` of the segment from ``q0[i]`` to ``q1[i]`` (float
     arrays (n, 6): x y z, A B C in degrees; ``0 ≤ s_lo ≤ s_hi ≤ 1``); the rows of
@@ -131,7 +132,9 @@ def segment_forms(B, robot, q0, q1, s_lo, s_hi, parts: bool = False, arcs=None):
     enclosure and the centred form both contain them, hence their intersection.
 
     With ``parts``: ``(forms, centre, slope, r)``, also the quantities at the boxes'
-    midpoints ``s_c``, their derivatives in s over the boxes and ``r ≥ |s − s_c|``."""
+    midpoints ``s_c``, their derivatives in s over the boxes and ``r ≥ |s − s_c|``.
+    ``centred`` False: the direct enclosure alone (no derivatives, no centred form; not
+    with ``parts``), which holds as well, only looser."""
     q0 = np.asarray(q0, float)
     q1 = np.asarray(q1, float)
     s_lo = np.asarray(s_lo, float)
@@ -142,6 +145,8 @@ def segment_forms(B, robot, q0, q1, s_lo, s_hi, parts: bool = False, arcs=None):
     k = B.pi() / B.constant(180)
     S = B.interval(s_lo, s_hi)
     P, ang, dP = _pose(B, Q0, DQ, S, k, arcs)
+    if not centred:
+        return _stack(B, *_quantities(B, robot, P, ang)[:3])
     ab, cross, rho2, d = _quantities(B, robot, P, ang, DQ, k, dP)
     direct = _stack(B, ab, cross, rho2)
     thin = s_lo == s_hi
@@ -301,18 +306,24 @@ class SegmentContext(IntervalContext):
         return self._segment_forms(0)
 
 
-def segment_context(funcs, q0, q1, s_lo, s_hi, T=None, arcs=None) -> IntervalContext:
+def segment_context(funcs, q0, q1, s_lo, s_hi, T=None, arcs=None,
+                    centred: bool = True) -> IntervalContext:
     """An :class:`~critera.kinematics.IntervalContext` over the boxes (see
     :func:`segment_forms`), with the problem's wrench and thresholds; its cached
     quantities enclose the point kinematics at every pose of each box.  With a constant
-    load, τ is also bounded by its mean-value form in s (σ' from ``Mᵀσ' = −M'ᵀσ``)."""
+    load, τ is also bounded by its mean-value form in s (σ' from ``Mᵀσ' = −M'ᵀσ``).
+    ``centred`` False: the forms are the direct enclosures alone (cheaper, looser, as
+    rigorous), and τ has no mean-value form."""
     from critera.kinematics import TimeData
 
     B = funcs.backend
     problem = funcs.problem
     n = np.asarray(q0).shape[0]
-    gamma, centre, slope, r = segment_forms(B, problem.robot, q0, q1, s_lo, s_hi, parts=True,
-                                            arcs=arcs)
+    if centred:
+        gamma, centre, slope, r = segment_forms(B, problem.robot, q0, q1, s_lo, s_hi,
+                                                parts=True, arcs=arcs)
+    else:
+        gamma = segment_forms(B, problem.robot, q0, q1, s_lo, s_hi, arcs=arcs, centred=False)
     zeros = np.zeros(np.shape(gamma.lo))
     zero = B.interval(zeros, zeros)
     pose = segment_pose(B, q0, q1, s_lo, s_hi, arcs)
@@ -321,7 +332,7 @@ def segment_context(funcs, q0, q1, s_lo, s_hi, T=None, arcs=None) -> IntervalCon
     env = dict(pose, T=T)
     W = [broadcast_interval(B, w.interval(env, B), n) for w in funcs.wrench]
     prep = B.prepare_trig_forms
-    constant_load = problem.wrench.is_constant and prep is not None
+    constant_load = centred and problem.wrench.is_constant and prep is not None
     time = None
     extra = {}
     if constant_load:  # dW/ds = 0: the mean-value form of τ in s

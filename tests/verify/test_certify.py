@@ -258,3 +258,32 @@ def test_an_arc_that_leaves_the_workspace_and_the_chord_that_does_not(tmp_path):
     assert bad[inside].all()
     rho_line, det_line = sample(robot, [r, 0, 56, 0, 5, 0], [-r, 0, 56, 0, 5, 10])
     assert feasible(robot, rho_line, det_line, problem.det_rel_min).all()
+
+
+def test_the_tiered_classification_gives_the_full_evaluations_states():
+    """The boxes are first classified on the direct enclosures alone, then the boxes not
+    proved on every constraint on the full (direct ∩ centred) forms: the states are those
+    of the full evaluation on every box, on boxes of segments near the singularity
+    threshold (ok, violated and undecided boxes among them)."""
+    from critera.api import default_registry, load_robot
+    from critera.evaluation import ProblemFunctions
+    from critera.verify import certify
+    from critera.verify.segments import segment_context
+
+    reg = default_registry()
+    robot = load_robot(ROBOT, reg)
+    funcs = ProblemFunctions(verify_problem(robot, reg, det_min=4.75e10), reg)
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 1.0, 41)
+    q = np.stack([3 * np.sin(2 * np.pi * t), 3 * np.cos(2 * np.pi * t), np.full_like(t, 56.0),
+                  np.full_like(t, 5.0), np.full_like(t, -0.3), 4.0 + 10 * t], axis=1)
+    seg = np.repeat(np.arange(40), 4)
+    lo = rng.uniform(0, 0.9, seg.size)
+    hi = np.minimum(1.0, lo + rng.choice([0.5, 0.1, 0.01, 0.0], seg.size))
+    known = rng.random((seg.size, len(funcs.constraints))) < 0.2
+    full = certify._classify_all(funcs, segment_context(funcs, q[:-1][seg], q[1:][seg], lo, hi),
+                                 known)
+    tiered = certify._classify_tiered(funcs, q[:-1], q[1:], seg, lo, hi, known, None)
+    assert np.array_equal(tiered, full)
+    proved = np.all(full == 1, axis=1)
+    assert proved.any() and not proved.all()
