@@ -143,3 +143,30 @@ def test_housing_lower_bounds_with_the_first_test():
                      np.maximum.reduce([ko.start - hh, hh - ko.stop, np.zeros_like(hh)])).min(axis=2)
         slack = 0.5 * np.linalg.norm(Bp - A, axis=-1) / 800 + 1e-9
         assert np.all(lo <= d + slack)
+
+
+@pytest.mark.parametrize("name", ["examples/paper/circle.toml", "examples/mm_hexapod/pocket.toml",
+                                  "tests/data/interference/pose.toml"])
+def test_the_point_check_of_the_pairs_is_the_comparison_of_the_distances(name):
+    """The point check (two cheap lower bounds first, the distances only for the pairs they
+    leave close) says what comparing every pair's distance with its need says, at random
+    poses and with needs set around the distances found (the close calls)."""
+    from critera.builtin.leg_points import pair_distances, pair_need, pairs_clear
+
+    problem = load_problem(Path(__file__).parents[1] / name)
+    rng = np.random.default_rng(7)
+    phi = rng.uniform(-np.pi, np.pi, 6000)
+    T = rng.uniform(0.0, 1.0, phi.size) if problem.trajectory is not None else None
+    ctx = ProblemFunctions(problem).point_context(phi, T)
+    d = pair_distances(ctx)
+    for q in (None, 0.05, 0.3, 0.6):
+        robot = problem.robot
+        if q is not None:  # legs as thick as the q-quantile of the distances: close calls
+            r = 0.5 * float(np.quantile(d, q)) - 0.5 * robot.legs.clearance
+            robot = dataclasses.replace(robot, legs=dataclasses.replace(
+                robot.legs, radius=np.full(6, max(r, 1e-3))))
+        ctx_r = ProblemFunctions(dataclasses.replace(problem, robot=robot)).point_context(phi, T)
+        expect = np.all(pair_distances(ctx_r) >= pair_need(robot), axis=1)
+        got = pairs_clear(ctx_r)
+        assert np.array_equal(got, expect)
+        assert 0 < expect.sum() or q is not None

@@ -50,6 +50,7 @@ from critera.builtin.leg_points import (
     pair_closest,
     pair_distances,
     pair_need,
+    pairs_clear,
 )
 from critera.intervals import compare
 from critera.plugin.hookspecs import hookimpl
@@ -59,7 +60,7 @@ from critera.plugin.specs import Constraint
 def _pair_point(ctx):
     if ctx.robot.legs is None:
         return np.ones(ctx.n, bool)
-    return np.all(pair_distances(ctx) >= pair_need(ctx.robot), axis=1)
+    return pairs_clear(ctx)
 
 
 def _keepout_point(ctx):

@@ -82,9 +82,11 @@ def margin_words(robot, k, p, box: bool = False) -> str:
 
 
 # ---------------------------------------------------------------------- point distances
-#: poses per batch of the point distances: the temporaries of a batch stay in the cache
-#: (batches of 2048 poses are about twice as fast per pose as one of 20 000; the same
-#: operations on each element, so the same numbers)
+#: poses per batch of the pairs' point distances: the temporaries of a batch stay in the
+#: cache (on a loaded machine batches of 2048 poses were twice as fast per pose as one of
+#: 20 000, on a quiet one about the same; the same operations on each element, so the same
+#: numbers).  The keep-out distances are not batched: their close calls' search costs
+#: the same per batch, whatever its size
 CHUNK = 2048
 
 
@@ -140,7 +142,15 @@ def _whole_leg_closest(A, AB, rho):
     d1, d2 = AB[..., PAIR_I], AB[..., PAIR_J]
     r = A[..., PAIR_I] - A[..., PAIR_J]  # (3, 1, 15)
     sq = rho * rho
-    a, e = sq[:, PAIR_I], sq[:, PAIR_J]
+    return _closest_of(d1, d2, r, sq[:, PAIR_I], sq[:, PAIR_J])
+
+
+def _closest_of(d1, d2, r, a, e):
+    """The closest parameters ``(s, t)`` of the segments ``A_i + s d1`` and ``A_j + t d2``
+    (``r = A_i − A_j``, ``a = |d1|²``, ``e = |d2|²``; arrays broadcast elementwise, the
+    vectors' components first) and the vectors between the closest points: the formulas of
+    :func:`~critera.kinematics.segment_gaps.closest_parameters_c`, elementwise (the same
+    numbers whatever the arrays' shapes)."""
     b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
     c = d1[0] * r[0] + d1[1] * r[1] + d1[2] * r[2]
     f = d2[0] * r[0] + d2[1] * r[1] + d2[2] * r[2]
@@ -158,6 +168,94 @@ def _whole_leg_closest(A, AB, rho):
     return s, t, r + s * d1 - t * d2
 
 
+def pairs_clear(ctx) -> np.ndarray:
+    """Booleans (n,): every pair of legs at least :func:`pair_need` apart at each pose —
+    the comparison of :func:`pair_distances` (the same floating-point distances, compared
+    alike), computed only for the pairs that two cheap lower bounds of the distance leave
+    close (:func:`_pairs_clear_chunk`)."""
+    if ctx.robot.legs.zones:
+        return np.all(pair_distances(ctx) >= pair_need(ctx.robot), axis=1)
+    return _pairs_clear_chunk(ctx)[0]
+
+
+#: the relative margin of the cheap lower bounds of :func:`_pairs_clear_chunk`: a bound
+#: counts as proving a pair clear only above ``need·(1 + m) + m·(size of the machine)``,
+#: far more than its and the distances' rounding errors (which are below 1e-13 of it)
+PRE_MARGIN = 1e-9
+
+
+@_in_chunks
+def _pairs_clear_chunk(ctx):
+    """``(clear,)``, booleans (n,), for whole legs.  Two lower bounds of each pair's
+    segment distance come first: the gap between the two segments' projections on a
+    horizontal direction fixed per pair (:func:`_slab_directions`), and, for the pairs it
+    leaves close, the distance between the two legs' lines ``|(d_i × d_j)·(A_i − A_j)| /
+    |d_i × d_j|`` (with an allowance for the cross product's rounding); a pair either
+    proves at least ``need`` plus :data:`PRE_MARGIN` is clear (its distance, computed,
+    would be at least ``need`` too), the others get :func:`_closest_of`'s distance."""
+    robot, n = ctx.robot, ctx.n
+    need = pair_need(robot)
+    A = np.asarray(robot.base, float)
+    size = float(np.max(np.abs(A))) + float(np.max(ctx.rho, initial=0.0))
+    need_m = need * (1.0 + PRE_MARGIN) + PRE_MARGIN * size
+    u, uA_i, uA_j = _slab_directions(robot)
+    ABx, ABy = ctx.AB[:, :, 0], ctx.AB[:, :, 1]  # u_p is horizontal
+    with np.errstate(all="ignore"):
+        pb_i = ABx[:, PAIR_I] * u[:, 0] + ABy[:, PAIR_I] * u[:, 1] + uA_i
+        pb_j = ABx[:, PAIR_J] * u[:, 0] + ABy[:, PAIR_J] * u[:, 1] + uA_j
+        gap = np.maximum(np.minimum(uA_j, pb_j) - np.maximum(uA_i, pb_i),
+                         np.minimum(uA_i, pb_i) - np.maximum(uA_j, pb_j))
+    open_ = ~(gap >= need_m)
+    pose, pair = np.nonzero(open_)
+    if pose.size:
+        li, lj = PAIR_I[pair], PAIR_J[pair]
+        d1 = ctx.AB[pose, li].T  # (3, m)
+        d2 = ctx.AB[pose, lj].T
+        r = (A[li] - A[lj]).T
+        with np.errstate(all="ignore"):
+            cr = (d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                  d1[0] * d2[1] - d1[1] * d2[0])
+            dot = np.abs(cr[0] * r[0] + cr[1] * r[1] + cr[2] * r[2])
+            norm = np.sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2])
+            slack = 1e-12 * ctx.rho[pose, li] * ctx.rho[pose, lj]  # ≫ the cross's error
+            r_len = np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+            line = (dot - slack * r_len) >= need_m[pair] * (norm + slack)
+        still = ~line
+        if still.any():
+            pose, pair = pose[still], pair[still]
+            d1, d2, r = d1[:, still], d2[:, still], r[:, still]
+            sq = ctx.rho * ctx.rho
+            s, t, d = _closest_of(d1, d2, r, sq[pose, PAIR_I[pair]], sq[pose, PAIR_J[pair]])
+            dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            open_[:] = False
+            open_[pose, pair] = ~(dist >= need[pair])
+        else:
+            open_[:] = False
+    return (~open_.any(axis=1),)
+
+
+def _slab_directions(robot):
+    """``(u, uA_i, uA_j)``: for each pair p, a horizontal unit vector ``u_p`` (15, 3) (from
+    the middle of leg i's joints to the middle of leg j's, the platform's joints taken in
+    the mobile frame) and the floats ``u_p·A_i``, ``u_p·A_j`` (15,).  Any unit vector
+    gives a lower bound; these are what separate most pairs of a hexapod's legs."""
+    A = np.asarray(robot.base, float)
+    b = np.asarray(robot.platform, float)
+    key = (A.tobytes(), b.tobytes())
+    if key not in _SLABS:
+        mid = 0.5 * (A + b)
+        u = mid[PAIR_J] - mid[PAIR_I]
+        u[:, 2] = 0.0
+        length = np.linalg.norm(u, axis=1)
+        u = np.where(length[:, None] > 0, u / np.where(length > 0, length, 1.0)[:, None],
+                     np.array([1.0, 0.0, 0.0]))
+        _SLABS[key] = (u, np.einsum("pk,pk->p", u, A[PAIR_I]), np.einsum("pk,pk->p", u, A[PAIR_J]))
+    return _SLABS[key]
+
+
+_SLABS: dict = {}
+
+
 def pair_distances(ctx) -> np.ndarray:
     """Distances between the checked pieces of the legs of each pair, floats (n, 15)."""
     return pair_closest(ctx)[0]
@@ -173,7 +271,6 @@ def keepout_distances(ctx) -> np.ndarray:
     return keepout_closest(ctx)[0]
 
 
-@_in_chunks
 def keepout_closest(ctx):
     """Distances (n, 6, K) from each leg's segment to each keep-out volume, and the
     fractions (n, 6, K) of the legs' lengths from the base joints at the closest points.
