@@ -29,7 +29,7 @@ __all__ = ["ENV", "path", "kernel", "built"]
 
 ENV = "CRITERA_KERNEL"
 #: the version of the extension's functions this code calls (``_bounds.API``)
-API = 2
+API = 4
 _CHOICES = ("auto", "numpy", "compiled")
 _loaded = None  # the extension module, False once known missing or off
 

@@ -139,6 +139,13 @@ static PyObject *py_nudge_up(PyObject *s, PyObject *a) {
     if (x == -1.0 && PyErr_Occurred()) return NULL;
     return PyFloat_FromDouble(ck_nudge_up(x));
 }
+static PyObject *py_step(PyObject *args) {
+    double x;
+    int upward;
+    if (!PyArg_ParseTuple(args, "dp", &x, &upward)) return NULL;
+    return PyFloat_FromDouble(upward ? ck_up(x) : ck_down(x));
+}
+static PyObject *py_step_m(PyObject *s, PyObject *a) { return py_step(a); }
 static PyObject *py_binary(PyObject *args, int op) {
     double a, b;
     if (!PyArg_ParseTuple(args, "dd", &a, &b)) return NULL;
@@ -174,6 +181,7 @@ static PyMethodDef methods[] = {
     {"interval_div", py_interval_div, METH_VARARGS,
      "interval_div(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] / [y] (IEEE 1788), for n\n"
      "intervals (each operand n or 1 of them), written into out."},
+    {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"nudge_down", py_nudge_down, METH_O, "A lower bound of the exact result of one rounded operation."},
     {"nudge_up", py_nudge_up, METH_O, "An upper bound of the exact result of one rounded operation."},
     {"add_down", py_add_down, METH_VARARGS, "A lower bound of the exact a + b."},
@@ -190,7 +198,7 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_bounds",
                                     -1, methods};
 
 /* bumped with every change of the functions above: critera.kernel loads only its own */
-#define CK_API 2
+#define CK_API 4
 
 PyMODINIT_FUNC PyInit__bounds(void) {
     PyObject *m = PyModule_Create(&module);

@@ -31,6 +31,7 @@
 #include <fenv.h>
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 
 #if !defined(FLT_EVAL_METHOD) || FLT_EVAL_METHOD != 0
 #error "critera's kernel needs binary64 evaluation of double expressions (FLT_EVAL_METHOD 0)"
@@ -65,11 +66,24 @@ static inline double ck_add_up(double a, double b) { return ck_nudge_up(a + b); 
 static inline double ck_mul_down(double a, double b) { return ck_nudge_down(a * b); }
 static inline double ck_mul_up(double a, double b) { return ck_nudge_up(a * b); }
 
-/* One float toward -inf / +inf (IEEE nextDown / nextUp: -inf stays, +inf becomes MAX and
- * its mirror; nan stays): a bound of the exact result of one correctly rounded operation
- * that gave x, as rounding.py's down / up. */
-static inline double ck_down(double x) { return nextafter(x, -INFINITY); }
-static inline double ck_up(double x) { return nextafter(x, INFINITY); }
+/* One float toward -inf / +inf (IEEE nextDown / nextUp, nextafter(x, -+inf) bit for bit,
+ * by a step of the binary64 encoding, which is ordered like the floats of each sign:
+ * -inf stays, +inf becomes MAX and its mirror; nan stays): a bound of the exact result of
+ * one correctly rounded operation that gave x, as rounding.py's down / up. */
+static inline double ck_up(double x) {
+    if (x != x || x == INFINITY) return x;
+    if (x == 0.0) return CK_TINY; /* both zeros */
+    union { double d; int64_t i; } u = {x};
+    u.i += x > 0.0 ? 1 : -1; /* the next encoding away from / toward zero: -inf gives -MAX */
+    return u.d;
+}
+static inline double ck_down(double x) {
+    if (x != x || x == -INFINITY) return x;
+    if (x == 0.0) return -CK_TINY;
+    union { double d; int64_t i; } u = {x};
+    u.i += x > 0.0 ? -1 : 1; /* +inf gives MAX */
+    return u.d;
+}
 
 /* [xl, xh] + [yl, yh], tightest (rounding.py's argument for arithmetic.add): the
  * round-to-nearest sums, each moved one float outward only where Knuth's TwoSum residual
@@ -85,6 +99,11 @@ static inline void ck_interval_add(double xl, double xh, double yl, double yh,
     *hi = e <= 0 ? s : ck_up(s);
 }
 
+/* C99 fmin / fmax (a nan operand is skipped; nan only when both are), written out so that
+ * the compiler inlines them (without -ffast-math it calls libm's) */
+static inline double ck_fmin(double a, double b) { return b != b ? a : (a < b ? a : b); }
+static inline double ck_fmax(double a, double b) { return b != b ? a : (a > b ? a : b); }
+
 /* [xl, xh] * [yl, yh] (arithmetic.mul's argument, IEEE 1788: 0 * entire = 0): the min / max
  * of the four endpoint products (fmin / fmax skip the nan of 0 * inf, whose interval value
  * 0 is then still in the hull; all four nan only for [0, 0] * entire, exactly [0, 0]) moved
@@ -94,7 +113,8 @@ static inline void ck_interval_mul(double xl, double xh, double yl, double yh,
                                    double *lo, double *hi) {
     if (xl != xl || yl != yl) { *lo = NAN; *hi = NAN; return; }
     double p1 = xl * yl, p2 = xl * yh, p3 = xh * yl, p4 = xh * yh;
-    double l = fmin(fmin(p1, p2), fmin(p3, p4)), h = fmax(fmax(p1, p2), fmax(p3, p4));
+    double l = ck_fmin(ck_fmin(p1, p2), ck_fmin(p3, p4));
+    double h = ck_fmax(ck_fmax(p1, p2), ck_fmax(p3, p4));
     l = l != l ? 0.0 : ck_nudge_down(l);
     h = h != h ? 0.0 : ck_nudge_up(h);
     int xp = xl >= 0, xn = xh <= 0, yp = yl >= 0, yn = yh <= 0;
@@ -132,8 +152,9 @@ static inline void ck_interval_div(double xl, double xh, double yl, double yh,
     int pos0 = yl == 0 && yh > 0, neg0 = yl < 0 && yh == 0, inner = yl < 0 && yh > 0;
     double l = -INFINITY, h = INFINITY;
     if (!(pos0 || neg0 || inner)) {
-        l = fmin(fmin(ck_qdown(xl, yl), ck_qdown(xl, yh)), fmin(ck_qdown(xh, yl), ck_qdown(xh, yh)));
-        h = fmax(fmax(ck_qup(xl, yl), ck_qup(xl, yh)), fmax(ck_qup(xh, yl), ck_qup(xh, yh)));
+        l = ck_fmin(ck_fmin(ck_qdown(xl, yl), ck_qdown(xl, yh)),
+                    ck_fmin(ck_qdown(xh, yl), ck_qdown(xh, yh)));
+        h = ck_fmax(ck_fmax(ck_qup(xl, yl), ck_qup(xl, yh)), ck_fmax(ck_qup(xh, yl), ck_qup(xh, yh)));
     }
     if (pos0 && xh <= 0) h = ck_qup(xh, yh);
     if (pos0 && xl >= 0) l = ck_qdown(xl, yh);

@@ -81,6 +81,17 @@ def test_the_nudges_are_rounding_pys_bit_for_bit():
     assert math.copysign(1.0, _bounds.nudge_down(-0.0)) == -1.0 and _bounds.nudge_up(-0.0) == SUB
 
 
+def test_the_float_steps_are_nextafter_bit_for_bit():
+    rng = np.random.default_rng(9)
+    xs = SPECIAL + list(rng.normal(size=300) * 10.0 ** rng.integers(-320, 308, 300)) + [
+        -2.0**-1022, 2.0**-1022 - SUB, -(2.0**-1022 - SUB), 1.0 - 2.0**-53]
+    for x in xs:
+        for up, target in ((True, math.inf), (False, -math.inf)):
+            got, want = _bounds.step(x, up), math.nextafter(x, target)
+            assert (math.isnan(got) and math.isnan(want)) or (
+                got == want and math.copysign(1, got) == math.copysign(1, want)), (x, up, got)
+
+
 def _cos_cases():
     rng = np.random.default_rng(11)
     out = [(0.0, 0.0), (-0.0, 0.0), (SUB, SUB), (-SUB, SUB), (math.pi, math.pi),
