@@ -92,7 +92,8 @@ def cylinder_distance(C, w, ko):
 
 
 def box_distance(lo, hi):
-    return lambda x: float(np.linalg.norm(np.maximum(np.maximum(np.asarray(lo) - x, x - np.asarray(hi)), 0.0)))
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return lambda x: float(np.linalg.norm(np.maximum(np.maximum(lo - x, x - hi), 0.0)))
 
 
 def slacks(robot, A, B, C, R):
@@ -168,7 +169,8 @@ def test_the_margins_computed_here():
     b = np.linalg.norm(robot.platform, axis=1)
     s = np.maximum(math.sqrt(3) * np.array(tol.base_joint),
                    math.sqrt(3) * (0.003 + TRK.position) + 3 * delta * b)
-    assert s[5] == pytest.approx(math.sqrt(3) * 0.024) and s[0] > math.sqrt(3) * 0.004  # the base joint's term can be the larger
+    # the base joint's term can be the larger
+    assert s[5] == pytest.approx(math.sqrt(3) * 0.024) and s[0] > math.sqrt(3) * 0.004
     r, c = robot.legs.radius, robot.legs.clearance
     pm = np.array([s[i] + s[j] for i, j in PAIRS])
     close = lambda got, want: np.all(got >= want) and np.all(got <= want * (1 + 1e-12))  # noqa: E731

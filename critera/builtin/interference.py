@@ -81,7 +81,8 @@ def _pair_explain(ctx, k):
     if not bad:
         return "leg_interference: every pair of legs is clear"
     words = [f"legs {PAIR_I[p] + 1} and {PAIR_J[p] + 1} are {d[p]:.4g} apart (axis to axis), "
-             f"less than {need[p]:.4g} (radii plus clearance{margin_words(ctx.robot, None, p)}), at {100 * fi[p]:.0f}% and "
+             f"less than {need[p]:.4g} (radii plus clearance"
+             f"{margin_words(ctx.robot, None, p)}), at {100 * fi[p]:.0f}% and "
              f"{100 * fj[p]:.0f}% of their lengths from the base" for p in bad[:3]]
     more = f"; {len(bad) - 3} more pairs" if len(bad) > 3 else ""
     return "leg_interference: " + "; ".join(words) + more
@@ -98,7 +99,8 @@ def _keepout_explain(ctx, k):
         for i in range(6):
             if d[i, v] < need[i]:
                 words.append(f"leg {i + 1} is {d[i, v]:.4g} from {ko.describe()}, less than "
-                             f"{need[i]:.4g} (radius plus clearance{margin_words(robot, v, i)}), at {100 * f[i, v]:.0f}% "
+                             f"{need[i]:.4g} (radius plus clearance{margin_words(robot, v, i)}), "
+                             f"at {100 * f[i, v]:.0f}% "
                              "of its length from the base")
     return "keepout: " + ("; ".join(words[:4]) if words else "every leg is clear of every volume")
 
