@@ -306,3 +306,27 @@ def test_largest_scale_covers_the_interference():
     m = body_needs(scaled(q.robot, lo)).pair[2]
     assert np.all(m >= lo * body_needs(q.robot).pair[2] * (1 - 1e-12))
     assert api.solve(dataclasses.replace(q, robot=scaled(q.robot, lo))).status == "ok"
+
+
+def test_a_checkpoint_is_not_resumed_with_other_bodies_or_margins():
+    """The run's hash of the robot (what a checkpoint is trusted by) changes with the legs'
+    clearance, a keep-out's size and the clearance margins, even where the leg-length
+    margins are the same (the same ta + tb, split otherwise between base and platform)."""
+    from critera.solver.checkpoint import input_hashes
+
+    p = api.load_problem(Path(__file__).parent.parent / "examples" / "paper" / "circle.toml")
+    r = p.robot  # the example robot: [legs] and the spindle housing
+
+    def h(robot):
+        return input_hashes(dataclasses.replace(p, robot=robot), 1.0, 0, None, 5, "numpy")["robot"]
+
+    base = h(r)
+    assert h(dataclasses.replace(r)) == base
+    assert h(dataclasses.replace(r, legs=dataclasses.replace(r.legs, clearance=0.6))) != base
+    ko = dataclasses.replace(r.keepouts[0], radius=3.5)
+    assert h(dataclasses.replace(r, keepouts=(ko,))) != base
+    a = dataclasses.replace(r, tolerance=Tolerance((0.01,) * 6), tracking=TRK)
+    b = dataclasses.replace(r, tolerance=Tolerance(platform_joint=(0.01,) * 6), tracking=TRK)
+    assert np.array_equal(a.cert_leg_min, b.cert_leg_min)
+    assert h(a) != h(b)
+

@@ -75,7 +75,7 @@ def input_hashes(problem, accuracy: float, seed: int, width_min, chunk_steps: in
         "robot": h((r.base.tolist(), r.platform.tolist(), r.leg_min.tolist(), r.leg_max.tolist(),
                     sorted(map(str, r.tables.items())))
                    + ((r.cert_leg_min.tolist(), r.cert_leg_max.tolist()) if r.has_tolerances
-                      else ())),
+                      else ()) + _bodies(r)),
         "criterion": h(str(problem.criterion.expr)),
         "trajectory": h((path, tr.T0, tr.T1, tr.dt, tr.dt_min)),
         "wrench": h(sorted((k, str(v)) for k, v in problem.wrench.exprs.items())),
@@ -87,6 +87,22 @@ def input_hashes(problem, accuracy: float, seed: int, width_min, chunk_steps: in
                       + (() if problem.criterion_max is None else (problem.criterion_max,))),
         "plugins": h(plugin_list(registry)),
     }
+
+
+def _bodies(robot) -> tuple:
+    """The legs as bodies, the keep-outs and the clearances certified (tolerance margins
+    included), for the robot's hash: ``()`` for a robot without ``[legs]``."""
+    if robot.legs is None:
+        return ()
+    from critera.model.body_margins import body_needs
+
+    legs = robot.legs
+    needs = body_needs(robot)
+    return ((legs.radius.tolist(), legs.clearance, legs.joint_zone, sorted(legs.zones.items()),
+             [(k.name, k.frame, k.kind, k.radius, k.start, k.stop, tuple(k.center), tuple(k.lo),
+               tuple(k.hi), k.clearance) for k in robot.keepouts],
+             None if needs is None else (needs.pair[1].tolist(),
+                                         [n[1].tolist() for n in needs.keepout])),)
 
 
 def run_key(hashes: dict) -> str:
