@@ -48,7 +48,6 @@ from critera.builtin.leg_points import (
     keepout_need,
     margin_words,
     pair_closest,
-    pair_distances,
     pair_need,
     pairs_clear,
 )

@@ -6,7 +6,9 @@ AB_i``.  A pair of legs is checked on the pieces :func:`pair_fractions` gives (t
 legs unless the pair shares a joint region).  What is here samples: it proves nothing
 (the keep-out distances by alternating projections from a cylinder's axis, then a
 golden-section search for the close calls); the point checks, the explanations at a
-pose and the drawings use it.  The enclosures over boxes are in
+pose and the drawings use it.  The pairs' point check (:func:`pairs_clear`) gives the
+verdicts of comparing every distance with its need, computing the distances only for the
+pairs two cheap lower bounds leave close.  The enclosures over boxes are in
 :mod:`critera.builtin.leg_gaps`.
 """
 
