@@ -25,7 +25,16 @@ from __future__ import annotations
 import importlib.util
 import os
 
-__all__ = ["ENV", "path", "kernel", "built"]
+from critera.errors import CriteraError
+
+__all__ = ["ENV", "path", "kernel", "built", "KernelError"]
+
+
+class KernelError(CriteraError, RuntimeError):
+    """A ``CRITERA_KERNEL`` that cannot be followed (an unknown value, or ``compiled`` where
+    the kernel is not built or not usable): the command line reports it and exits with 2."""
+
+    exit_code = 2
 
 ENV = "CRITERA_KERNEL"
 #: the version of the extension's functions this code calls (``_bounds.API``)
@@ -45,7 +54,7 @@ def built() -> bool:
 def _choice() -> str:
     v = os.environ.get(ENV, "auto").strip().lower() or "auto"
     if v not in _CHOICES:
-        raise RuntimeError(f"{ENV}={v!r}: expected one of {', '.join(_CHOICES)}")
+        raise KernelError(f"{ENV}={v!r}: expected one of {', '.join(_CHOICES)}")
     return v
 
 
@@ -65,20 +74,20 @@ def _load():
         from critera.kernel import _bounds
     except ImportError as exc:
         if choice == "compiled":
-            raise RuntimeError(f"{ENV}=compiled but the compiled kernel is not built "
+            raise KernelError(f"{ENV}=compiled but the compiled kernel is not built "
                                f"({exc}); build it with `pip install .` or "
                                "`python setup.py build_ext --inplace`") from exc
         return False
     if getattr(_bounds, "API", None) != API:  # an old build (in place, from another commit)
         if choice == "compiled":
-            raise RuntimeError(f"{ENV}=compiled but the compiled kernel is of another version "
+            raise KernelError(f"{ENV}=compiled but the compiled kernel is of another version "
                                f"(API {getattr(_bounds, 'API', None)}, expected {API}); "
                                "rebuild it (`pip install .` or "
                                "`python setup.py build_ext --inplace`)")
         return False
     if not _bounds.environment_ok():
         if choice == "compiled":
-            raise RuntimeError("the compiled kernel needs round-to-nearest and gradual "
+            raise KernelError("the compiled kernel needs round-to-nearest and gradual "
                                "underflow; the floating-point environment has neither")
         return False
     return _bounds

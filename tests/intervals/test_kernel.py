@@ -303,17 +303,44 @@ def test_interval_operations_on_every_kind_of_operand(compiled, monkeypatch, op)
     np.testing.assert_array_equal(got[1], want.hi)
 
 
+def _imported_critera_path(env) -> str:
+    """PYTHONPATH for a subprocess that imports the critera this process imported (the
+    checkout's, or an installed one, whose extension is built)."""
+    import os
+    from pathlib import Path
+
+    import critera
+
+    first = str(Path(critera.__file__).resolve().parents[1])
+    return os.pathsep.join([first, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+
+
 @pytest.mark.parametrize("path, says", [("numpy", "bounding: numpy"),
                                         ("compiled", "bounding: compiled kernel")])
-def test_version_names_the_bounding_path(path, says):
+def test_version_names_the_bounding_path(path, says, tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, CRITERA_KERNEL=path)
+    env["PYTHONPATH"] = _imported_critera_path(env)
+    # run outside the checkout: ``-m`` puts the working directory first on the path
+    r = subprocess.run([sys.executable, "-m", "critera", "--version"], capture_output=True,
+                       text=True, env=env, cwd=tmp_path, timeout=120)
+    assert r.returncode == 0 and says in r.stdout, r.stdout + r.stderr
+
+
+def test_an_unknown_path_is_bad_input(tmp_path):
     import os
     import subprocess
     import sys
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2]
-    env = dict(os.environ, CRITERA_KERNEL=path)
-    env["PYTHONPATH"] = os.pathsep.join([str(root), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    r = subprocess.run([sys.executable, "-m", "critera", "--version"], capture_output=True,
-                       text=True, env=env, cwd=root, timeout=120)
-    assert r.returncode == 0 and says in r.stdout, r.stdout + r.stderr
+    env = dict(os.environ, CRITERA_KERNEL="fast")
+    env["PYTHONPATH"] = _imported_critera_path(env)
+    r = subprocess.run([sys.executable, "-m", "critera", "solve",
+                        str(root / "examples/paper/pose.toml"), "--quiet"], capture_output=True,
+                       text=True, env=env, cwd=tmp_path, timeout=300)
+    assert r.returncode == 2 and "error: CRITERA_KERNEL='fast'" in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
