@@ -330,3 +330,72 @@ def test_a_checkpoint_is_not_resumed_with_other_bodies_or_margins():
     assert np.array_equal(a.cert_leg_min, b.cert_leg_min)
     assert h(a) != h(b)
 
+
+
+# -- verify: a program between the nominal clearance and the clearance with its margin ------
+
+def _rpy_pose(q):
+    """(C, R) of a program pose ``q`` = X Y Z A B C: R = Rz(C)·Ry(B)·Rx(A) (degrees)."""
+    a, b, c = np.radians(q[3:])
+    ry = np.array([[math.cos(b), 0.0, math.sin(b)], [0.0, 1.0, 0.0], [-math.sin(b), 0.0, math.cos(b)]])
+    return np.asarray(q[:3], float), _rz(c) @ ry @ _rx(a)
+
+
+def _housing_distances(robot, q):
+    """Each leg's distance (axis segment to the solid cylinder) from the housing at ``q``."""
+    C, R = _rpy_pose(q)
+    B = C + robot.platform @ R.T
+    dist = cylinder_distance(C, R[:, 2], robot.keepouts[0])
+    return np.array([convex_distance(robot.base[i], B[i], dist) for i in range(6)])
+
+
+def test_verify_refuses_a_segment_inside_the_keepout_margin(tmp_path):
+    """A straight move between two tilts swings the housing (radius 0.5, its own clearance
+    1.59) past leg 3, which comes within 0.05 of what the nominal robot needs: verify
+    certifies the program for the nominal robot; with joints within ±0.05 (margin
+    √3·0.05 = 0.0866) it refuses it at the line of the move, naming leg 3, the housing and
+    the margin, at an s where the leg (computed here) is clear nominally but not by the
+    margin."""
+    from critera.model.robot import load_robot
+    from critera.plugin.manager import get_registry
+    from critera.verify.program import verify_problem, verify_program
+
+    text = (DATA / "housing_robot.toml").read_text().replace(
+        'frame = "platform"\ncylinder = { radius = 2,',
+        'frame = "platform"\nclearance = 1.59\ncylinder = { radius = 0.5,')
+    assert "clearance = 1.59" in text
+    (tmp_path / "robot.toml").write_text(text)
+    robot = load_robot(tmp_path / "robot.toml")
+    q1, q2 = [0.0, 0.0, 56.5, 2.0, -8.8, 0.0], [0.0, 0.0, 56.5, -5.4, -7.2, 0.0]
+    nominal_need = 2.25 + 1.59
+    margin = math.sqrt(3) * 0.05
+    along = lambda s: np.add(q1, s * np.subtract(q2, q1))  # noqa: E731
+    # sampled: leg 3 comes within the margin of the nominal need (and nowhere inside it)
+    d = np.array([_housing_distances(robot, along(s)) for s in np.linspace(0.0, 1.0, 41)])
+    assert np.argmin(d.min(axis=0)) == 2
+    assert nominal_need < d.min() < nominal_need + margin
+    assert d[0].min() > nominal_need + margin and d[-1].min() > nominal_need + margin
+    path = tmp_path / "p.ngc"
+    path.write_text("G21 G90 G61\n" + "".join(
+        "G1 " + " ".join(f"{k}{v:.6f}" for k, v in zip("XYZABC", q)) + "\n" for q in (q1, q2)))
+    registry = get_registry()
+    res = verify_program(path, verify_problem(robot, registry))
+    assert res.status == "ok", res.details
+    tol = Tolerance((0.05,) * 6, (0.05,) * 6)
+    res = verify_program(path, verify_problem(dataclasses.replace(robot, tolerance=tol), registry))
+    assert res.status == "violated"
+    first = res.first
+    assert first["line"] == 3 and first["constraint"] == "keepout"
+    m = re.search(r"leg (\d) \[([\d.]+), ([\d.]+)\] from 'spindle housing' \(platform cylinder, "
+                  r"radius 0\.5\), need ([\d.]+) \(with tolerance margin ([\d.]+)\)", first["why"])
+    assert m, first["why"]
+    assert m.group(1) == "3"
+    assert float(m.group(5)) == pytest.approx(margin, rel=1e-3)
+    assert float(m.group(4)) == pytest.approx(nominal_need + margin, rel=1e-6)
+    assert float(m.group(3)) < float(m.group(4))
+    # at the s it proves too close, leg 3 (computed here) is clear of the nominal need but
+    # not by the margin
+    lo, hi = first["s"]
+    d3 = _housing_distances(robot, along(0.5 * (lo + hi)))[2]
+    assert nominal_need < d3 < nominal_need + margin
+    assert float(m.group(2)) - 1e-6 <= d3 <= float(m.group(3)) + 1e-6
