@@ -399,3 +399,48 @@ def test_verify_refuses_a_segment_inside_the_keepout_margin(tmp_path):
     d3 = _housing_distances(robot, along(0.5 * (lo + hi)))[2]
     assert nominal_need < d3 < nominal_need + margin
     assert float(m.group(2)) - 1e-6 <= d3 <= float(m.group(3)) + 1e-6
+
+
+def test_verify_refuses_a_turn_that_brings_two_legs_inside_their_margin(tmp_path):
+    """The thick legs of legs_robot.toml (no housing) turned about the tool axis from yaw 60°
+    to 80°: legs 4 and 5 close in and end 0.079 beyond their radii plus the clearance, less
+    than the pair margin 2·√3·0.05 of joints within ±0.05. verify certifies the move for the
+    nominal robot and refuses it under those tolerances at its line, naming the pair and the
+    margin, at an s where the pair (computed here) is clear nominally but not by the margin."""
+    from critera.model.robot import load_robot
+    from critera.plugin.manager import get_registry
+    from critera.verify.program import verify_problem, verify_program
+
+    (tmp_path / "robot.toml").write_text((DATA / "legs_robot.toml").read_text().split("[[keepout]]")[0])
+    robot = load_robot(tmp_path / "robot.toml")
+    q1, q2 = [0.0, 0.0, 56.0, 0.0, 0.0, 60.0], [0.0, 0.0, 56.0, 0.0, 0.0, 80.0]
+    nominal_need = 4.5 + 0.5
+    margin = 2 * math.sqrt(3) * 0.05
+
+    def d45(s):
+        C, R = _rpy_pose(np.add(q1, s * np.subtract(q2, q1)))
+        B = C + robot.platform @ R.T
+        return segment_distance(robot.base[3], B[3], robot.base[4], B[4])
+
+    assert d45(0.0) > nominal_need + margin
+    assert nominal_need < d45(1.0) < nominal_need + margin
+    path = tmp_path / "p.ngc"
+    path.write_text("G21 G90 G61\nG1 X0 Y0 Z56 A0 B0 C60\nG1 X0 Y0 Z56 A0 B0 C80\n")
+    registry = get_registry()
+    res = verify_program(path, verify_problem(robot, registry))
+    assert res.status == "ok", res.details
+    tol = Tolerance((0.05,) * 6, (0.05,) * 6)
+    res = verify_program(path, verify_problem(dataclasses.replace(robot, tolerance=tol), registry))
+    assert res.status == "violated"
+    first = res.first
+    assert first["line"] == 3 and first["constraint"] == "leg_interference"
+    m = re.search(r"legs (\d) and (\d) \[([\d.]+), ([\d.]+)\] apart \(axis to axis\), need ([\d.]+) "
+                  r"\(with tolerance margin ([\d.]+)\)", first["why"])
+    assert m, first["why"]
+    assert (m.group(1), m.group(2)) == ("4", "5")
+    assert float(m.group(6)) == pytest.approx(margin, rel=1e-3)
+    assert float(m.group(5)) == pytest.approx(nominal_need + margin, rel=1e-6)
+    lo, hi = first["s"]
+    d = d45(0.5 * (lo + hi))
+    assert 0.0 < lo < 1.0 and nominal_need < d < nominal_need + margin
+    assert float(m.group(3)) - 1e-6 <= d <= float(m.group(4)) + 1e-6
