@@ -138,7 +138,9 @@ def _ruled_out_before(ictx, name):
     ``keepout``) where it was classified on this context.  There the constraint is left
     undecided (``0``, always a valid answer) instead of being enclosed: the box's status
     is that constraint's ``-1`` either way, and the constraint named as violated is the
-    first one proved violated, that one (the bounder and ``verify`` take the first)."""
+    first one proved violated, that one (the bounder and ``verify`` take the first).
+    Their states are read from ``ictx.states_so_far`` where the caller handed them on
+    (the bounder, ``verify``), else computed again on the context."""
     n = ictx.n
     problem = getattr(ictx, "problem", None)
     registry = getattr(problem, "registry", None)
@@ -147,19 +149,33 @@ def _ruled_out_before(ictx, name):
             order.index("workspace") > order.index(name) or \
             registry.constraints["workspace"].classify is not _ws_classify:
         return np.zeros(n, bool)
-    out = np.broadcast_to(_ws_classify(ictx) == compare.FALSE, (n,)).copy()
+    so_far = getattr(ictx, "states_so_far", None)
+    out = _violated_before(ictx, so_far, "workspace", _ws_classify).copy()
     sing = "singularity" in order and order.index("singularity") < order.index(name) and \
         registry.constraints["singularity"].classify is _sing_classify
     needs = [k for k, on in (("det", getattr(ictx, "det_min", 0) > 0),
                                        ("det_n", (getattr(ictx, "det_rel_min", 0) or 0) > 0)) if on]
     if sing and all(k in vars(ictx) for k in needs):  # already enclosed: no new work
-        out |= np.broadcast_to(_sing_classify(ictx) == compare.FALSE, (n,))
+        out |= _violated_before(ictx, so_far, "singularity", _sing_classify)
     if name == "keepout" and "leg_interference" in order and \
             order.index("leg_interference") < order.index(name):
-        pairs = _REMEMBERED.get(id(ictx))
-        if pairs is not None and pairs[0]() is ictx and pairs[1] == "leg_interference":
-            out |= pairs[2] == compare.FALSE
+        pairs = None if so_far is None else so_far.get("leg_interference")
+        if pairs is None:
+            got = _REMEMBERED.get(id(ictx))
+            if got is not None and got[0]() is ictx and got[1] == "leg_interference":
+                pairs = got[2]
+        if pairs is not None:
+            out |= pairs == compare.FALSE
     return out
+
+
+def _violated_before(ictx, so_far, name, classify):
+    """Boolean (n,): the boxes where constraint ``name`` is proved violated, from the
+    states handed on (``so_far``) where it is among them, else by ``classify``."""
+    states = None if so_far is None else so_far.get(name)
+    if states is None:
+        states = classify(ictx)
+    return np.broadcast_to(np.asarray(states) == compare.FALSE, (ictx.n,))
 
 
 #: the last ``leg_interference`` classification, by context: (a weak reference to the

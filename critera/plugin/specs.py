@@ -16,6 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Quantity:
@@ -74,6 +76,52 @@ class Constraint:
     #: many poses (:meth:`critera.evaluation.ProblemFunctions.feasible_point`) runs it
     #: only at the poses every other constraint leaves feasible (the same answer)
     costly: bool = False
+
+
+class StatesSoFar:
+    """The states of the constraints already classified on a context's boxes, given to
+    the next constraint as ``ictx.states_so_far`` by the callers that classify the
+    constraints in order (the solver's bounder, ``verify``): ``names`` (a tuple, in the
+    order they were classified) and ``states`` (int8 ``(n, len(names))``, read-only;
+    column ``i``: the states of ``names[i]`` on every box of the context, answers proved
+    on a parent box included).  Guarantee: each state is a valid answer of that
+    constraint on that box (``1`` proved, ``-1`` proved violated, ``0`` undecided).
+    A constraint may use them (a box another constraint proves violated is infeasible
+    whatever it answers there) and must not rely on them being present."""
+
+    def __init__(self, names, states):
+        self.names = tuple(names)
+        view = np.asarray(states).view()
+        view.flags.writeable = False
+        self.states = view
+
+    def get(self, name):
+        """The states ``(n,)`` of constraint ``name``, or None where it was not classified
+        before."""
+        if name not in self.names:
+            return None
+        return self.states[:, self.names.index(name)]
+
+
+def classify_in_order(constraints, ictx, states, todo=None):
+    """Classify ``constraints`` in order on the boxes of ``ictx``, filling ``states``
+    (int8 ``(n, k)``) column by column where ``todo`` (bool ``(n, k)``, default every box)
+    and keeping the entries elsewhere; before each constraint, ``ictx.states_so_far``
+    holds the columns filled so far (:class:`StatesSoFar`).  A constraint with no box to
+    do is not called.  Returns ``states``."""
+    names = [c.name for c in constraints]
+    n = states.shape[0]
+    for j, c in enumerate(constraints):
+        need = np.ones(n, bool) if todo is None else todo[:, j]
+        if not need.any():
+            continue
+        try:
+            ictx.states_so_far = StatesSoFar(names[:j], states[:, :j])
+        except AttributeError:  # a context that takes no attribute: nothing handed on
+            pass
+        new = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
+        states[:, j] = np.where(need, new, states[:, j])
+    return states
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from critera.intervals import compare
+from critera.plugin.specs import classify_in_order
 
 
 @dataclass
@@ -69,11 +70,9 @@ class Bounder:
         ictx = self.funcs.interval_context(B.wrap(phi_lo, phi_hi), B.wrap(T_lo.copy(), T_hi.copy()),
                                            mean_value=mean_value)
         cls = np.zeros((n, k), np.int8) if known is None else known.copy()
-        for j, c in enumerate(self.constraints):
-            todo = cls[:, j] == compare.UNDECIDED
-            if todo.any():  # one batch over all boxes; inherited answers are kept
-                new = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
-                cls[:, j] = np.where(todo, new, cls[:, j])
+        # one batch over all boxes; inherited answers are kept; each constraint sees the
+        # states of those before it (ictx.states_so_far)
+        classify_in_order(self.constraints, ictx, cls, cls == compare.UNDECIDED)
         status = cls.min(axis=1) if k else np.ones(n, np.int8)
         violated = np.where(status == compare.FALSE, np.argmin(cls, axis=1) if k else -1, -1)
         if criterion:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from critera.intervals import compare
+from critera.plugin.specs import classify_in_order
 
 #: levels of bisection of an undecided cell (each level halves every wide coordinate)
 DEPTH = 3
@@ -65,8 +66,7 @@ def _status(funcs, lo, hi, phi) -> np.ndarray:
     for a in range(0, lo.shape[0], BATCH_BOXES):
         b = min(lo.shape[0], a + BATCH_BOXES)
         ictx = funcs.pose_box_context(lo[a:b], hi[a:b], phi[a:b], phi[a:b])
-        st = np.ones(b - a, np.int8)
-        for c in funcs.constraints:
-            st = np.minimum(st, np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (b - a,)))
-        out[a:b] = st
+        cls = classify_in_order(funcs.constraints, ictx,
+                                np.ones((b - a, len(funcs.constraints)), np.int8))
+        out[a:b] = cls.min(axis=1) if cls.shape[1] else 1
     return out

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from critera.intervals import compare
+from critera.plugin.specs import classify_in_order
 from critera.verify.segments import segment_context
 
 #: the narrowest box of s that is halved again
@@ -73,13 +74,8 @@ class SegmentResults:
 def _classify_all(funcs, ctx, known):
     """(k, nc) int8 states of the enabled constraints on the boxes (``known``: (k, nc)
     bool, proved on a parent: not evaluated again)."""
-    out = np.empty(known.shape, np.int8)
-    for j, c in enumerate(funcs.constraints):
-        need = ~known[:, j]
-        out[:, j] = compare.TRUE
-        if need.any():
-            out[need, j] = np.asarray(c.classify(ctx), np.int8)[need]
-    return out
+    out = np.full(known.shape, compare.TRUE, np.int8)
+    return classify_in_order(funcs.constraints, ctx, out, ~known)
 
 
 def _classify_tiered(funcs, q0, q1, seg, lo, hi, known, arcs):
