@@ -17,6 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from critera.builtin.leg_points import PAIR_I, PAIR_J, pair_fractions
+from critera.intervals.fpstate import quiet
 from critera.intervals.rounding import step_down as _down
 from critera.intervals.rounding import step_up as _up
 from critera.kinematics.segment_gaps import (
@@ -66,7 +67,7 @@ def _piece_boxes(A, lo, hi, f0, f1):
         f = f[:, None]
         if not np.any(f):
             return np.broadcast_to(A, lo.shape), np.broadcast_to(A, hi.shape)
-        with np.errstate(all="ignore"):
+        with quiet():
             return _down(A + _down(f * lo)), _up(A + _up(f * hi))
     (a_lo, a_hi), (b_lo, b_hi) = end(f0), end(f1)
     return np.minimum(a_lo, b_lo), np.maximum(a_hi, b_hi)
@@ -215,7 +216,7 @@ def _leg_boxes(ictx):
 def box_distance(Plo, Phi, Qlo, Qhi):
     """Floats: a lower bound of the distance between the boxes ``[Plo, Phi]`` and ``[Qlo,
     Qhi]`` (..., 3), rounded down (0 where they overlap or a bound is NaN)."""
-    with np.errstate(all="ignore"):
+    with quiet():
         g = np.maximum(np.maximum(_down(Qlo - Phi), _down(Plo - Qhi)), 0.0)
         sq = np.maximum(_down(g * g), 0.0)
         total = _down(_down(sq[..., 0] + sq[..., 1]) + sq[..., 2])

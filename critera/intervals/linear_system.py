@@ -33,6 +33,7 @@ import math
 import numpy as np
 
 from .approx_inverse import _inv_gj_t, _lapack_inv
+from .fpstate import quiet
 from .matrix_products import _as_pair
 from .rounding import ULP, U, gamma
 from .rounding import nudge_up_normal as _rup
@@ -252,7 +253,7 @@ class PreconditionedSystem:
         self._YY = YY = np.empty((2, m, m, n))
         gj = n >= _GJ_MIN
         good = None
-        with np.errstate(all="ignore"):
+        with quiet():
             for i0 in range(0, n, _CHUNK):
                 sl = slice(i0, i0 + _CHUNK)
                 Ac1, W1 = self._centre_w1(lo[sl], None if point else hi[sl])
@@ -370,7 +371,7 @@ class PreconditionedSystem:
         2u|c|) >= (rho + 2u|c|) / (1 − u)``, which covers their own rounding.
         """
         m, n = self.m, self._n
-        with np.errstate(all="ignore"):
+        with quiet():
             xt, rc, rr = self._residual(b_lo, b_hi, A_lo, A_hi)
             xc, ac, R = self._radius(xt, rc, rr, iterations)
             # outputs batch-first; fl(|c| + R) finite => c - R, c + R finite

@@ -22,6 +22,7 @@ from fractions import Fraction
 import numpy as np
 
 from .cosrange import THIN, cos_range, thin_range  # noqa: F401  (THIN, thin_range: re-exported)
+from .fpstate import quiet
 from .functions import cos, sin
 from .interval import Interval
 from .rounding import add_down, add_up, mul_down, mul_up, nudge_down, nudge_up, sub_down, sum_bounds
@@ -64,7 +65,7 @@ class PreparedForms:
 
     def over_numpy(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`over` on the numpy path (the reference), whatever is installed."""
-        with np.errstate(all="ignore"):
+        with quiet():
             x_lo = add_down(phi_lo, self.s_lo)
             x_hi = add_up(phi_hi, self.s_hi)
             c_lo, c_hi = cos_range(x_lo, x_hi)
@@ -83,7 +84,7 @@ def prepare(a_lo, a_hi, b_lo, b_hi, g_lo, g_hi) -> PreparedForms:
     ``r = hypot(a, b)``; the rest ``(α − a) cos φ + (β − b) sin φ`` is bounded by
     ``rad α + rad β`` and moved into γ'.
     """
-    with np.errstate(all="ignore"):
+    with quiet():
         a_lo, a_hi, b_lo, b_hi, g_lo, g_hi = np.broadcast_arrays(
             *(np.asarray(v, dtype=float) for v in (a_lo, a_hi, b_lo, b_hi, g_lo, g_hi)))
         a = 0.5 * a_lo + 0.5 * a_hi
@@ -118,7 +119,7 @@ class TrigPolynomial:
         phi_lo = np.asarray(phi_lo, float)[..., None]
         phi_hi = np.asarray(phi_hi, float)[..., None]
         k = np.arange(1, self.degree + 1, dtype=float)
-        with np.errstate(all="ignore"):
+        with quiet():
             lo_k, hi_k = self.harmonics.over(mul_down(k, phi_lo), mul_up(k, phi_hi))
             # rigorous sums over the harmonics (rounding.sum_bounds), plus c0
             lo, hi = sum_bounds(lo_k, hi_k)

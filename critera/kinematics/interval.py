@@ -18,6 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from critera.intervals.backend import complete_backend
+from critera.intervals.fpstate import quiet
 from critera.kernel.hooks import install as _install_kernel
 from critera.intervals.linear_system import PreconditionedSystem
 from critera.kinematics.determinant import (
@@ -189,7 +190,7 @@ class IntervalContext:
         (:mod:`critera.kinematics.platform_axes`)."""
         from critera.kinematics.platform_axes import platform_axis_dot
 
-        with np.errstate(all="ignore"):
+        with quiet():
             return self.B.div(platform_axis_dot(self, axes), self.rho)
 
     @cached_property
