@@ -72,3 +72,36 @@ def test_states_so_far_is_read_only():
         pass
     else:
         raise AssertionError("states_so_far is writable")
+
+
+def test_boxes_proved_on_a_parent_are_not_enclosed_again(monkeypatch):
+    """With the legs' constraints proved on a parent for part of the boxes (``known``),
+    only the others are enclosed for them, and every state is the one the whole batch
+    gets without ``known``."""
+    import critera.builtin.interference as interference
+
+    funcs = ProblemFunctions(load_problem(POSE))
+    names = [c.name for c in funcs.constraints]
+    lo, hi = _boxes()
+    full = Bounder(funcs)(lo, hi, 0.0, 0.0, criterion=False)
+    legs = [names.index("leg_interference"), names.index("keepout")]
+    proved = np.all(full.cls[:, legs] == compare.TRUE, axis=1)
+    assert 10 < proved.sum() < lo.size - 10
+    known = np.zeros_like(full.cls)
+    known[np.ix_(proved, legs)] = compare.TRUE
+    sizes = []
+    real = interference.pair_gaps
+
+    def counted(ictx, **kw):
+        sizes.append(ictx.n)
+        return real(ictx, **kw)
+
+    monkeypatch.setattr(interference, "pair_gaps", counted)
+    b = Bounder(funcs)(lo, hi, 0.0, 0.0, known=known, criterion=False)
+    assert np.array_equal(b.cls, full.cls) and np.array_equal(b.status, full.status)
+    # the boxes left: neither proved for the legs nor ruled out by the leg limits or the
+    # singularity distance (classified before them)
+    before = [names.index(k) for k in ("workspace", "singularity") if k in names]
+    ruled = np.any(full.cls[:, before] == compare.FALSE, axis=1)
+    assert 0 < sizes[0] < lo.size // 2
+    assert sizes == [int((~proved & ~ruled).sum())]

@@ -121,7 +121,7 @@ def _pair_classify(ictx):
     if ictx.robot.legs is None:
         return np.full(n, compare.TRUE, np.int8)
     out = np.full(n, compare.UNDECIDED, np.int8)
-    rows = ~_ruled_out_before(ictx, "leg_interference")
+    rows = ~_ruled_out_before(ictx, "leg_interference") & _kept(ictx)
     if rows.any():
         need = pair_need_interval(ictx.B, ictx.robot)
         # a pair proved clear needs no upper bound
@@ -167,6 +167,15 @@ def _ruled_out_before(ictx, name):
         if pairs is not None:
             out |= pairs == compare.FALSE
     return out
+
+
+def _kept(ictx):
+    """Boolean (n,): the boxes whose answer the caller keeps (``states_so_far.todo``; every
+    box where none is given): elsewhere the constraint is proved on a parent box, and
+    ``0`` is answered without enclosing anything."""
+    so_far = getattr(ictx, "states_so_far", None)
+    todo = None if so_far is None else getattr(so_far, "todo", None)
+    return np.ones(ictx.n, bool) if todo is None else np.asarray(todo, bool)
 
 
 def _violated_before(ictx, so_far, name, classify):
@@ -218,7 +227,7 @@ def _keepout_classify(ictx):
     if robot.legs is None or not robot.keepouts:
         return np.full(n, compare.TRUE, np.int8)
     out = np.full(n, compare.UNDECIDED, np.int8)
-    rows = ~_ruled_out_before(ictx, "keepout")
+    rows = ~_ruled_out_before(ictx, "keepout") & _kept(ictx)
     if rows.any():
         sub = ictx if rows.all() else BoxRows(ictx, rows)
         states = np.full(sub.n, compare.TRUE, np.int8)

@@ -87,13 +87,20 @@ class StatesSoFar:
     on a parent box included).  Guarantee: each state is a valid answer of that
     constraint on that box (``1`` proved, ``-1`` proved violated, ``0`` undecided).
     A constraint may use them (a box another constraint proves violated is infeasible
-    whatever it answers there) and must not rely on them being present."""
+    whatever it answers there) and must not rely on them being present.  ``todo`` (bool
+    ``(n,)``, read-only, or None: every box): the boxes whose answer the caller keeps for
+    the constraint being classified (the others have it proved on a parent box); there a
+    constraint may answer ``0`` without enclosing anything."""
 
-    def __init__(self, names, states):
+    def __init__(self, names, states, todo=None):
         self.names = tuple(names)
         view = np.asarray(states).view()
         view.flags.writeable = False
         self.states = view
+        if todo is not None:
+            todo = np.asarray(todo, bool).view()
+            todo.flags.writeable = False
+        self.todo = todo
 
     def get(self, name):
         """The states ``(n,)`` of constraint ``name``, or None where it was not classified
@@ -107,20 +114,26 @@ def classify_in_order(constraints, ictx, states, todo=None):
     """Classify ``constraints`` in order on the boxes of ``ictx``, filling ``states``
     (int8 ``(n, k)``) column by column where ``todo`` (bool ``(n, k)``, default every box)
     and keeping the entries elsewhere; before each constraint, ``ictx.states_so_far``
-    holds the columns filled so far (:class:`StatesSoFar`).  A constraint with no box to
-    do is not called.  Returns ``states``."""
+    holds the columns filled so far and the boxes to do (:class:`StatesSoFar`; set back
+    to None at the end).  A constraint with no box to do is not called.  Returns
+    ``states``."""
     names = [c.name for c in constraints]
     n = states.shape[0]
-    for j, c in enumerate(constraints):
-        need = np.ones(n, bool) if todo is None else todo[:, j]
-        if not need.any():
-            continue
-        try:
-            ictx.states_so_far = StatesSoFar(names[:j], states[:, :j])
-        except AttributeError:  # a context that takes no attribute: nothing handed on
-            pass
-        new = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
-        states[:, j] = np.where(need, new, states[:, j])
+    try:
+        for j, c in enumerate(constraints):
+            need = np.ones(n, bool) if todo is None else todo[:, j]
+            if not need.any():
+                continue
+            try:
+                ictx.states_so_far = StatesSoFar(names[:j], states[:, :j],
+                                                 None if todo is None else need)
+            except AttributeError:  # a context that takes no attribute: nothing handed on
+                pass
+            new = np.broadcast_to(np.asarray(c.classify(ictx), np.int8), (n,))
+            states[:, j] = np.where(need, new, states[:, j])
+    finally:  # the context may be used again: nothing handed on outside this loop
+        if getattr(ictx, "states_so_far", None) is not None:
+            ictx.states_so_far = None
     return states
 
 
