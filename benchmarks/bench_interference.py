@@ -1,10 +1,11 @@
 """Time the certified solver with and without the legs' interference (issue: 15 pairs and
 the spindle housing must not make the circle or the pocket more than 1.5× slower).
 
-    python benchmarks/bench_interference.py [--repeat 3] [--only circle|pocket|mm_pocket]
+    python benchmarks/bench_interference.py [--repeat 3] [--only pose|circle|pocket|mm_pocket]
                                             [--clock wall|cpu]
 
-Problems: the reference circle (examples/paper/circle.toml, robot example.toml) and the
+Problems: the reference pose and circle (examples/paper/pose.toml, circle.toml, robot
+example.toml) and the
 pocket passes of examples/nategh2009/pocket.toml and examples/mm_hexapod/pocket.toml.
 Each shipped robot has a ``[legs]`` table (no joint region: all 15 pairs are checked
 over the whole legs) and a spindle housing.  Three variants of each problem, the same
@@ -36,6 +37,7 @@ from critera.api import load_problem, solve
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = {
+    "pose": ROOT / "examples" / "paper" / "pose.toml",
     "circle": ROOT / "examples" / "paper" / "circle.toml",
     "pocket": ROOT / "examples" / "nategh2009" / "pocket.toml",
     "mm_pocket": ROOT / "examples" / "mm_hexapod" / "pocket.toml",
@@ -53,6 +55,8 @@ def variants(problem):
 
 
 def _steps(result):
+    if result.steps is None:  # a fixed pose: its status and certified answer
+        return [(result.status, repr(result.pose))]
     return [(s.status, None if s.phi is None else round(s.phi, 9)) for s in result.steps]
 
 
@@ -64,7 +68,7 @@ def main():
     args = ap.parse_args()
     clock = time.process_time if args.clock == "cpu" else time.perf_counter
     print(f"{'problem':<10} {'variant':<14} {'median s':>9} {'ratio':>6}  steps ok/failed  same as lines")
-    for name in args.only or list(PROBLEMS):
+    for name in args.only or [k for k in PROBLEMS if k != "pose"]:
         problem = load_problem(PROBLEMS[name])
         assert problem.robot.legs is not None and not problem.robot.legs.zones
         vs = variants(problem)
@@ -84,9 +88,9 @@ def main():
         base = statistics.median(times["lines"])
         for k in vs:
             med = statistics.median(times[k])
-            st = [s.status for s in results[k].steps]
+            st = [s[0] for s in _steps(results[k])]
             same = _steps(results[k]) == _steps(results["lines"])
-            print(f"{name:<10} {k:<14} {med:9.2f} {med / base:6.2f}  "
+            print(f"{name:<10} {k:<14} {med:9.4f} {med / base:6.2f}  "
                   f"{st.count('ok'):>4}/{st.count('failed'):<4}       {'yes' if same else 'NO'}",
                   flush=True)
 
