@@ -143,7 +143,7 @@ def _ruled_out_before(ictx, name):
     (the bounder, ``verify``), else computed again on the context."""
     n = ictx.n
     problem = getattr(ictx, "problem", None)
-    registry = getattr(problem, "registry", None)
+    registry = None if problem is None else problem.registry
     order = list(getattr(registry, "constraints", None) or ())
     if name not in order or "workspace" not in order or \
             order.index("workspace") > order.index(name) or \
