@@ -245,6 +245,14 @@ def largest_scale(problem, solve, halvings: int = 6):
     def ok(s):
         return solve(dataclasses.replace(problem, robot=scaled(problem.robot, s))).status == "ok"
 
+    return bisect_scale(ok, halvings)
+
+
+def bisect_scale(ok, halvings: int):
+    """``(lo, hi)`` with ``ok(lo)`` True and ``hi`` the least scale tried at which ``ok`` was
+    False (1 if it never was), by bisection on [0, 1] after ``ok(0)``; None when ``ok(0)`` is
+    False.  ``ok(s)`` is called once per scale (``halvings`` + 1 calls in all): nothing is
+    claimed between ``lo`` and ``hi``."""
     if not ok(0.0):
         return None
     lo, hi = 0.0, 1.0
@@ -294,13 +302,4 @@ def largest_trajectory_scale(problem, steps, certified, halvings: int = 6):
     def ok(s):
         return all(certified(dataclasses.replace(q, robot=scaled(q.robot, s))) for q in parts)
 
-    if not ok(0.0):
-        return None
-    lo, hi = 0.0, 1.0
-    for _ in range(halvings):
-        mid = 0.5 * (lo + hi)
-        if ok(mid):
-            lo = mid
-        else:
-            hi = mid
-    return lo, hi
+    return bisect_scale(ok, halvings)
