@@ -41,3 +41,22 @@ def bounded(seconds: float):
             signal.signal(signal.SIGALRM, old)
 
     return _bounded()
+
+
+def same_critera_env(env=None, **extra) -> dict:
+    """The environment (``os.environ``, or ``env``, updated with ``extra``) for a subprocess
+    ``python -m critera …`` that imports the very critera this test process imported: its
+    folder first on ``PYTHONPATH``, and ``PYTHONSAFEPATH=1`` so that ``-m`` does not put the
+    working directory (a checkout whose C extension may not be built, while the installed
+    copy the tests import has it) before it.  Results compared bit for bit between this
+    process and the subprocess then come from the same bounding path."""
+    import os
+    from pathlib import Path
+
+    import critera
+
+    out = dict(os.environ if env is None else env, **extra)
+    first = str(Path(critera.__file__).resolve().parents[1])
+    out["PYTHONPATH"] = os.pathsep.join([first, out.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    out["PYTHONSAFEPATH"] = "1"
+    return out

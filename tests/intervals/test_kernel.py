@@ -322,6 +322,10 @@ def test_version_names_the_bounding_path(path, says, tmp_path):
     import subprocess
     import sys
 
+    from critera.kernel import kernel
+
+    if path == "compiled" and kernel() is None:
+        pytest.skip("the compiled kernel is not built here (an install without a C compiler)")
     env = dict(os.environ, CRITERA_KERNEL=path)
     env["PYTHONPATH"] = _imported_critera_path(env)
     # run outside the checkout: ``-m`` puts the working directory first on the path

@@ -19,12 +19,13 @@ import pytest
 from critera.api import evaluate, load_problem, solve
 from critera.model.placement import Placement
 from critera.placement_search import parse_axis, search_placements
+from helpers import same_critera_env
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(*args) -> subprocess.CompletedProcess:
-    env = dict(os.environ, COLUMNS="200", NO_COLOR="1", TERM="dumb")
+    env = same_critera_env(COLUMNS="200", NO_COLOR="1", TERM="dumb")
     return subprocess.run([sys.executable, "-m", "critera", *map(str, args)], check=False,
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
 

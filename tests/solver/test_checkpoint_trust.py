@@ -6,7 +6,6 @@ that can lie"."""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,6 +17,7 @@ from critera.api import load_problem, solve
 from critera.errors import InputError
 from critera.solver.checkpoint import line_hash, run_key
 from critera.solver.events import CheckpointRejected
+from helpers import same_critera_env
 from solver.trajectory_checks import check_tiling
 
 CIRCLE = Path(__file__).resolve().parents[2] / "examples" / "paper" / "circle_eps50.toml"
@@ -275,7 +275,7 @@ def test_an_edited_chunk_count_is_an_input_error(tmp_path, written):
 
 
 def _critera(*args, plugins=""):
-    env = dict(os.environ, CRITERA_PLUGINS=plugins)
+    env = same_critera_env(CRITERA_PLUGINS=plugins)
     return subprocess.run([sys.executable, "-m", "critera", *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=300)
 

@@ -4,7 +4,6 @@ resource limits — and the same steps whatever happened in between."""
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -16,6 +15,7 @@ import pytest
 from critera.api import load_problem, solve
 from critera.errors import InputError
 from critera.solver.chunks import plan_chunks
+from helpers import same_critera_env
 from solver.trajectory_checks import check_tiling
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "paper"
@@ -90,7 +90,7 @@ def test_max_boxes_stops_with_the_limit_named():
 
 
 def _critera(*args, **kw):
-    env = dict(os.environ, CRITERA_PLUGINS="")
+    env = same_critera_env(CRITERA_PLUGINS="")
     return subprocess.Popen([sys.executable, "-m", "critera", *map(str, args)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, **kw)
 
