@@ -349,6 +349,22 @@ def _housing_distances(robot, q):
     return np.array([convex_distance(robot.base[i], B[i], dist) for i in range(6)])
 
 
+def _verify_nominal_ok_then_toleranced(tmp_path, robot, q1, q2):
+    """verify's result on the two-block program ``q1 → q2`` (X Y Z A B C) for ``robot`` with
+    every joint within ±0.05, after asserting that the nominal ``robot`` certifies it."""
+    from critera.plugin.manager import get_registry
+    from critera.verify.program import verify_problem, verify_program
+
+    path = tmp_path / "p.ngc"
+    path.write_text("G21 G90 G61\n" + "".join(
+        "G1 " + " ".join(f"{k}{v:.6f}" for k, v in zip("XYZABC", q)) + "\n" for q in (q1, q2)))
+    registry = get_registry()
+    res = verify_program(path, verify_problem(robot, registry))
+    assert res.status == "ok", res.details
+    tol = Tolerance((0.05,) * 6, (0.05,) * 6)
+    return verify_program(path, verify_problem(dataclasses.replace(robot, tolerance=tol), registry))
+
+
 def test_verify_refuses_a_segment_inside_the_keepout_margin(tmp_path):
     """A straight move between two tilts swings the housing (radius 0.5, its own clearance
     1.59) past leg 3, which comes within 0.05 of what the nominal robot needs: verify
@@ -357,8 +373,6 @@ def test_verify_refuses_a_segment_inside_the_keepout_margin(tmp_path):
     the margin, at an s where the leg (computed here) is clear nominally but not by the
     margin."""
     from critera.model.robot import load_robot
-    from critera.plugin.manager import get_registry
-    from critera.verify.program import verify_problem, verify_program
 
     text = (DATA / "housing_robot.toml").read_text().replace(
         'frame = "platform"\ncylinder = { radius = 2,',
@@ -375,14 +389,7 @@ def test_verify_refuses_a_segment_inside_the_keepout_margin(tmp_path):
     assert np.argmin(d.min(axis=0)) == 2
     assert nominal_need < d.min() < nominal_need + margin
     assert d[0].min() > nominal_need + margin and d[-1].min() > nominal_need + margin
-    path = tmp_path / "p.ngc"
-    path.write_text("G21 G90 G61\n" + "".join(
-        "G1 " + " ".join(f"{k}{v:.6f}" for k, v in zip("XYZABC", q)) + "\n" for q in (q1, q2)))
-    registry = get_registry()
-    res = verify_program(path, verify_problem(robot, registry))
-    assert res.status == "ok", res.details
-    tol = Tolerance((0.05,) * 6, (0.05,) * 6)
-    res = verify_program(path, verify_problem(dataclasses.replace(robot, tolerance=tol), registry))
+    res = _verify_nominal_ok_then_toleranced(tmp_path, robot, q1, q2)
     assert res.status == "violated"
     first = res.first
     assert first["line"] == 3 and first["constraint"] == "keepout"
@@ -408,8 +415,6 @@ def test_verify_refuses_a_turn_that_brings_two_legs_inside_their_margin(tmp_path
     nominal robot and refuses it under those tolerances at its line, naming the pair and the
     margin, at an s where the pair (computed here) is clear nominally but not by the margin."""
     from critera.model.robot import load_robot
-    from critera.plugin.manager import get_registry
-    from critera.verify.program import verify_problem, verify_program
 
     (tmp_path / "robot.toml").write_text((DATA / "legs_robot.toml").read_text().split("[[keepout]]")[0])
     robot = load_robot(tmp_path / "robot.toml")
@@ -424,13 +429,7 @@ def test_verify_refuses_a_turn_that_brings_two_legs_inside_their_margin(tmp_path
 
     assert d45(0.0) > nominal_need + margin
     assert nominal_need < d45(1.0) < nominal_need + margin
-    path = tmp_path / "p.ngc"
-    path.write_text("G21 G90 G61\nG1 X0 Y0 Z56 A0 B0 C60\nG1 X0 Y0 Z56 A0 B0 C80\n")
-    registry = get_registry()
-    res = verify_program(path, verify_problem(robot, registry))
-    assert res.status == "ok", res.details
-    tol = Tolerance((0.05,) * 6, (0.05,) * 6)
-    res = verify_program(path, verify_problem(dataclasses.replace(robot, tolerance=tol), registry))
+    res = _verify_nominal_ok_then_toleranced(tmp_path, robot, q1, q2)
     assert res.status == "violated"
     first = res.first
     assert first["line"] == 3 and first["constraint"] == "leg_interference"

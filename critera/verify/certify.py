@@ -171,22 +171,16 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
     evaluated = 0
     while seg.size:
         if deadline is not None and time.monotonic() > deadline:
-            for s in np.unique(seg):  # every open segment: undecided, for lack of time
-                if not np.isfinite(u_lo[s]) and not np.isfinite(v_lo[s]):
-                    first = np.flatnonzero(seg == s)[0]
-                    u_lo[s], u_hi[s], u_c[s] = lo[first], hi[first], TIMED_OUT
+            # every open segment not proved violated: undecided, for lack of time
+            open_ = np.unique(seg)
+            _leave_undecided(open_[~np.isfinite(v_lo[open_])], seg, lo, hi, u_lo, u_hi, u_c,
+                             TIMED_OUT)
             break
         evaluated += seg.size
         states, up, low = _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion,
                                     (accuracy, relative), arcs)
         np.maximum.at(lower, seg, low)
-        bad = np.any(states == compare.FALSE, axis=1)
-        if bad.any():
-            for i in np.flatnonzero(bad):  # the first proved box of each segment
-                s = seg[i]
-                if lo[i] < v_lo[s]:
-                    v_lo[s], v_hi[s] = lo[i], hi[i]
-                    v_c[s] = int(np.flatnonzero(states[i] == compare.FALSE)[0])
+        bad = _record_violations(states, seg, lo, hi, v_lo, v_hi, v_c)
         proved = np.all(states == compare.TRUE, axis=1)
         known = known | (states == compare.TRUE)
         # a feasible box is done unless its criterion bound is still too far above
@@ -213,10 +207,7 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
         crowded = np.bincount(seg, minlength=m) > MAX_BOXES
         if crowded.any():
             drop = crowded[seg]
-            for s in np.flatnonzero(crowded):
-                if not np.isfinite(u_lo[s]):
-                    first = np.flatnonzero(seg == s)[0]
-                    u_lo[s], u_hi[s], u_c[s] = lo[first], hi[first], CROWDED
+            _leave_undecided(np.flatnonzero(crowded), seg, lo, hi, u_lo, u_hi, u_c, CROWDED)
             seg, lo, hi, known = seg[~drop], lo[~drop], hi[~drop], known[~drop]
     status[np.isfinite(u_lo)] = UNDECIDED
     status[np.isfinite(v_lo)] = VIOLATED
@@ -227,6 +218,27 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
     lower = np.where(status == OK, lower, np.nan) if criterion else np.full(m, np.nan)
     return SegmentResults(status, s_lo, s_hi, which, upper, lower,
                           [c.name for c in funcs.constraints], evaluated)
+
+
+def _record_violations(states, seg, lo, hi, v_lo, v_hi, v_c):
+    """The boxes (bool (k,)) on which a constraint is proved violated; for each segment the
+    first of them along s (the least ``lo``) is recorded, with the first such constraint."""
+    bad = np.any(states == compare.FALSE, axis=1)
+    for i in np.flatnonzero(bad):
+        s = seg[i]
+        if lo[i] < v_lo[s]:
+            v_lo[s], v_hi[s] = lo[i], hi[i]
+            v_c[s] = int(np.flatnonzero(states[i] == compare.FALSE)[0])
+    return bad
+
+
+def _leave_undecided(segments, seg, lo, hi, u_lo, u_hi, u_c, code):
+    """Record each of ``segments`` not yet undecided as undecided with the constraint index
+    ``code`` (:data:`TIMED_OUT`, :data:`CROWDED`), at its first box in ``seg``."""
+    for s in segments:
+        if not np.isfinite(u_lo[s]):
+            first = np.flatnonzero(seg == s)[0]
+            u_lo[s], u_hi[s], u_c[s] = lo[first], hi[first], code
 
 
 def _mark_undecided(stuck, seg, lo, hi, states, u_lo, u_hi, u_c):
