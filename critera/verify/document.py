@@ -92,7 +92,11 @@ class _PerMove(LazyList):
         return len(self.result.line)
 
     def __getitem__(self, i):
-        return list(self)[i]
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        r = self.result
+        return [int(r.line[i]), int(r.seg_status[i]), _finite(float(r.upper[i])),
+                _finite(float(r.lower[i]))]
 
     def _chunks(self):
         r = self.result

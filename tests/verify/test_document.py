@@ -32,6 +32,7 @@ def test_the_rows_are_the_lists_and_the_text_json_dumps_writes(tmp_path, monkeyp
              float(lo) if np.isfinite(lo) else None]
             for a, b, u, lo in zip(res.line, res.seg_status, res.upper, res.lower)]
     assert len(rows) == 50 and list(rows) == want and rows[13] == want[13]
+    assert rows[-1] == want[-1] and rows[0] == want[0] and rows[5:20:3] == want[5:20:3]
     assert list(rows.json_items()) == [json.dumps(r) for r in want]
     out = tmp_path / "v.json"
     write_json(out, verify_document(res))
