@@ -44,8 +44,8 @@ from critera.builtin.leg_points import (
     PAIR_I,
     PAIR_J,
     keepout_closest,
-    keepout_distances,
     keepout_need,
+    keepouts_clear,
     margin_words,
     pair_closest,
     pair_need,
@@ -66,8 +66,7 @@ def _keepout_point(ctx):
     robot = ctx.robot
     if robot.legs is None or not robot.keepouts:
         return np.ones(ctx.n, bool)
-    need = np.stack([keepout_need(robot, k) for k in range(len(robot.keepouts))], axis=-1)
-    return np.all(keepout_distances(ctx) >= need[None], axis=(1, 2))
+    return keepouts_clear(ctx)
 
 
 

@@ -8,7 +8,8 @@ legs unless the pair shares a joint region).  What is here samples: it proves no
 golden-section search for the close calls); the point checks, the explanations at a
 pose and the drawings use it.  The pairs' point check (:func:`pairs_clear`) gives the
 verdicts of comparing every distance with its need, computing the distances only for the
-pairs two cheap lower bounds leave close.  The enclosures over boxes are in
+pairs two cheap lower bounds leave close; the keep-outs' (:func:`keepouts_clear`) alike,
+with one cheap lower bound of a cylinder's distance.  The enclosures over boxes are in
 :mod:`critera.builtin.leg_gaps`.
 """
 
@@ -278,55 +279,140 @@ def keepout_closest(ctx):
     fractions (n, 6, K) of the legs' lengths from the base joints at the closest points.
     A leg whose distance to a cylinder's axis, less the radius, is at least 1.5 times
     what it needs gets that lower bound (clear either way), not its distance."""
-    robot = ctx.robot
-    A = np.broadcast_to(robot.base, (ctx.n, 6, 3))
-    Bp = A + ctx.AB
-    out = np.empty((ctx.n, 6, len(robot.keepouts)))
+    robot, n = ctx.robot, ctx.n
+    A, Bp = _leg_ends(ctx)
+    out = np.empty((n, 6, len(robot.keepouts)))
     where = np.empty_like(out)
-    n = ctx.n
     for k, ko in enumerate(robot.keepouts):
-        if ko.kind == "box":
-            lo, hi = np.array(ko.lo), np.array(ko.hi)
-            C = w = None
-            d, s, _ = segment_box_distance(A, Bp, lo, hi)
-        else:
-            if ko.frame == "platform":
-                C = np.broadcast_to(ctx.C, (n, 3))[:, None, :]
-                w = np.broadcast_to(tool_axis(ctx.pose), (n, 3))[:, None, :]
-            else:
-                C = np.array([ko.center[0], ko.center[1], 0.0])[None, None, :]
-                w = np.array([0.0, 0.0, 1.0])[None, None, :]
-            C, w = (np.broadcast_to(v, (n, 6, 3)) for v in (C, w))
-            need = np.broadcast_to(keepout_need(robot, k)[None, :], (n, 6))
-            # legs far from the axis: their distance to it less the radius, a lower bound
-            # at least 1.5 times what is needed (so the verdict, clear, is that of the
-            # distance)
-            d, s, _ = segment_cylinder_distance(A, Bp, C, w, ko.radius, ko.start, ko.stop,
-                                                far=1.5 * need + 1e-9)
-        # close calls are searched again over the whole leg (golden section)
-        need = np.broadcast_to(keepout_need(robot, k)[None, :], d.shape)
-        close = np.abs(d - need) <= 0.05 * need + 1e-9
-        if close.any():
-            if ko.kind == "box":
-                nearest = lambda x, lo=lo, hi=hi: point_box_distance(x, lo, hi)  # noqa: E731
-            else:
-                nearest = (lambda x, C=C[close], w=w[close], ko=ko:  # noqa: E731
-                           point_cylinder_distance(x, C, w, ko.radius, ko.start, ko.stop))
-            d2, s2, _ = segment_body_distance(A[close], Bp[close], nearest)
-            better = d2 < d[close]
-            d, s = d.copy(), s.copy()
-            d[close] = np.where(better, d2, d[close])
-            s[close] = np.where(better, s2, s[close])
-        out[:, :, k], where[:, :, k] = d, s
+        C, w = _volume_axis(ctx, ko)
+        need = np.broadcast_to(keepout_need(robot, k)[None, :], (n, 6))
+        out[:, :, k], where[:, :, k] = _keepout_entries(A, Bp, C, w, ko, need)
     return out, where
 
 
+def keepouts_clear(ctx) -> np.ndarray:
+    """Booleans (n,): every leg at least :func:`keepout_need` from every keep-out volume at
+    each pose — the comparison of :func:`keepout_distances` (the same floating-point
+    distances, compared alike), computed only for the legs that a cheap lower bound of a
+    cylinder's distance (:func:`_cylinder_clear`) leaves close."""
+    robot, n = ctx.robot, ctx.n
+    A, Bp = _leg_ends(ctx)
+    size = 2.0 * (float(np.max(np.abs(robot.base))) + float(np.max(ctx.rho, initial=0.0)))
+    clear = np.ones(n, bool)
+    for k, ko in enumerate(robot.keepouts):
+        C, w = _volume_axis(ctx, ko)
+        need = np.broadcast_to(keepout_need(robot, k)[None, :], (n, 6))
+        if ko.kind == "box":
+            open_ = np.ones((n, 6), bool)
+        else:
+            extent = max(abs(ko.start), abs(ko.stop)) + ko.radius
+            need_m = need * (1.0 + PRE_MARGIN) + PRE_MARGIN * (size + extent)
+            open_ = ~_cylinder_clear_chunks(ctx, C, w, ko, need_m)
+        if open_.any():
+            C, w = (None, None) if C is None else (C[open_], w[open_])
+            d, _ = _keepout_entries(A[open_], Bp[open_], C, w, ko, need[open_])
+            bad = np.zeros((n, 6), bool)
+            bad[open_] = ~(d >= need[open_])
+            clear &= ~bad.any(axis=1)
+    return clear
 
-def closest_pair(ctx, k: int):
-    """``(i, j, distance, need)`` of the pair of legs (0-based) whose gap beyond what is
-    needed is the least at pose ``k`` (floats; the pair to mark in a drawing)."""
-    d = pair_distances(ctx)[k]
-    need = pair_need(ctx.robot)
-    p = int(np.argmin(d - need))
-    return int(PAIR_I[p]), int(PAIR_J[p]), float(d[p]), float(need[p])
 
+def _cylinder_clear_chunks(ctx, C, w, ko, need_m):
+    """:func:`_cylinder_clear` of the legs at every pose (booleans (n, 6); ``C``, ``w``
+    (n, 6, 3) views of (n, 1, 3) or (1, 1, 3) arrays), on components, :data:`CHUNK` poses
+    at a time (the temporaries stay in the cache)."""
+    n = ctx.n
+    A = tuple(np.asarray(ctx.robot.base, float)[:, k] for k in range(3))
+    out = np.empty((n, 6), bool)
+    for a in range(0, n, CHUNK):
+        b = min(a + CHUNK, n)
+        AB = ctx.AB[a:b]
+        Bp = tuple(A[k] + AB[:, :, k] for k in range(3))
+        Cc = tuple(np.ascontiguousarray(C[a:b, :1, k]) for k in range(3))
+        wc = tuple(np.ascontiguousarray(w[a:b, :1, k]) for k in range(3))
+        out[a:b] = _cylinder_clear(A, Bp, Cc, wc, ko, need_m[a:b])
+    return out
+
+
+def _leg_ends(ctx):
+    """The legs' base and platform joints, floats (n, 6, 3) each."""
+    A = np.broadcast_to(ctx.robot.base, (ctx.n, 6, 3))
+    return A, A + ctx.AB
+
+
+def _volume_axis(ctx, ko):
+    """A cylinder's point ``C`` and unit axis ``w`` at each pose, floats (n, 6, 3) each
+    (broadcast views; ``None, None`` for a box)."""
+    n = ctx.n
+    if ko.kind == "box":
+        return None, None
+    if ko.frame == "platform":
+        C = np.broadcast_to(ctx.C, (n, 3))[:, None, :]
+        w = np.broadcast_to(tool_axis(ctx.pose), (n, 3))[:, None, :]
+    else:
+        C = np.array([ko.center[0], ko.center[1], 0.0])[None, None, :]
+        w = np.array([0.0, 0.0, 1.0])[None, None, :]
+    return tuple(np.broadcast_to(v, (n, 6, 3)) for v in (C, w))
+
+
+def _keepout_entries(A, Bp, C, w, ko, need):
+    """``(distance, fraction)`` of the segments ``A Bp`` (floats (..., 3)) to the keep-out
+    volume ``ko`` (a cylinder's ``C``, ``w`` of the same shape; ``need`` (...)): the
+    distances of :func:`keepout_closest`, elementwise (the same numbers for an entry
+    whatever the other entries)."""
+    if ko.kind == "box":
+        lo, hi = np.array(ko.lo), np.array(ko.hi)
+        d, s, _ = segment_box_distance(A, Bp, lo, hi)
+    else:
+        # legs far from the axis: their distance to it less the radius, a lower bound
+        # at least 1.5 times what is needed (so the verdict, clear, is that of the
+        # distance)
+        d, s, _ = segment_cylinder_distance(A, Bp, C, w, ko.radius, ko.start, ko.stop,
+                                            far=1.5 * need + 1e-9)
+    # close calls are searched again over the whole leg (golden section)
+    close = np.abs(d - need) <= 0.05 * need + 1e-9
+    if close.any():
+        if ko.kind == "box":
+            nearest = lambda x, lo=lo, hi=hi: point_box_distance(x, lo, hi)  # noqa: E731
+        else:
+            nearest = (lambda x, C=C[close], w=w[close], ko=ko:  # noqa: E731
+                       point_cylinder_distance(x, C, w, ko.radius, ko.start, ko.stop))
+        d2, s2, _ = segment_body_distance(A[close], Bp[close], nearest)
+        better = d2 < d[close]
+        d, s = d.copy(), s.copy()
+        d[close] = np.where(better, d2, d[close])
+        s[close] = np.where(better, s2, s[close])
+    return d, s
+
+
+def _cylinder_clear(A, Bp, C, w, ko, need_m):
+    """Booleans (...): the segments ``A Bp`` (floats (..., 3), or tuples of their three
+    components, arrays that broadcast) proved at least ``need_m`` from the cylinder ``ko``
+    (point ``C``, unit axis ``w``, alike), less rounding far below :data:`PRE_MARGIN` of
+    the sizes, by a lower bound of their distance: a point of the segment whose axial
+    coordinate ``h`` is ``need_m`` or more outside the cylinder's ``[start, stop]`` is that
+    far from it; on the piece of the segment where ``h`` is within ``need_m`` of it (an
+    interval of the segment's parameter: ``h`` is linear), the distance is at least the
+    least distance from the axis (a convex quadratic's minimum over the interval, closed
+    form) less the radius.  NaN gives ``False``."""
+    A, Bp, C, w = (v if isinstance(v, tuple) else tuple(np.moveaxis(np.asarray(v), -1, 0))
+                   for v in (A, Bp, C, w))
+    with np.errstate(all="ignore"):
+        xB = [Bp[k] - C[k] for k in range(3)]
+        xA = [A[k] - C[k] for k in range(3)]
+        h0 = xB[0] * w[0] + xB[1] * w[1] + xB[2] * w[2]
+        h1 = xA[0] * w[0] + xA[1] * w[1] + xA[2] * w[2]
+        lo_h, hi_h = ko.start - need_m, ko.stop + need_m
+        apart = (np.maximum(h0, h1) < lo_h) | (np.minimum(h0, h1) > hi_h)
+        dh = h1 - h0
+        sa, sb = (lo_h - h0) / dh, (hi_h - h0) / dh  # ±inf where dh = 0 (h0 in the band)
+        s_lo = np.clip(np.minimum(sa, sb), 0.0, 1.0)
+        s_hi = np.clip(np.maximum(sa, sb), 0.0, 1.0)
+        vB = [xB[k] - h0 * w[k] for k in range(3)]  # across the axis, at Bp (s = 0)
+        e = [xA[k] - h1 * w[k] - vB[k] for k in range(3)]  # its change from Bp to A
+        ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+        ve = vB[0] * e[0] + vB[1] * e[1] + vB[2] * e[2]
+        s = np.clip(np.where(ee > 0, -ve / ee, 0.0), s_lo, s_hi)
+        r = [vB[k] + s * e[k] for k in range(3)]
+        rad = np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+        return apart | (rad >= ko.radius + need_m)
