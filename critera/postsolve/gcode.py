@@ -174,9 +174,39 @@ def build_program(problem, result, funcs=None, law: str = "optimal",
     finite = [] if feeds is None else [float(v) for v in feeds[use >= 0] if math.isfinite(v)]
     feed = finite[0] if finite else None  # the first block's (None: no F anywhere)
 
+    items = _program_items(bounds, steps, ok, use, T, pose, phi_steps, rho, feeds,
+                           None if start_pose is None else start_pose[3:])
+    tr = problem.trajectory
+    if steps and tr is not None and steps[-1].t1 < tr.T1:
+        items.append(Gap(steps[-1].t1, tr.T1, "not solved (the run stopped)"))
+    if tolerance is None:
+        tolerance = path_follow.default_tolerance(
+            _length_unit(problem), problem.trajectory.path_tolerance)
+    program = Program(items, [], problem, result, law, _length_unit(problem), feed,
+                      start=start_pose)
+    first = len(program.blocks)
+    tip = path_follow.tip_following(problem, tolerance)  # a tool: its tip is followed
+    program.tip = tip
+    following = path_follow.follow_path(program, funcs, tip.tolerance if tip else tolerance,
+                                        tip.lengths if tip else 0.0)
+    if following.unmet:
+        raise path_follow.PathNotFollowed(
+            path_follow.unmet_message(following, tolerance, problem))
+    program.header = _header(problem, result, law, post_name, feed, __version__, steps, ok)
+    program.header.append(_path_line(table, tolerance, following, first, tip))
+    program.following = following
+    program.tolerance = tolerance
+    return program
+
+
+def _program_items(bounds, steps, ok, use, T, pose, phi_steps, rho, feeds, previous):
+    """The program's blocks and gaps in path order: a :class:`Block` at each station whose
+    step ``use[j]`` is certified, a :class:`Gap` over each run of spans that are not (with
+    the stations it passes and why).  ``previous``: the start pose's A B C (None: none), from
+    which the blocks' A B C are continuous."""
     items: list = []
-    previous = None if start_pose is None else start_pose[3:]
     gap: Gap | None = None
+    n_blocks = 0
     for j, (t, start, end) in enumerate(bounds):
         # the span that ends here, when it is not certified
         if j > 0:
@@ -205,31 +235,12 @@ def build_program(problem, result, funcs=None, law: str = "optimal",
         R = rotation(psi, theta, phi)
         rpy, gimbal = rpy_from_matrix(R, previous)
         previous = rpy
-        items.append(Block(len([b for b in items if isinstance(b, Block)]), float(t), k,
+        items.append(Block(n_blocks, float(t), k,
                            float(pose["x"][j]), float(pose["y"][j]), float(pose["z"][j]),
                            psi, theta, phi, R, rpy, gimbal, rho[j].copy(),
                            None if feeds is None or not math.isfinite(feeds[j]) else float(feeds[j])))
-    tr = problem.trajectory
-    if steps and tr is not None and steps[-1].t1 < tr.T1:
-        items.append(Gap(steps[-1].t1, tr.T1, "not solved (the run stopped)"))
-    if tolerance is None:
-        tolerance = path_follow.default_tolerance(
-            _length_unit(problem), problem.trajectory.path_tolerance)
-    program = Program(items, [], problem, result, law, _length_unit(problem), feed,
-                      start=start_pose)
-    first = len(program.blocks)
-    tip = path_follow.tip_following(problem, tolerance)  # a tool: its tip is followed
-    program.tip = tip
-    following = path_follow.follow_path(program, funcs, tip.tolerance if tip else tolerance,
-                                        tip.lengths if tip else 0.0)
-    if following.unmet:
-        raise path_follow.PathNotFollowed(
-            path_follow.unmet_message(following, tolerance, problem))
-    program.header = _header(problem, result, law, post_name, feed, __version__, steps, ok)
-    program.header.append(_path_line(table, tolerance, following, first, tip))
-    program.following = following
-    program.tolerance = tolerance
-    return program
+        n_blocks += 1
+    return items
 
 
 def _path_line(table, tolerance, following, first, tip=None) -> str:
