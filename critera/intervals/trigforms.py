@@ -36,6 +36,12 @@ from .rounding import widen_hi, widen_lo
 #: :mod:`critera.kinematics.interval`), and then follows ``CRITERA_KERNEL`` at each call.
 compiled_over = None
 
+#: what :func:`prepare` and :meth:`PreparedForms.over` compute for a zero coefficient: the
+#: bound ``rad α + rad β`` of α = β = [0, 0], and the nudged product ``r·c`` of r = 0
+_ZERO_ERR = add_up(nudge_up(np.float64(0.0)), nudge_up(np.float64(0.0)))
+_ZERO_LO = nudge_down(np.float64(0.0))
+_ZERO_HI = nudge_up(np.float64(0.0))
+
 
 @dataclass
 class PreparedForms:
@@ -102,6 +108,28 @@ def prepare(a_lo, a_hi, b_lo, b_hi, g_lo, g_hi) -> PreparedForms:
         G_lo = sub_down(g_lo, err)
         G_hi = add_up(g_hi, err)
     return PreparedForms(r_lo, r_hi, s_lo, s_hi, G_lo, G_hi)
+
+
+def prepare_constant(g_lo, g_hi) -> PreparedForms:
+    """:func:`prepare` of forms with ``α = β = 0`` exactly (forms constant in φ), bit for
+    bit, without its trigonometry: ``r = s = 0`` and ``γ' = γ`` moved outward by the
+    bound ``rad α + rad β`` that :func:`prepare` computes for zero coefficients (the
+    same floats, so the same enclosures and the same verdicts downstream)."""
+    with quiet():
+        g_lo, g_hi = np.broadcast_arrays(np.asarray(g_lo, dtype=float),
+                                         np.asarray(g_hi, dtype=float))
+        err = _ZERO_ERR
+        zeros = np.zeros(g_lo.shape)
+        return PreparedForms(zeros, zeros, zeros, zeros, sub_down(g_lo, err), add_up(g_hi, err))
+
+
+def constant_over(prep: PreparedForms) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`PreparedForms.over` of forms prepared by :func:`prepare_constant`, bit for
+    bit, for any φ-box (``r = 0``: ``r·cos`` is a zero whatever the cosine's bounds, which
+    :meth:`~PreparedForms.over` then nudges by the smallest subnormal): ``(lo, hi)`` of
+    the forms' shape."""
+    with quiet():
+        return add_down(_ZERO_LO, prep.g_lo), add_up(_ZERO_HI, prep.g_hi)
 
 
 @dataclass

@@ -22,11 +22,14 @@ interval backend's (outward rounding); the program's numbers, the robot's joints
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from critera.evaluation import broadcast_interval
 from critera.kinematics import IntervalContext
 from critera.intervals.rounding import nudge_up
+from critera.intervals.trigforms import constant_over, prepare_constant
 
 
 def _col(iv):
@@ -286,15 +289,49 @@ class SegmentContext(IntervalContext):
             rho2 = (self.rho2, centre[:, 6, :], slope[:, 6, :])
         return segment_axis_components(self.B, self.robot, q0, q1, s_lo, s_hi, axes, arcs, rho2)
 
+    @property
+    def _constant_forms(self) -> bool:
+        """True where the forms' preparation is the numpy backend's (:func:`prepare`):
+        then forms constant in φ are prepared, and bounded, without its trigonometry
+        (:func:`~critera.intervals.trigforms.prepare_constant`, the same floats)."""
+        return self.B.name == "numpy" and self.B.prepare_trig_forms is not None
+
+    def _prepare_constant(self, iv):
+        """``B.prepare_trig_forms(0, 0, iv)``: the forms ``iv`` (constant in φ) prepared."""
+        if self._constant_forms:
+            return prepare_constant(iv.lo, iv.hi)
+        zeros = np.zeros(np.shape(iv.lo))
+        zero = self.B.interval(zeros, zeros)
+        return self.B.prepare_trig_forms(zero, zero, iv)
+
+    @cached_property
+    def prepared_forms(self):
+        """The forms (α = β = 0: constant in φ) prepared, as the base class prepares
+        them, bit for bit (or None without ``prepare_trig_forms``)."""
+        if not self._constant_forms or "prepared" in self.shared:
+            return self._prepared("prepared", derivative=False)
+        return self._prepare_constant(self.forms[2])
+
+    @cached_property
+    def prepared_derivatives(self):
+        """Their derivatives in φ (zero), prepared the same way (or None)."""
+        if not self._constant_forms or "prepared_d" in self.shared:
+            return self._prepared("prepared_d", derivative=True)
+        return self._prepare_constant(self.forms[2] * 0.0)
+
+    @cached_property
+    def _trig_all(self):
+        """The 42 forms over the φ boxes (n, 7, 6): constant in φ, so the prepared
+        forms' bounds over any φ-box (:func:`~critera.intervals.trigforms.constant_over`,
+        the bounds :meth:`~critera.intervals.trigforms.PreparedForms.over` gives)."""
+        if not self._constant_forms:
+            return IntervalContext._trig_all.func(self)
+        return self.B.wrap(*constant_over(self.prepared_forms))
+
     def _segment_forms(self, which: int):
         if which not in self._segment_prepared:
             iv = self._segment[which]
-            if iv is None:
-                self._segment_prepared[which] = None
-            else:
-                zeros = np.zeros(np.shape(iv.lo))
-                zero = self.B.interval(zeros, zeros)
-                self._segment_prepared[which] = self.B.prepare_trig_forms(zero, zero, iv)
+            self._segment_prepared[which] = None if iv is None else self._prepare_constant(iv)
         return self._segment_prepared[which]
 
     @property
