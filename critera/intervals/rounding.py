@@ -121,14 +121,35 @@ def array_namespace(*arrays):
     return np
 
 
+#: The compiled pass of :func:`down`, :func:`up`, :func:`step_down` and :func:`step_up` on
+#: numpy arrays: ``f(x, upward)`` returns ``np.nextafter(x, ±inf)`` bit for bit (the float
+#: steps of the kernel's ``rounding.h``), or None for arrays it does not take.  None here
+#: (this module depends on numpy only); the compiled kernel installs itself
+#: (:func:`critera.kernel.hooks.install`) and follows ``CRITERA_KERNEL`` at each call.
+compiled_steps = None
+
+
+def _compiled_step(x, upward: bool):
+    """The compiled steps of the numpy array ``x`` (see :data:`compiled_steps`), or None."""
+    if compiled_steps is None or type(x) is not np.ndarray:
+        return None
+    return compiled_steps(x, upward)
+
+
 def down(x, *, xp=np):
     """Largest float strictly below ``x`` (-inf stays -inf, +inf becomes MAX, nan stays)."""
+    out = _compiled_step(x, False) if xp is np else None
+    if out is not None:
+        return out
     with quiet(xp):
         return xp.nextafter(_f(x, xp), _NEG_INF)
 
 
 def up(x, *, xp=np):
     """Smallest float strictly above ``x`` (+inf stays +inf, -inf becomes -MAX, nan stays)."""
+    out = _compiled_step(x, True) if xp is np else None
+    if out is not None:
+        return out
     with quiet(xp):
         return xp.nextafter(_f(x, xp), _POS_INF)
 
@@ -395,12 +416,18 @@ def step_down(x, *, xp=np):
     that set it once): the guarantee of :func:`down` (the result is strictly below ``x``;
     −inf stays, +inf becomes MAX, nan stays).  May warn outside an ``errstate`` that
     silences overflow (``nextafter`` of ±MAX)."""
+    out = _compiled_step(x, False) if xp is np else None
+    if out is not None:
+        return out
     return xp.nextafter(x, _NEG_INF)
 
 
 def step_up(x, *, xp=np):
     """``nextafter(x, +inf)`` element-wise (mirror of :func:`step_down`): strictly above
     ``x``; +inf stays, −inf becomes −MAX, nan stays."""
+    out = _compiled_step(x, True) if xp is np else None
+    if out is not None:
+        return out
     return xp.nextafter(x, _POS_INF)
 
 

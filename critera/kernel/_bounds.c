@@ -124,6 +124,34 @@ static PyObject *py_interval_op(PyObject *args, int op) {
     release(&B);
     Py_RETURN_NONE;
 }
+/* steps(x, out, up): out[i] = the next float above (up) or below x[i], for arrays of the
+ * same number of float64 (rounding.py's down / up, np.nextafter bit for bit). */
+static PyObject *py_steps(PyObject *s, PyObject *args) {
+    PyObject *o[2];
+    int upward;
+    if (!PyArg_ParseTuple(args, "OOp", &o[0], &o[1], &upward)) return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 2; j++) {
+        if (get_doubles(o[j], &B.b[j], j == 1) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    if (B.b[0].len != B.b[1].len) {
+        release(&B);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: steps: sizes do not fit");
+        return NULL;
+    }
+    Py_ssize_t n = B.b[0].len / 8;
+    const double *x = B.b[0].buf;
+    double *out = B.b[1].buf;
+    Py_BEGIN_ALLOW_THREADS
+    if (upward)
+        for (Py_ssize_t i = 0; i < n; i++) out[i] = ck_up(x[i]);
+    else
+        for (Py_ssize_t i = 0; i < n; i++) out[i] = ck_down(x[i]);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
 static PyObject *py_interval_add(PyObject *s, PyObject *a) { return py_interval_op(a, 0); }
 static PyObject *py_interval_mul(PyObject *s, PyObject *a) { return py_interval_op(a, 1); }
 static PyObject *py_interval_div(PyObject *s, PyObject *a) { return py_interval_op(a, 2); }
@@ -182,6 +210,9 @@ static PyMethodDef methods[] = {
      "interval_div(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] / [y] (IEEE 1788), for n\n"
      "intervals (each operand n or 1 of them), written into out."},
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
+    {"steps", py_steps, METH_VARARGS,
+     "steps(x, out, up): the next float above (up) or below each element of x, written into\n"
+     "out (C-contiguous float64, as many elements)."},
     {"nudge_down", py_nudge_down, METH_O, "A lower bound of the exact result of one rounded operation."},
     {"nudge_up", py_nudge_up, METH_O, "An upper bound of the exact result of one rounded operation."},
     {"add_down", py_add_down, METH_VARARGS, "A lower bound of the exact a + b."},
@@ -197,7 +228,8 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_bounds",
                                     "critera's compiled bounding kernel (see critera.kernel).",
                                     -1, methods};
 
-/* bumped with every change of the functions above: critera.kernel loads only its own */
+/* bumped with every change of the functions above: critera.kernel loads only its own
+ * (a function added since is looked up by name: an older build runs the numpy code for it) */
 #define CK_API 4
 
 PyMODINIT_FUNC PyInit__bounds(void) {

@@ -1,4 +1,5 @@
-"""Interval addition, multiplication and division over arrays through the compiled kernel.
+"""Interval addition, multiplication and division over arrays through the compiled kernel,
+and the float steps of :mod:`critera.intervals.rounding` (:func:`steps`).
 
 :func:`interval_op` is :func:`critera.intervals.arithmetic.add` / ``mul`` / ``div`` on the compiled
 path, bit for bit (``rounding.h`` holds the same argument in C; the signs of zero bounds
@@ -44,3 +45,26 @@ def interval_op(op: str, x, y):
     fn = k.interval_add if op == "add" else k.interval_mul if op == "mul" else k.interval_div
     fn(n, _c(xl), _c(x.hi), _c(yl), _c(y.hi), lo, hi)
     return lo, hi
+
+
+#: arrays smaller than this are stepped by numpy (the call's own cost would dominate)
+STEPS_MIN = 64
+
+
+def steps(x, upward: bool):
+    """``np.nextafter(x, +inf)`` (``upward``) or ``(x, -inf)`` of the float64 array ``x``
+    through the kernel, bit for bit (``ck_up`` / ``ck_down``, tested against nextafter), or
+    None (the compiled path is off, the build has no ``steps``, or ``x`` is not a
+    C-contiguous float64 array of at least :data:`STEPS_MIN` elements, one dimension or
+    more: numpy's own call then runs)."""
+    if x.dtype != _F64 or x.ndim == 0 or x.size < STEPS_MIN or not x.flags.c_contiguous:
+        return None
+    k = kernel()
+    if k is None:
+        return None
+    fn = getattr(k, "steps", None)
+    if fn is None:
+        return None
+    out = np.empty(x.shape)
+    fn(x, out, upward)
+    return out

@@ -2,8 +2,9 @@
 
 critera.intervals imports nothing above numpy, so its modules hold a hook (a module
 attribute, None by default) that :func:`install` fills: the prepared forms' pass
-(:data:`critera.intervals.trigforms.compiled_over`) and interval addition and
-multiplication (:data:`critera.intervals.arithmetic.compiled`).  Each installed function
+(:data:`critera.intervals.trigforms.compiled_over`), interval addition and
+multiplication (:data:`critera.intervals.arithmetic.compiled`) and the float steps on
+arrays (:data:`critera.intervals.rounding.compiled_steps`).  Each installed function
 follows ``CRITERA_KERNEL`` at every call (None on the numpy path: the numpy code runs).
 :mod:`critera.kinematics.interval` calls :func:`install` when it is imported.
 """
@@ -13,10 +14,11 @@ from __future__ import annotations
 
 def install() -> None:
     """Fill the hooks of critera.intervals with the kernel's passes (idempotent)."""
-    from critera.intervals import arithmetic, trigforms
+    from critera.intervals import arithmetic, rounding, trigforms
 
-    from .arith import interval_op
+    from .arith import interval_op, steps
     from .forms import forms_over
 
     trigforms.compiled_over = forms_over
     arithmetic.compiled = interval_op
+    rounding.compiled_steps = steps

@@ -348,3 +348,29 @@ def test_an_unknown_path_is_bad_input(tmp_path):
                        text=True, env=env, cwd=tmp_path, timeout=300)
     assert r.returncode == 2 and "error: CRITERA_KERNEL='fast'" in r.stderr, r.stderr
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("shape", [(400,), (20, 6, 3), (70, 1)])
+def test_the_float_steps_on_arrays_are_nextafter_bit_for_bit(compiled, shape):
+    """rounding's down / up / step_down / step_up through the kernel (``steps``): numpy's
+    nextafter, bit for bit, signed zeros and subnormals included; small, 0-d and
+    non-contiguous arrays are left to numpy (the same floats)."""
+    import critera.kinematics  # noqa: F401  (installs the hooks)
+    from critera.kernel.arith import steps
+
+    assert rounding.compiled_steps is steps
+    rng = np.random.default_rng(13)
+    n = int(np.prod(shape))
+    vals = np.array(SPECIAL + [-SUB, 2.0**-1022 - SUB, -(2.0**-1022 - SUB), 1.0 - 2.0**-53])
+    x = np.concatenate([vals, rng.normal(size=n) * 10.0 ** rng.integers(-320, 308, n)])[:n]
+    x = x.reshape(shape)
+    for fn, target in ((rounding.down, -np.inf), (rounding.up, np.inf),
+                       (rounding.step_down, -np.inf), (rounding.step_up, np.inf)):
+        for arr in (x, x.T, x[..., :1], np.float64(x.flat[3]), x.reshape(-1)[:5]):
+            with np.errstate(all="ignore"):  # step_down / step_up: no errstate of their own
+                want = np.nextafter(arr, target)
+                got = fn(arr)
+            assert np.shape(got) == np.shape(want) and type(got) is type(want)
+            np.testing.assert_array_equal(got, want)
+            assert np.array_equal(np.signbit(got), np.signbit(want))
+    assert steps(x.reshape(-1), True) is not None  # the kernel took the contiguous array
