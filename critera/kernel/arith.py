@@ -55,9 +55,11 @@ def steps(x, upward: bool):
     """``np.nextafter(x, +inf)`` (``upward``) or ``(x, -inf)`` of the float64 array ``x``
     through the kernel, bit for bit (``ck_up`` / ``ck_down``, tested against nextafter), or
     None (the compiled path is off, the build has no ``steps``, or ``x`` is not a
-    C-contiguous float64 array of at least :data:`STEPS_MIN` elements, one dimension or
-    more: numpy's own call then runs)."""
-    if x.dtype != _F64 or x.ndim == 0 or x.size < STEPS_MIN or not x.flags.c_contiguous:
+    float64 array of at least :data:`STEPS_MIN` elements, one dimension or more: numpy's
+    own call then runs).  The result is laid out in memory as numpy lays out a ufunc's
+    (``empty_like``: the order of ``x``'s axes in memory), so what follows runs as on the
+    numpy path."""
+    if x.dtype != _F64 or x.ndim == 0 or x.size < STEPS_MIN:
         return None
     k = kernel()
     if k is None:
@@ -65,6 +67,14 @@ def steps(x, upward: bool):
     fn = getattr(k, "steps", None)
     if fn is None:
         return None
-    out = np.empty(x.shape)
-    fn(x, out, upward)
+    if x.flags.c_contiguous:
+        out = np.empty(x.shape)
+        fn(x, out, upward)
+        return out
+    out = np.empty_like(x)
+    order = sorted(range(x.ndim), key=lambda a: -out.strides[a])  # outermost axis first
+    view = out.transpose(order)
+    if not view.flags.c_contiguous:
+        return None
+    fn(np.ascontiguousarray(x.transpose(order)), view, upward)
     return out

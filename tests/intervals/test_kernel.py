@@ -366,11 +366,14 @@ def test_the_float_steps_on_arrays_are_nextafter_bit_for_bit(compiled, shape):
     x = x.reshape(shape)
     for fn, target in ((rounding.down, -np.inf), (rounding.up, np.inf),
                        (rounding.step_down, -np.inf), (rounding.step_up, np.inf)):
-        for arr in (x, x.T, x[..., :1], np.float64(x.flat[3]), x.reshape(-1)[:5]):
+        for arr in (x, x.T, x[..., :1], x[::2], np.float64(x.flat[3]), x.reshape(-1)[:5],
+                    np.swapaxes(x, 0, -1)[::-1]):
             with np.errstate(all="ignore"):  # step_down / step_up: no errstate of their own
                 want = np.nextafter(arr, target)
                 got = fn(arr)
             assert np.shape(got) == np.shape(want) and type(got) is type(want)
+            assert np.ndim(got) == 0 or got.strides == want.strides  # numpy's layout
             np.testing.assert_array_equal(got, want)
             assert np.array_equal(np.signbit(got), np.signbit(want))
-    assert steps(x.reshape(-1), True) is not None  # the kernel took the contiguous array
+    assert steps(x.reshape(-1), True) is not None  # the kernel took the arrays
+    assert steps(x.T, True) is not None and (x.size < 128 or steps(x[::2], False) is not None)
