@@ -3,8 +3,8 @@ and the float steps of :mod:`critera.intervals.rounding` (:func:`steps`).
 
 :func:`interval_op` is :func:`critera.intervals.arithmetic.add` / ``mul`` / ``div`` on the compiled
 path, bit for bit (``rounding.h`` holds the same argument in C; the signs of zero bounds
-aside), for operands of the same shape or with one of a single element; other shapes
-return None and the numpy code runs.
+aside), for operands of any shapes that broadcast (one of a single element, or both
+broadcast to the result's shape first); other shapes return None and the numpy code runs.
 """
 
 from __future__ import annotations
@@ -37,14 +37,28 @@ def interval_op(op: str, x, y):
         shape = yl.shape
     elif yl.size == 1 and yl.ndim <= xl.ndim:
         shape = xl.shape
-    else:
-        return None
+    else:  # operands broadcast against each other (a column and a row …): both made full
+        try:
+            shape = np.broadcast_shapes(xl.shape, yl.shape)
+        except ValueError:
+            return None
+        xl, xh, yl, yh = (np.broadcast_to(a, shape) for a in (xl, x.hi, yl, y.hi))
+        x, y = _Bounds(xl, xh), _Bounds(yl, yh)
     n = yl.size if xl.size == 1 else xl.size
     lo = np.empty(shape)
     hi = np.empty(shape)
     fn = k.interval_add if op == "add" else k.interval_mul if op == "mul" else k.interval_div
     fn(n, _c(xl), _c(x.hi), _c(yl), _c(y.hi), lo, hi)
     return lo, hi
+
+
+class _Bounds:
+    """``lo`` and ``hi`` arrays, as an interval's."""
+
+    __slots__ = ("lo", "hi")
+
+    def __init__(self, lo, hi):
+        self.lo, self.hi = lo, hi
 
 
 #: arrays smaller than this are stepped by numpy (the call's own cost would dominate)

@@ -257,14 +257,16 @@ def _operands(rng, shape):
 
 @pytest.mark.parametrize("op", ["add", "mul", "div"])
 @pytest.mark.parametrize("sx, sy", [((500,), (500,)), ((20, 6), (20, 6)), ((1,), (300,)),
-                                    ((40, 6), (1,)), ((), (7,)), ((3,), ())])
+                                    ((40, 6), (1,)), ((), (7,)), ((3,), ()),
+                                    ((30, 1), (1, 6)), ((6,), (25, 6)), ((5, 1, 3), (4, 1)),
+                                    ((1, 1), (9,))])
 def test_interval_add_mul_div_are_the_numpy_codes(compiled, monkeypatch, op, sx, sy):
     from critera.intervals import arithmetic
     from critera.kernel.arith import interval_op
 
     rng = np.random.default_rng(hash((op, sx, sy)) % 2**32)
     x, y = _operands(rng, sx), _operands(rng, sy)
-    lo, hi = interval_op(op, x, y)
+    lo, hi = interval_op(op, x, y)  # every shape that broadcasts is taken
     monkeypatch.setattr(arithmetic, "compiled", None)
     want = getattr(arithmetic, op)(x, y)
     assert lo.shape == want.lo.shape
