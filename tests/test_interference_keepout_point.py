@@ -160,3 +160,47 @@ def test_the_point_check_of_the_keepouts_is_the_comparison_of_the_distances(name
         assert np.array_equal(keepouts_clear(ctx), expect)
         seen |= set(expect.tolist())
     assert seen == {True, False}
+
+
+@pytest.mark.parametrize("name", ["examples/paper/circle.toml", "examples/nategh2009/legs.toml"])
+def test_the_compiled_tests_are_the_numpy_tests(name):
+    """The compiled kernel's pair and cylinder tests (leg_checks.h) prove the same pairs
+    and legs clear as the numpy tests, at random poses, with needs around the distances
+    (close calls), NaN leg vectors included (proving nothing)."""
+    from critera.builtin import leg_points as lp
+    from critera.kernel import kernel
+    from critera.kernel.legs import cylinder_tests, pair_tests
+
+    if kernel() is None or not hasattr(kernel(), "pair_tests"):
+        pytest.skip("the compiled kernel is not in use")
+    problem = _with_table(load_problem(ROOT / name))
+    robot = problem.robot
+    rng = np.random.default_rng(11)
+    phi = rng.uniform(-np.pi, np.pi, 2000)
+    T = rng.uniform(0.0, 1.0, phi.size) if problem.trajectory is not None else None
+    ctx = ProblemFunctions(problem).point_context(phi, T)
+    ctx.AB[:3] = np.nan
+    A = np.asarray(robot.base, float)
+    u, uA_i, uA_j = lp._slab_directions(robot)
+    d = lp.pair_distances(ctx)
+    for q in (0.01, 0.2, 0.5, 0.9):
+        need_m = np.full(15, float(np.nanquantile(d, q)))
+        got = pair_tests(ctx.AB, ctx.rho, A, lp._PAIRS, u, uA_i, uA_j, need_m, lp.LINE_SLACK)
+        expect = lp._pair_pretests(ctx, A, need_m, u, uA_i, uA_j)
+        assert np.array_equal(got, expect)
+        assert not got[:3].any()
+    dk = keepout_distances(ctx)
+    seen = set()
+    for k, ko in enumerate(robot.keepouts):
+        C, w = lp._volume_axis(ctx, ko)
+        for q in (0.01, 0.2, 0.5, 0.9):
+            need_m = np.full(6, float(np.nanquantile(dk[:, :, k], q)))
+            got = lp._cylinder_clear_chunks(ctx, C, w, ko, need_m)
+            Ak = tuple(A[:, c] for c in range(3))
+            Bk = tuple(A[:, c] + ctx.AB[:, :, c] for c in range(3))
+            expect = lp._cylinder_clear(Ak, Bk, tuple(C[:, :1, c] for c in range(3)),
+                                        tuple(w[:, :1, c] for c in range(3)), ko, need_m)
+            assert np.array_equal(got, expect)
+            assert not got[:3].any()
+            seen |= set(got.ravel().tolist())
+    assert seen == {True, False}

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from critera.kernel.legs import cylinder_tests as compiled_cylinder_tests
+from critera.kernel.legs import pair_tests as compiled_pair_tests
 from critera.kinematics.segment_gaps import (
     closest_parameters_c,
     point_box_distance,
@@ -187,29 +189,58 @@ def pairs_clear(ctx) -> np.ndarray:
 PRE_MARGIN = 1e-9
 
 
+#: the allowance of the line test for the rounding of the cross product ``d_i × d_j``,
+#: per unit of ``ρ_i ρ_j`` (far above it: a few ulps of ``|d_i| |d_j|``)
+LINE_SLACK = 1e-12
+
+#: the pairs' legs, (15, 2), for the compiled tests
+_PAIRS = np.stack([PAIR_I, PAIR_J], axis=1).astype(float)
+
+
 @_in_chunks
 def _pairs_clear_chunk(ctx):
     """``(clear,)``, booleans (n,), for whole legs.  Two lower bounds of each pair's
-    segment distance come first: the gap between the two segments' projections on a
-    horizontal direction fixed per pair (:func:`_slab_directions`), and, for the pairs it
-    leaves close, the distance between the two legs' lines ``|(d_i × d_j)·(A_i − A_j)| /
-    |d_i × d_j|`` (with an allowance for the cross product's rounding); a pair either
-    proves at least ``need`` plus :data:`PRE_MARGIN` is clear (its distance, computed,
-    would be at least ``need`` too), the others get :func:`_closest_of`'s distance."""
+    segment distance come first (:func:`_pair_pretests`, or the compiled kernel's
+    ``pair_tests``, the same floats); a pair either proves at least ``need`` plus
+    :data:`PRE_MARGIN` is clear (its distance, computed, would be at least ``need`` too),
+    the others get :func:`_closest_of`'s distance."""
     robot, n = ctx.robot, ctx.n
     need = pair_need(robot)
     A = np.asarray(robot.base, float)
     size = float(np.max(np.abs(A))) + float(np.max(ctx.rho, initial=0.0))
     need_m = need * (1.0 + PRE_MARGIN) + PRE_MARGIN * size
     u, uA_i, uA_j = _slab_directions(robot)
+    proved = compiled_pair_tests(ctx.AB, ctx.rho, A, _PAIRS, u, uA_i, uA_j, need_m, LINE_SLACK)
+    if proved is None:
+        proved = _pair_pretests(ctx, A, need_m, u, uA_i, uA_j)
+    pose, pair = np.nonzero(~proved)
+    open_ = np.zeros((n, 15), bool)
+    if pose.size:
+        li, lj = PAIR_I[pair], PAIR_J[pair]
+        d1 = ctx.AB[pose, li].T  # (3, m)
+        d2 = ctx.AB[pose, lj].T
+        r = (A[li] - A[lj]).T
+        sq = ctx.rho * ctx.rho
+        s, t, d = _closest_of(d1, d2, r, sq[pose, li], sq[pose, lj])
+        dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        open_[pose, pair] = ~(dist >= need[pair])
+    return (~open_.any(axis=1),)
+
+
+def _pair_pretests(ctx, A, need_m, u, uA_i, uA_j):
+    """Booleans (n, 15): the pairs proved at least ``need_m`` apart by one of two lower
+    bounds of their segment distance: the gap between the two segments' projections on a
+    horizontal direction fixed per pair (:func:`_slab_directions`), and, for the pairs it
+    leaves close, the distance between the two legs' lines ``|(d_i × d_j)·(A_i − A_j)| /
+    |d_i × d_j|`` (with :data:`LINE_SLACK` for the cross product's rounding)."""
     ABx, ABy = ctx.AB[:, :, 0], ctx.AB[:, :, 1]  # u_p is horizontal
     with np.errstate(all="ignore"):
         pb_i = ABx[:, PAIR_I] * u[:, 0] + ABy[:, PAIR_I] * u[:, 1] + uA_i
         pb_j = ABx[:, PAIR_J] * u[:, 0] + ABy[:, PAIR_J] * u[:, 1] + uA_j
         gap = np.maximum(np.minimum(uA_j, pb_j) - np.maximum(uA_i, pb_i),
                          np.minimum(uA_i, pb_i) - np.maximum(uA_j, pb_j))
-    open_ = ~(gap >= need_m)
-    pose, pair = np.nonzero(open_)
+    proved = gap >= need_m
+    pose, pair = np.nonzero(~proved)
     if pose.size:
         li, lj = PAIR_I[pair], PAIR_J[pair]
         d1 = ctx.AB[pose, li].T  # (3, m)
@@ -220,21 +251,10 @@ def _pairs_clear_chunk(ctx):
                   d1[0] * d2[1] - d1[1] * d2[0])
             dot = np.abs(cr[0] * r[0] + cr[1] * r[1] + cr[2] * r[2])
             norm = np.sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2])
-            slack = 1e-12 * ctx.rho[pose, li] * ctx.rho[pose, lj]  # ≫ the cross's error
+            slack = LINE_SLACK * ctx.rho[pose, li] * ctx.rho[pose, lj]  # ≫ the cross's error
             r_len = np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
-            line = (dot - slack * r_len) >= need_m[pair] * (norm + slack)
-        still = ~line
-        if still.any():
-            pose, pair = pose[still], pair[still]
-            d1, d2, r = d1[:, still], d2[:, still], r[:, still]
-            sq = ctx.rho * ctx.rho
-            s, t, d = _closest_of(d1, d2, r, sq[pose, PAIR_I[pair]], sq[pose, PAIR_J[pair]])
-            dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-            open_[:] = False
-            open_[pose, pair] = ~(dist >= need[pair])
-        else:
-            open_[:] = False
-    return (~open_.any(axis=1),)
+            proved[pose, pair] = (dot - slack * r_len) >= need_m[pair] * (norm + slack)
+    return proved
 
 
 def _slab_directions(robot):
@@ -296,32 +316,39 @@ def keepouts_clear(ctx) -> np.ndarray:
     distances, compared alike), computed only for the legs that a cheap lower bound of a
     cylinder's distance (:func:`_cylinder_clear`) leaves close."""
     robot, n = ctx.robot, ctx.n
-    A, Bp = _leg_ends(ctx)
-    size = 2.0 * (float(np.max(np.abs(robot.base))) + float(np.max(ctx.rho, initial=0.0)))
+    base = np.asarray(robot.base, float)
+    size = 2.0 * (float(np.max(np.abs(base))) + float(np.max(ctx.rho, initial=0.0)))
     clear = np.ones(n, bool)
     for k, ko in enumerate(robot.keepouts):
         C, w = _volume_axis(ctx, ko)
-        need = np.broadcast_to(keepout_need(robot, k)[None, :], (n, 6))
+        need = keepout_need(robot, k)  # (6,)
         if ko.kind == "box":
             open_ = np.ones((n, 6), bool)
         else:
             extent = max(abs(ko.start), abs(ko.stop)) + ko.radius
             need_m = need * (1.0 + PRE_MARGIN) + PRE_MARGIN * (size + extent)
             open_ = ~_cylinder_clear_chunks(ctx, C, w, ko, need_m)
-        if open_.any():
-            C, w = (None, None) if C is None else (C[open_], w[open_])
-            d, _ = _keepout_entries(A[open_], Bp[open_], C, w, ko, need[open_])
-            bad = np.zeros((n, 6), bool)
-            bad[open_] = ~(d >= need[open_])
-            clear &= ~bad.any(axis=1)
+        pose, leg = np.nonzero(open_)
+        if pose.size:
+            A = base[leg]
+            Bp = A + ctx.AB[pose, leg]  # the floats of _leg_ends at those entries
+            C, w = (None, None) if C is None else (C[pose, leg], w[pose, leg])
+            d, _ = _keepout_entries(A, Bp, C, w, ko, need[leg])
+            clear[pose[~(d >= need[leg])]] = False
     return clear
 
 
 def _cylinder_clear_chunks(ctx, C, w, ko, need_m):
     """:func:`_cylinder_clear` of the legs at every pose (booleans (n, 6); ``C``, ``w``
-    (n, 6, 3) views of (n, 1, 3) or (1, 1, 3) arrays), on components, :data:`CHUNK` poses
-    at a time (the temporaries stay in the cache)."""
+    (n, 6, 3) views of (n, 1, 3) or (1, 1, 3) arrays; ``need_m`` (6,)), on components, :data:`CHUNK` poses at a time (the temporaries stay in the
+    cache); or the compiled kernel's ``cylinder_tests`` (the same floats)."""
     n = ctx.n
+    per_pose = C.strides[0] != 0 or w.strides[0] != 0
+    got = compiled_cylinder_tests(ctx.AB, ctx.robot.base, C[:, 0] if per_pose else C[:1, 0],
+                                  w[:, 0] if per_pose else w[:1, 0], need_m, ko.radius,
+                                  ko.start, ko.stop)
+    if got is not None:
+        return got
     A = tuple(np.asarray(ctx.robot.base, float)[:, k] for k in range(3))
     out = np.empty((n, 6), bool)
     for a in range(0, n, CHUNK):
@@ -330,7 +357,7 @@ def _cylinder_clear_chunks(ctx, C, w, ko, need_m):
         Bp = tuple(A[k] + AB[:, :, k] for k in range(3))
         Cc = tuple(np.ascontiguousarray(C[a:b, :1, k]) for k in range(3))
         wc = tuple(np.ascontiguousarray(w[a:b, :1, k]) for k in range(3))
-        out[a:b] = _cylinder_clear(A, Bp, Cc, wc, ko, need_m[a:b])
+        out[a:b] = _cylinder_clear(A, Bp, Cc, wc, ko, need_m)
     return out
 
 

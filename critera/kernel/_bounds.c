@@ -1,7 +1,8 @@
 /* critera's compiled bounding kernel: the prepared trigonometric forms
  * r cos(phi + s) + g' over a batch of phi-boxes in one call (critera.intervals.trigforms,
  * PreparedForms.over, is the numpy reference), and interval addition, multiplication and
- * division over arrays (critera.intervals.arithmetic's add, mul and div, bit for bit).  Every bound is moved outward by the
+ * division over arrays (critera.intervals.arithmetic's add, mul and div, bit for bit), and
+ * the cheap tests of the legs' point checks (leg_checks.h).  Every bound is moved outward by the
  * functions of rounding.h, the kernel's one rounding place; this file holds no rounding
  * of its own.  Arrays come through the buffer protocol (C-contiguous float64), so the
  * build needs Python's headers only, not numpy's.
@@ -195,6 +196,8 @@ static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
     return PyBool_FromLong(kernel_environment_ok());
 }
 
+#include "leg_checks.h"
+
 static PyMethodDef methods[] = {
     {"forms_over", py_forms_over, METH_VARARGS,
      "forms_over(n, F, r_lo, r_hi, s_lo, s_hi, g_lo, g_hi, phi_lo, phi_hi, out_lo, out_hi):\n"
@@ -209,6 +212,12 @@ static PyMethodDef methods[] = {
     {"interval_div", py_interval_div, METH_VARARGS,
      "interval_div(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] / [y] (IEEE 1788), for n\n"
      "intervals (each operand n or 1 of them), written into out."},
+    {"pair_tests", py_pair_tests, METH_VARARGS,
+     "pair_tests(n, AB, rho, A, pij, u, uA_i, uA_j, need_m, slack, out): 1.0 where the legs'\n"
+     "pairs' slab or line test proves a pair clear at a pose (leg_checks.h), out (n, 15)."},
+    {"cylinder_tests", py_cylinder_tests, METH_VARARGS,
+     "cylinder_tests(n, AB, A, C, w, need_m, radius, start, stop, out): 1.0 where the\n"
+     "cylinder test proves a leg clear of a cylinder at a pose (leg_checks.h), out (n, 6)."},
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"steps", py_steps, METH_VARARGS,
      "steps(x, out, up): the next float above (up) or below each element of x, written into\n"

@@ -1,0 +1,54 @@
+"""The cheap tests of the legs' point checks through the compiled kernel (``leg_checks.h``):
+:func:`pair_tests` and :func:`cylinder_tests` give the booleans of the numpy tests of
+:mod:`critera.builtin.leg_points` (the pairs' slab and line tests, a cylinder's test), by
+the same floating-point operations, or None where the compiled path is off or the build
+has no such function (the numpy code runs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernel
+
+_F64 = np.float64
+
+
+def _c(a):
+    a = np.asarray(a)
+    if a.dtype != _F64 or not a.flags.c_contiguous:
+        a = np.ascontiguousarray(a, dtype=_F64)
+    return a
+
+
+def _fn(name):
+    k = kernel()
+    return None if k is None else getattr(k, name, None)
+
+
+def pair_tests(AB, rho, A, pairs, u, uA_i, uA_j, need_m, slack):
+    """Booleans (n, 15): the pairs (``pairs`` (15, 2), leg indices) that the slab test
+    (directions ``u`` (15, 3), ``u·A_i``, ``u·A_j``) or the line test (allowance ``slack``
+    per unit of ``ρ_i ρ_j``) proves at least ``need_m`` (15,) apart, for the leg vectors
+    ``AB`` (n, 6, 3) and lengths ``rho`` (n, 6) of legs based at ``A`` (6, 3); or None."""
+    fn = _fn("pair_tests")
+    if fn is None:
+        return None
+    n = AB.shape[0]
+    out = np.empty((n, 15))
+    fn(n, _c(AB), _c(rho), _c(A), _c(pairs), _c(u), _c(uA_i), _c(uA_j), _c(need_m),
+       float(slack), out)
+    return out != 0.0
+
+
+def cylinder_tests(AB, A, C, w, need_m, radius, start, stop):
+    """Booleans (n, 6): the legs (``A`` (6, 3) + ``AB`` (n, 6, 3)) that the cylinder test
+    proves at least ``need_m`` (6,) from the cylinder of point ``C`` and unit axis ``w``
+    ((n, 3) or (1, 3) each), ``radius``, from ``start`` to ``stop`` along it; or None."""
+    fn = _fn("cylinder_tests")
+    if fn is None:
+        return None
+    n = AB.shape[0]
+    out = np.empty((n, 6))
+    fn(n, _c(AB), _c(A), _c(C), _c(w), _c(need_m), float(radius), float(start), float(stop), out)
+    return out != 0.0
