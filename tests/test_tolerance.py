@@ -349,9 +349,10 @@ def test_gcode_header_states_the_tolerances():
         assert mine[0].isascii()  # +- and deg, not ± and °
         if robot is tol:  # what is covered, in the comment lines (wrapped between words)
             words = " ".join(" ".join(head).replace("(", " ").replace(")", " ").split())
-            assert ("the leg-length limits, the leg interference and the keep-outs hold for "
+            assert ("the leg-length limits, the leg interference, the keep-outs, the "
+                    "singularity measure, the criterion's domain and criterion_max hold for "
                     "every robot within the tolerances") in words, head
-            assert ("the singularity measure, the criterion and the plugins' constraints are "
+            assert ("the criterion's bracket [LB, UB] and the plugins' constraints are "
                     "certified for the nominal robot") in words, head
 
 

@@ -78,11 +78,27 @@ def _abs_at_least(iv, m):
 
 
 def _sing_classify(ictx):
+    """Over the boxes, for every robot within the tolerances and every pose within the
+    tracking box (``ictx.actual``: the nominal robot at the commanded poses when none)."""
     out = np.full(ictx.n, compare.TRUE, np.int8)
     if ictx.det_min > 0:  # |det M| ≥ det_min
         out = np.minimum(out, _abs_at_least(ictx.det, ictx.det_min))
     if ictx.det_rel_min > 0:  # |det J_n| ≥ det_rel_min
         out = np.minimum(out, _abs_at_least(ictx.det_n, ictx.det_rel_min))
+    act = ictx.actual
+    if act is ictx:
+        return out
+    # violated for the nominal robot: violated for the machine (it must hold for every
+    # robot of the box); proved only where it holds for every one of them
+    ok = np.flatnonzero(out == compare.TRUE)
+    if ok.size:
+        sub = ictx._subset(ok).actual if ok.size < ictx.n else act
+        robust = np.full(ok.size, compare.TRUE, np.int8)
+        if ictx.det_min > 0:
+            robust = np.minimum(robust, _abs_at_least(sub.det, ictx.det_min))
+        if ictx.det_rel_min > 0:
+            robust = np.minimum(robust, _abs_at_least(sub.det_n, ictx.det_rel_min))
+        out[ok] = robust
     return out
 
 
@@ -167,10 +183,13 @@ def _conditions(problem):
 
 
 def _env(ctx, mode):
-    """The quantities of the registry the context's problem was read against."""
+    """The quantities of the registry the context's problem was read against; over boxes,
+    those of the actual robot and pose (``ctx.actual``: over the tolerance and tracking
+    boxes where they are given)."""
     from critera.evaluation import QuantityEnv
 
-    return QuantityEnv(problem_registry(ctx.problem), ctx, mode)
+    return QuantityEnv(problem_registry(ctx.problem), ctx if mode == "point" else ctx.actual,
+                       mode)
 
 
 def _values(ctx, cond, mode):

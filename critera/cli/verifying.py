@@ -75,7 +75,7 @@ class VerifyView:
     def verdict(self, result, path, program, prob, to_stderr: bool) -> None:
         from rich.text import Text
 
-        from critera.model.tolerance import tolerance_words
+        from critera.model.tolerance import COVERS_VERIFY, tolerance_words
         from critera.report.verify_summary import print_verify
         from critera.verify.cl_path_command import print_path
 
@@ -83,5 +83,5 @@ class VerifyView:
         print_verify(con, result)
         if path is not None:
             print_path(con, path, program)
-        con.print(Text(tolerance_words(prob.robot),
+        con.print(Text(tolerance_words(prob.robot, covers=COVERS_VERIFY),
                        style="yellow" if not prob.robot.has_tolerances else ""))

@@ -20,7 +20,9 @@ The package's modules, lowest first:
 - :mod:`.point`: :class:`PointContext` (floats) and the names of the pose and wrench;
 - :mod:`.determinant` and :mod:`.leg_forces`: the enclosures of det M and of τ that
   :class:`IntervalContext` delegates to (functions of the context);
-- :mod:`.interval`: :class:`IntervalContext` and :class:`TimeData`.
+- :mod:`.interval`: :class:`IntervalContext` and :class:`TimeData`;
+- :mod:`.tolerance_box`: the enclosures over the tolerance and tracking boxes
+  (``IntervalContext.actual``): the nominal ones plus a perturbation bounded over them.
 
 The names below are the package's API (``from critera.kinematics import PointContext``).
 """

@@ -33,9 +33,13 @@ within ``[leg_min + m_i + e, leg_max − m_i − e]``: the *certified leg limits
 (:func:`certified_limits`, computed in exact rational arithmetic and rounded outward).
 
 The leg interference and the keep-outs are certified over the tolerances too, with their
-clearances increased by margins of the same kind (:mod:`critera.model.body_margins`); the
-singularity measure, the criterion and the plugins' constraints are certified for the
-nominal geometry at the commanded poses (:data:`COVERS`).
+clearances increased by margins of the same kind (:mod:`critera.model.body_margins`).  The
+singularity measure, the criterion's domain and ``criterion_max`` are certified over them by
+enclosing det M, det J_n, σ and τ over the box of joints and the tracking box
+(:mod:`critera.kinematics.tolerance_box`, :func:`geometry_box`); the criterion's bracket and
+the plugins' constraints are the nominal robot's at the commanded poses (:data:`COVERS`).
+``verify`` certifies the legs, the interference and the keep-outs over the tolerances, the
+rest for the nominal robot (:data:`COVERS_VERIFY`).
 """
 
 from __future__ import annotations
@@ -52,10 +56,17 @@ TRACKING_KEYS = ("position", "orientation_deg")
 
 #: What a certificate covers when tolerances or a tracking error are given (the reports
 #: print it; never more than is proved).
-COVERS = ("the leg-length limits, the leg interference and the keep-outs hold for every robot "
-          "within the tolerances and every pose within the tracking box of the commanded "
-          "pose; the singularity measure, the criterion and the plugins' constraints are "
+COVERS = ("the leg-length limits, the leg interference, the keep-outs, the singularity "
+          "measure, the criterion's domain and criterion_max hold for every robot within the "
+          "tolerances and every pose within the tracking box of the commanded pose (the load "
+          "as stated); the criterion's bracket [LB, UB] and the plugins' constraints are "
           "certified for the nominal robot at the commanded pose only")
+#: What a ``verify`` certificate covers under tolerances (its segments' kinematics is the
+#: nominal robot's).
+COVERS_VERIFY = ("the leg-length limits, the leg interference and the keep-outs hold for every "
+                 "robot within the tolerances and every pose within the tracking box of the "
+                 "commanded pose; the singularity measure, the criterion and the plugins' "
+                 "constraints are certified for the nominal robot at the commanded pose only")
 #: What the reports say when none is given.
 NOMINAL_ONLY = "certified for the nominal robot only (no [tolerance], no [tracking])"
 
@@ -113,6 +124,56 @@ def _sqrt_up(q: Fraction) -> Fraction:
 float_up, float_down = fraction_up, fraction_down
 
 
+@dataclass(frozen=True)
+class GeometryBox:
+    """The box of every robot within the joint tolerances and of every pose within the
+    tracking box, as floats that contain it: each base joint ``A_i`` in
+    ``[base_lo[i], base_hi[i]]`` and each platform joint ``b_i`` in ``[platform_lo[i],
+    platform_hi[i]]`` ((6, 3) arrays, per coordinate), the actual position within
+    ``± position`` of the commanded one per coordinate and each Euler angle within
+    ``± angle`` radians (both rounded up); ``leg_shift`` (6,): each leg's
+    ``m_i = √3·(ta_i + tb_i + tp) + 3δ·|b_i|`` (rounded up), the most an actual leg's
+    length differs from the nominal leg's at the commanded pose (the leg margin without
+    the leg-length tolerance)."""
+
+    base_lo: np.ndarray
+    base_hi: np.ndarray
+    platform_lo: np.ndarray
+    platform_hi: np.ndarray
+    position: float
+    angle: float
+    leg_shift: np.ndarray
+
+
+def geometry_box(robot) -> GeometryBox | None:
+    """The :class:`GeometryBox` of ``robot``'s ``[tolerance]`` and ``[tracking]``, or None
+    when neither moves a joint or the pose (no joint tolerance, no tracking error: a
+    leg-length tolerance alone changes no kinematics, only the leg margins).  Each bound
+    is the float outside the exact decimal box (computed in rational arithmetic)."""
+    tol = robot.tolerance or Tolerance()
+    trk = robot.tracking or Tracking()
+    if not (any(tol.base_joint) or any(tol.platform_joint) or trk.position
+            or trk.orientation_deg):
+        return None
+
+    def box(points, tols):
+        P = np.asarray(points, float)
+        lo, hi = np.empty((6, 3)), np.empty((6, 3))
+        for i in range(6):
+            t = decimal(tols[i])
+            for k in range(3):
+                c = Fraction(float(P[i, k]))
+                lo[i, k], hi[i, k] = float_down(c - t), float_up(c + t)
+        return lo, hi
+
+    base_lo, base_hi = box(robot.base, tol.base_joint)
+    plat_lo, plat_hi = box(robot.platform, tol.platform_joint)
+    angle = float_up(decimal(trk.orientation_deg) * _PI_UP / 180)
+    shift = exact_margins(robot.platform, Tolerance(tol.base_joint, tol.platform_joint, 0.0), trk)
+    return GeometryBox(base_lo, base_hi, plat_lo, plat_hi, float_up(decimal(trk.position)), angle,
+                       np.array([float_up(m) for m in shift]))
+
+
 def margin_terms(platform, tolerance: Tolerance | None, tracking: Tracking | None):
     """The exact terms of the margins: ``(sqrt3, ta, tb, tp, delta, norm_b, e)``, √3 and
     each ``|b_i|`` from above, ``delta`` the angle tolerance in radians from above (π
@@ -155,17 +216,18 @@ def certified_limits(leg_min, leg_max, platform, tolerance, tracking):
     return margin, lo, hi
 
 
-def tolerance_record(robot, scale=None, kind: str = "pose") -> dict:
+def tolerance_record(robot, scale=None, kind: str = "pose", covers: str = COVERS) -> dict:
     """What is certified under tolerances, for the JSON (``provenance.tolerance``, verify's
     ``tolerance``): the tolerances and tracking error given, each leg's margin and its
-    certified limits, and what they cover; ``scale``: the largest scale found of a pose
-    or a trajectory (``kind``) refused under them."""
+    certified limits, and what they cover (``covers``: :data:`COVERS`, or
+    :data:`COVERS_VERIFY` for verify); ``scale``: the largest scale found of a pose or a
+    trajectory (``kind``) refused under them."""
     tol, trk = robot.tolerance, robot.tracking
     if not robot.has_tolerances:
         return {"given": False, "covers": NOMINAL_ONLY,
                 "tolerance": None if tol is None else tol.as_dict(),
                 "tracking": None if trk is None else trk.as_dict()}
-    out = {"given": True, "covers": COVERS,
+    out = {"given": True, "covers": covers,
             "tolerance": (tol or Tolerance()).as_dict(),
             "tracking": (trk or Tracking()).as_dict(),
             "leg_margin": [float(v) for v in robot.leg_margin],
@@ -192,15 +254,15 @@ def scale_words(scale, kind: str = "pose") -> str:
             f"with those given (bisection: refused at {hi:g})")
 
 
-def tolerance_words(robot, ascii: bool = False) -> str:
+def tolerance_words(robot, ascii: bool = False, covers: str = COVERS) -> str:
     """One line for the summaries and the program header (``ascii``: ``+-`` and ``deg`` for
     ``±`` and ``°``): the tolerances certified and what they cover, or that the certificate
-    is for the nominal robot only."""
-    text = _tolerance_words(robot)
+    is for the nominal robot only (``covers``: :data:`COVERS`, or :data:`COVERS_VERIFY`)."""
+    text = _tolerance_words(robot, covers)
     return text.replace("±", "+-").replace("°", " deg") if ascii else text
 
 
-def _tolerance_words(robot) -> str:
+def _tolerance_words(robot, covers: str) -> str:
     if not robot.has_tolerances:
         return NOMINAL_ONLY
     tol = robot.tolerance or Tolerance()
@@ -213,7 +275,7 @@ def _tolerance_words(robot) -> str:
     return (f"tolerances: base joints ±{one(tol.base_joint)}, platform joints "
             f"±{one(tol.platform_joint)}, leg length ±{tol.leg_length:g}; tracking: position "
             f"±{trk.position:g}, angles ±{trk.orientation_deg:g}°; leg margin up to "
-            f"{float(np.max(robot.leg_margin)):.4g}. Covered: {COVERS}")
+            f"{float(np.max(robot.leg_margin)):.4g}. Covered: {covers}")
 
 
 def scaled(robot, s: float):

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from critera.model.tolerance import tolerance_record
+from critera.model.tolerance import COVERS_VERIFY, tolerance_record
 from critera.report.writers import LazyList
 from critera.verify.program import RELATIVE_ACCURACY
 
@@ -57,7 +57,7 @@ def verify_document(result, problem=None, per_move: bool = True) -> dict:
         doc["units"] = robot.units
         doc["leg_min"] = [float(v) for v in robot.leg_min]
         doc["leg_max"] = [float(v) for v in robot.leg_max]
-        doc["tolerance"] = tolerance_record(robot)
+        doc["tolerance"] = tolerance_record(robot, covers=COVERS_VERIFY)
         doc[name] = value
     if result.criterion is not None or result.worst is not None:
         w = result.worst
