@@ -59,7 +59,8 @@ class VerifyResult:
     motion is issued in ``G64`` or before any path mode: the controller may leave the
     segments; ``path_mode`` says where).  ``moves`` the motion blocks read; ``line``, ``seg_status`` (1 / −1 / 0),
     ``upper``, ``lower`` arrays per move (the criterion's certified bounds on the segment
-    ending at that block, nan where not proved or without a criterion); ``details``: the
+    ending at that block, nan where not proved; without a criterion one read-only nan
+    for every move); ``details``: the
     first :data:`MAX_DETAILS` violating or undecided segments (dicts), ``counts``;
     ``worst``: the largest certified upper bound of the criterion over the program and
     the line of its segment (None without a criterion or where a segment is not ok).
@@ -269,7 +270,8 @@ def certify_chunk(funcs, moves, with_criterion, accuracy, relative=0.0, deadline
 
 
 class _Accumulator:
-    """The verdicts of the chunks, kept per move (a few numbers each) and in detail for
+    """The verdicts of the chunks, kept per move (a few numbers each: the line, in 4 bytes
+    where it fits, the status, and with a criterion its two bounds) and in detail for
     the first :data:`MAX_DETAILS` segments that are not ok (past ``deadline``, without
     the enclosures on their boxes: those cost a segment's interval kinematics each)."""
 
@@ -288,10 +290,13 @@ class _Accumulator:
         self.names = res.names
         self.moves += len(moves)
         self.boxes += res.boxes
-        self.lines.append(np.array([m.line for m in moves], np.int64))
+        # line numbers in 4 bytes where they fit; no criterion: no bounds kept (all nan)
+        lines = [m.line for m in moves]
+        self.lines.append(np.array(lines, np.int32 if lines[-1] < 2**31 - 1 else np.int64))
         self.status.append(res.status)
-        self.upper.append(res.upper)
-        self.lower.append(res.lower)
+        if self.with_criterion:
+            self.upper.append(res.upper)
+            self.lower.append(res.lower)
         for word, code in (("ok", OK), ("violated", VIOLATED), ("undecided", UNDECIDED)):
             self.counts[word] += int(np.count_nonzero(res.status == code))
         for i in np.flatnonzero(res.status != OK):
@@ -302,7 +307,10 @@ class _Accumulator:
 
     def result(self, program, post, seconds, notes, problem, with_criterion, accuracy):
         status = np.concatenate(self.status)
-        upper, lower = np.concatenate(self.upper), np.concatenate(self.lower)
+        if self.with_criterion:
+            upper, lower = np.concatenate(self.upper), np.concatenate(self.lower)
+        else:  # nan for every move, held once (read-only views)
+            upper = lower = np.broadcast_to(np.float64(np.nan), status.shape)
         line = np.concatenate(self.lines)
         word = "violated" if self.counts["violated"] else \
             "undecided" if self.counts["undecided"] else "ok"
