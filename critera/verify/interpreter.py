@@ -265,7 +265,27 @@ def plain_motion_pattern(axes: str):
     parts = [sep, rf"(?:N[0-9]+{sep})?", rf"(?:G([01])(?![.0-9]){sep})?"]
     parts += [rf"(?:{a}({_PLAIN_NUMBER}){sep})?" for a in axes]
     parts.append(r"(?:F([0-9]+(?:\.[0-9]*)?|\.[0-9]+)[ \t]*)?")
-    return re.compile("".join(parts))
+    # the lines a post writes (``G1 X… Y… Z… A… B… C…``, single spaces, every axis, an
+    # optional feed): a shorter expression tried first, with the same groups on them
+    canonical = (r"G([01]) " + " ".join(f"{a}({_PLAIN_NUMBER})" for a in axes)
+                 + r"(?: F([0-9]+(?:\.[0-9]*)?|\.[0-9]+))?")
+    return _PlainPattern(re.compile(canonical), re.compile("".join(parts)))
+
+
+class _PlainPattern:
+    """The plain motion line's expression (:func:`plain_motion_pattern`), matched through
+    a shorter one first: every line the shorter one matches, the full one matches with
+    the same groups (a subset of its lines: every word present, one space between)."""
+
+    __slots__ = ("canonical", "general")
+
+    def __init__(self, canonical, general):
+        self.canonical, self.general = canonical, general
+
+    def fullmatch(self, text):
+        """The match of ``text`` (None: not a plain motion line)."""
+        m = self.canonical.fullmatch(text)
+        return m if m is not None else self.general.fullmatch(text)
 
 
 def plain_motion(state: State, pattern, text: str, lineno: int, count: int) -> Move | None:

@@ -123,3 +123,24 @@ def test_a_program_read_in_pieces_gives_the_moves_of_the_whole(tmp_path):
     assert [m.end for m in a + b] == [m.end for m in moves]
     assert [m.start for m in b] == [m.start for m in moves[len(a):]]
     assert [m.feed for m in b] == [m.feed for m in moves[len(a):]]
+
+
+def test_the_canonical_expression_gives_the_general_ones_groups():
+    """The shorter expression tried first matches only lines the full one matches, with
+    the same groups (random lines, and the canonical form with numbers of every shape)."""
+    pat = interpreter.plain_motion_pattern("XYZABC")
+    rng = random.Random(11)
+    lines = [_line(rng) for _ in range(3000)]
+    lines += ["G1 " + " ".join(f"{a}{_number(rng)}" for a in "XYZABC")
+              + rng.choice(["", " F10", " F.5", " F12.", "  F1", " F-1", " F1e3", " "])
+              for _ in range(3000)]
+    canonical = 0
+    for text in lines:
+        m = pat.canonical.fullmatch(text)
+        g = pat.general.fullmatch(text)
+        if m is not None:
+            canonical += 1
+            assert g is not None and m.groups() == g.groups(), text
+        got = pat.fullmatch(text)
+        assert (got is None) == (g is None) and (got is None or got.groups() == g.groups())
+    assert canonical > 1000
