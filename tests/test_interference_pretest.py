@@ -170,3 +170,39 @@ def test_the_point_check_of_the_pairs_is_the_comparison_of_the_distances(name):
         got = pairs_clear(ctx_r)
         assert np.array_equal(got, expect)
         assert 0 < expect.sum() or q is not None
+
+
+def test_the_compiled_leg_boxes_and_their_gaps_are_the_numpy_floats():
+    """The compiled kernel's leg boxes and pairs' box distances (leg_checks.h) are the
+    floats of the numpy code (_piece_boxes over whole legs, box_distance), NaN, infinite,
+    signed-zero, point and touching boxes included."""
+    from critera.builtin import leg_gaps as lg
+    from critera.builtin.leg_points import _PAIRS
+    from critera.kernel import kernel
+    from critera.kernel.legs import box_pair_gaps, leg_boxes
+
+    if kernel() is None or not hasattr(kernel(), "leg_boxes"):
+        pytest.skip("the compiled kernel is not in use")
+    rng = np.random.default_rng(1)
+    n = 3000
+    A = rng.normal(size=(6, 3)) * 10
+    c = rng.normal(size=(n, 6, 6)) * 20
+    w = rng.uniform(0, 2, size=(n, 6, 6))
+    w[::7] = 0.0
+    lo, hi = c - w, c + w
+    lo[5, 2, 1], hi[9, 3, 0], lo[11, 0, 2] = np.nan, np.inf, -np.inf
+    lo[10], hi[10] = -0.0, 0.0
+    got = leg_boxes(lo, hi, A)
+    ref = lg._piece_boxes(A, lo[:, :, :3], hi[:, :, :3], np.zeros(6), np.ones(6))
+    assert all(np.array_equal(g, r, equal_nan=True) for g, r in zip(got, ref))
+    Plo, Phi = (v.copy() for v in ref)
+    Plo[20:40], Phi[20:40] = Plo[20:40, :1], Phi[20:40, :1]  # every leg in one box
+    Phi[40:60, :, 0] = Plo[40:60, :, 0].max(axis=1, keepdims=True)  # touching along x
+    gaps = box_pair_gaps(Plo, Phi, _PAIRS)
+    expect = lg.box_distance(Plo[:, PAIR_I], Phi[:, PAIR_I], Plo[:, PAIR_J], Phi[:, PAIR_J])
+    assert np.array_equal(gaps, expect)
+    assert 0.3 < (gaps > 0).mean() < 1.0 and not gaps[20:40].any()
+
+
+PAIR_I = np.array([i for i, _ in PAIRS])
+PAIR_J = np.array([j for _, j in PAIRS])

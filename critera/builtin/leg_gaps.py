@@ -16,8 +16,10 @@ from functools import cached_property
 
 import numpy as np
 
-from critera.builtin.leg_points import PAIR_I, PAIR_J, pair_fractions
+from critera.builtin.leg_points import _PAIRS, PAIR_I, PAIR_J, pair_fractions
 from critera.intervals.fpstate import quiet
+from critera.kernel.legs import box_pair_gaps as compiled_box_pair_gaps
+from critera.kernel.legs import leg_boxes as compiled_leg_boxes
 from critera.intervals.rounding import step_down as _down
 from critera.intervals.rounding import step_up as _up
 from critera.kinematics.segment_gaps import (
@@ -80,6 +82,9 @@ def pair_box_gaps(ictx):
     robot = ictx.robot
     if not robot.legs.zones:  # whole legs: the boxes of the six legs, taken in pairs
         lo, hi = _leg_boxes(ictx)
+        got = compiled_box_pair_gaps(lo, hi, _PAIRS)  # the same floats, compiled
+        if got is not None:
+            return got
         return box_distance(lo[:, PAIR_I], hi[:, PAIR_I], lo[:, PAIR_J], hi[:, PAIR_J])
     lo, hi = ictx.M_arrays  # (n, 6, 6), row = leg, columns 0..2 = AB_i
     f0, f1 = pair_fractions(robot)
@@ -208,8 +213,12 @@ def _axis_interval(ictx, AB):
 
 
 def _leg_boxes(ictx):
-    """Boxes ``(lo, hi)`` floats (n, 6, 3) holding each whole leg over each box."""
+    """Boxes ``(lo, hi)`` floats (n, 6, 3) holding each whole leg over each box (the
+    compiled kernel's where it has them: the same floats)."""
     lo, hi = ictx.M_arrays
+    got = compiled_leg_boxes(lo, hi, ictx.robot.base)
+    if got is not None:
+        return got
     return _piece_boxes(ictx.robot.base, lo[:, :, :3], hi[:, :, :3], np.zeros(6), np.ones(6))
 
 

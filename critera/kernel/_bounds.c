@@ -218,6 +218,12 @@ static PyMethodDef methods[] = {
     {"cylinder_tests", py_cylinder_tests, METH_VARARGS,
      "cylinder_tests(n, AB, A, C, w, need_m, radius, start, stop, out): 1.0 where the\n"
      "cylinder test proves a leg clear of a cylinder at a pose (leg_checks.h), out (n, 6)."},
+    {"leg_boxes", py_leg_boxes, METH_VARARGS,
+     "leg_boxes(n, M_lo, M_hi, A, out_lo, out_hi): boxes (n, 6, 3) holding each whole leg\n"
+     "over each box of poses (leg_checks.h; leg_gaps._leg_boxes bit for bit)."},
+    {"box_pair_gaps", py_box_pair_gaps, METH_VARARGS,
+     "box_pair_gaps(n, lo, hi, pairs, out): lower bounds (n, 15) of the distances between\n"
+     "the legs' boxes of each pair (leg_checks.h; leg_gaps.box_distance bit for bit)."},
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"steps", py_steps, METH_VARARGS,
      "steps(x, out, up): the next float above (up) or below each element of x, written into\n"

@@ -6,8 +6,9 @@
  * operation each, no contraction: the same floats; NaN propagates through min and max as
  * in numpy, and a comparison with NaN proves nothing).  These are point checks, not
  * bounds: nothing here is rounded outward; the needs come with their margin (PRE_MARGIN,
- * applied by the caller), which covers the tests' own rounding.  Included by _bounds.c
- * after its buffer helpers.
+ * applied by the caller), which covers the tests' own rounding.  Then the legs' boxes over
+ * boxes of poses and the distances between them: bounds, rounded by rounding.h.  Included
+ * by _bounds.c after its buffer helpers.
  */
 #ifndef CRITERA_KERNEL_LEG_CHECKS_H
 #define CRITERA_KERNEL_LEG_CHECKS_H
@@ -139,6 +140,94 @@ static PyObject *py_cylinder_tests(PyObject *self, PyObject *args) {
     Py_BEGIN_ALLOW_THREADS
     cylinder_tests(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf, per_pose, B.b[4].buf,
                    radius, start, stop, B.b[5].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
+/* ---------------------------------------------------------------- boxes (bounds)
+ * The legs' boxes and the distances between them over boxes of poses
+ * (critera.builtin.leg_gaps: _leg_boxes and box_distance for whole legs, the reference):
+ * bounds, moved outward by rounding.h's ck_down / ck_up (np.nextafter bit for bit) where
+ * the numpy code steps, so the same floats. */
+
+/* Mlo, Mhi (n, 6, 6): row i's columns 0..2 bound AB_i; A (6, 3); out (n, 6, 3) each:
+ * min(A, down(A + down(lo))), max(A, up(A + up(hi))). */
+static void leg_boxes(Py_ssize_t n, const double *Mlo, const double *Mhi, const double *A,
+                      double *lo, double *hi) {
+    for (Py_ssize_t k = 0; k < n; k++)
+        for (int i = 0; i < 6; i++)
+            for (int q = 0; q < 3; q++) {
+                double a = A[3 * i + q];
+                Py_ssize_t m = 36 * k + 6 * i + q, o = 18 * k + 3 * i + q;
+                lo[o] = lc_min(a, ck_down(a + ck_down(Mlo[m])));
+                hi[o] = lc_max(a, ck_up(a + ck_up(Mhi[m])));
+            }
+}
+
+/* lo, hi (n, 6, 3) the legs' boxes; pij (15, 2); out (n, 15): box_distance of the
+ * boxes of each pair's legs. */
+static void box_pair_gaps(Py_ssize_t n, const double *lo, const double *hi, const double *pij,
+                          double *out) {
+    for (Py_ssize_t k = 0; k < n; k++)
+        for (int p = 0; p < 15; p++) {
+            const double *Plo = lo + 18 * k + 3 * (int)pij[2 * p], *Phi = hi + 18 * k + 3 * (int)pij[2 * p];
+            const double *Qlo = lo + 18 * k + 3 * (int)pij[2 * p + 1],
+                         *Qhi = hi + 18 * k + 3 * (int)pij[2 * p + 1];
+            double sq[3];
+            for (int q = 0; q < 3; q++) {
+                double g = lc_max(lc_max(ck_down(Qlo[q] - Phi[q]), ck_down(Plo[q] - Qhi[q])), 0.0);
+                sq[q] = lc_max(ck_down(g * g), 0.0);
+            }
+            double total = ck_down(ck_down(sq[0] + sq[1]) + sq[2]);
+            double d = lc_max(ck_down(sqrt(total)), 0.0);
+            out[15 * k + p] = d != d ? 0.0 : d;
+        }
+}
+
+/* leg_boxes(n, Mlo, Mhi, A, out_lo, out_hi) */
+static PyObject *py_leg_boxes(PyObject *self, PyObject *args) {
+    PyObject *o[5];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4])) return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 5; j++) {
+        if (get_doubles(o[j], &B.b[j], j >= 3) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    Py_ssize_t want[5] = {36 * n, 36 * n, 18, 18 * n, 18 * n};
+    for (int j = 0; j < 5; j++)
+        if (n < 0 || B.b[j].len / 8 != want[j]) {
+            release(&B);
+            PyErr_SetString(PyExc_ValueError, "critera kernel: leg_boxes: sizes do not fit");
+            return NULL;
+        }
+    Py_BEGIN_ALLOW_THREADS
+    leg_boxes(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf, B.b[4].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
+/* box_pair_gaps(n, lo, hi, pij, out) */
+static PyObject *py_box_pair_gaps(PyObject *self, PyObject *args) {
+    PyObject *o[4];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOOOO", &n, &o[0], &o[1], &o[2], &o[3])) return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 4; j++) {
+        if (get_doubles(o[j], &B.b[j], j == 3) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    Py_ssize_t want[4] = {18 * n, 18 * n, 30, 15 * n};
+    for (int j = 0; j < 4; j++)
+        if (n < 0 || B.b[j].len / 8 != want[j]) {
+            release(&B);
+            PyErr_SetString(PyExc_ValueError, "critera kernel: box_pair_gaps: sizes do not fit");
+            return NULL;
+        }
+    Py_BEGIN_ALLOW_THREADS
+    box_pair_gaps(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf);
     Py_END_ALLOW_THREADS
     release(&B);
     Py_RETURN_NONE;

@@ -52,3 +52,30 @@ def cylinder_tests(AB, A, C, w, need_m, radius, start, stop):
     out = np.empty((n, 6))
     fn(n, _c(AB), _c(A), _c(C), _c(w), _c(need_m), float(radius), float(start), float(stop), out)
     return out != 0.0
+
+
+def leg_boxes(M_lo, M_hi, A):
+    """``(lo, hi)`` floats (n, 6, 3): the boxes holding each whole leg ``A_i + f·AB_i``,
+    ``f ∈ [0, 1]``, over boxes of poses whose ``M`` is bounded by ``M_lo``, ``M_hi``
+    (n, 6, 6; ``AB_i`` in row i's first three columns) — the floats of
+    :func:`critera.builtin.leg_gaps._leg_boxes` — or None."""
+    fn = _fn("leg_boxes")
+    if fn is None:
+        return None
+    n = M_lo.shape[0]
+    lo, hi = np.empty((n, 6, 3)), np.empty((n, 6, 3))
+    fn(n, _c(M_lo), _c(M_hi), _c(A), lo, hi)
+    return lo, hi
+
+
+def box_pair_gaps(lo, hi, pairs):
+    """Floats (n, 15): :func:`critera.builtin.leg_gaps.box_distance` between the boxes
+    ``lo``, ``hi`` (n, 6, 3) of the two legs of each pair (``pairs`` (15, 2)), the same
+    floats, or None."""
+    fn = _fn("box_pair_gaps")
+    if fn is None:
+        return None
+    n = lo.shape[0]
+    out = np.empty((n, 15))
+    fn(n, _c(lo), _c(hi), _c(pairs), out)
+    return out
