@@ -37,15 +37,18 @@ def _col(iv):
     return iv.reshape((-1, 1))
 
 
-def _rotation(B, ang):
+def _rotation(B, ang, derivatives: bool = True):
     """``R = Rz(c)·Ry(b)·Rx(a)`` and its three partial derivatives, entry by entry
-    (3 × 3 nested lists of intervals (n,)), from the angle enclosures ``ang = (a, b, c)``."""
+    (3 × 3 nested lists of intervals (n,)), from the angle enclosures ``ang = (a, b, c)``
+    (not ``derivatives``: R alone)."""
     a, b, c = ang
     ca, sa, cb, sb, cc, sc = B.cos(a), B.sin(a), B.cos(b), B.sin(b), B.cos(c), B.sin(c)
     sbsa, sbca = sb * sa, sb * ca
     R = [[cc * cb, cc * sbsa - sc * ca, cc * sbca + sc * sa],
          [sc * cb, sc * sbsa + cc * ca, sc * sbca - cc * sa],
          [-sb, cb * sa, cb * ca]]
+    if not derivatives:
+        return R
     zero = ca * 0.0
     # ∂R/∂a = R·[e_x]×: column 0 zero, column 1 = R[:, 2], column 2 = −R[:, 1]
     Ra = [[zero, R[r][2], -R[r][1]] for r in range(3)]
@@ -88,7 +91,10 @@ def _quantities(B, robot, P, ang, DQ=None, k=None, dPs=None):
     """The 42 quantities over the boxes (lists ``ab``, ``cross`` of three (n, 6)
     intervals and ``rho2`` (n, 6)); with ``DQ`` (and ``dPs``, the derivatives of the
     position) also their derivatives in s."""
-    R, Ra, Rb, Rc = _rotation(B, ang)
+    if DQ is None:
+        R = _rotation(B, ang, derivatives=False)
+    else:
+        R, Ra, Rb, Rc = _rotation(B, ang)
     b = np.asarray(robot.platform, float)  # (6, 3): exact points
     A = np.asarray(robot.base, float)
     CB = [sum((_col(R[r][j]) * b[None, :, j] for j in range(1, 3)), _col(R[r][0]) * b[None, :, 0])
