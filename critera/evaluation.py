@@ -34,7 +34,6 @@ from critera.kinematics import (
     TimeData,
     trig_forms,
 )
-from critera.kinematics.forms import widen_pose
 from critera.model.problem import problem_registry
 from critera.model.tolerance import geometry_box
 from critera.plugin.manager import Registry
@@ -112,9 +111,8 @@ class ProblemFunctions:
         self.path_derivatives, self.wrench_derivatives = self._time_derivatives(funcs)
         self._thin_times = _ThinTimeCache(self)
         #: the box of robots and poses of the tolerances and tracking error (None: none):
-        #: the interval contexts then carry a ``robust`` twin built over it
+        #: the interval contexts carry it (their ``actual`` enclosures hold over it)
         self.geometry_box = geometry_box(problem.robot)
-        self._robust_pose_cache: dict = {}
 
     def clear_time_cache(self) -> None:
         """Forget what is kept per thin time T across batches (the forms, prepared forms
@@ -302,27 +300,11 @@ class ProblemFunctions:
         if cells is not None and time is None and B.prepare_trig_forms is not None \
                 and np.all(Tc.lo == Tc.hi):
             known = self._thin_times.lookup(B, np.asarray(Tc.lo, float), cell_pose, cells)
-        ctx = IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
-                              self.problem, shared=shared,
-                              mean_value=self._mean_value and mean_value is not False, time=time,
-                              cells=cells, cell_pose=cell_pose, **known)
-        if self.geometry_box is not None:
-            ctx.robust = self._robust_twin(ctx)
-        return ctx
-
-    def _robust_twin(self, ctx: IntervalContext) -> IntervalContext:
-        """The twin of ``ctx`` over every robot within the tolerances and every pose within
-        the tracking box (:attr:`geometry_box`): the same boxes, the joints as intervals,
-        the pose (and the cells' partial poses) widened by the tracking box.  Only its
-        matrix M and linear system are read
-        (:class:`~critera.kinematics.tolerance_box.ActualView`)."""
-        B, box = self.backend, self.geometry_box
-        cell_pose = None if ctx.cell_pose is None else widen_pose(B, ctx.cell_pose, box)
-        return IntervalContext(
-            self.problem.robot, widen_pose(B, ctx.pose, box), ctx.wrench, ctx.T, B,
-            self.problem.det_min, self.problem,
-            shared=self._robust_pose_cache if self.path is None else None,
-            mean_value=False, cells=ctx.cells, cell_pose=cell_pose, box=box)
+        return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
+                               self.problem, shared=shared,
+                               mean_value=self._mean_value and mean_value is not False, time=time,
+                               cells=cells, cell_pose=cell_pose, tolerance_box=self.geometry_box,
+                               **known)
 
     def _path_env(self, Tc, u):
         """The partial pose over the distinct cells (for the chain rule of the wrench)."""
@@ -369,12 +351,9 @@ class ProblemFunctions:
         pose["phi"] = B.wrap(np.asarray(phi_lo, float).copy(), np.asarray(phi_hi, float).copy())
         W = [B.wrap(np.full(n, a), np.full(n, b)) for a, b in self._constant_wrench]
         T = B.wrap(np.zeros(n), np.zeros(n))
-        ctx = IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
-                              self.problem, mean_value=self._mean_value)
-        box = self.geometry_box
-        if box is not None:  # every robot of the tolerances, every pose of the tracking box
-            ctx.robust = self._robust_twin(ctx)
-        return ctx
+        return IntervalContext(self.problem.robot, pose, W, T, B, self.problem.det_min,
+                               self.problem, mean_value=self._mean_value,
+                               tolerance_box=self.geometry_box)
 
     def criterion_interval(self, ictx: IntervalContext, actual: bool = False):
         """The criterion over the boxes of ``ictx``: for the nominal robot at the commanded

@@ -352,6 +352,7 @@ def test_gcode_header_states_the_tolerances():
             assert ("the leg-length limits, the leg interference, the keep-outs, the "
                     "singularity measure, the criterion's domain and criterion_max hold for "
                     "every robot within the tolerances") in words, head
+            assert "UB over the tolerance box" in words, head
             assert ("the criterion's bracket [LB, UB] and the plugins' constraints are "
                     "certified for the nominal robot") in words, head
 

@@ -217,3 +217,70 @@ def test_trajectory_cells_contain_every_robot_and_pose_of_the_boxes(monkeypatch,
                     assert np.all(tau <= np.asarray(act.tau.hi)[k] + s)
                     c = float(np.max(np.abs(tau)))
                     assert np.asarray(crit.lo)[k] - 1e-9 * c <= c <= np.asarray(crit.hi)[k] + 1e-9 * c
+
+
+def test_pose_bound_over_the_tolerance_box_holds_for_every_robot_and_pose():
+    """The certified answer's ``upper_bound_tolerances``: every robot drawn in the tolerance
+    box, at every pose drawn in the tracking box of the commanded pose and at every φ of
+    the certified range moved within the tracking box, has its criterion below it; the
+    nominal run has none (and its JSON no such key)."""
+    rng = np.random.default_rng(11)
+    p = _problem(TOL, TRK)
+    res = api.solve(p)
+    a = res.pose
+    assert res.status == "ok" and a.upper_bound_tolerances is not None
+    assert a.upper_bound_tolerances >= a.upper_bound
+    assert a.to_json()["upper_bound_tolerances"] == a.upper_bound_tolerances
+    funcs = ProblemFunctions(p)
+    W = np.array([w.point({}) for w in funcs.wrench], float).ravel()
+    pp = p.pose
+    C0 = np.array([pp.x, pp.y, pp.z])
+    A0, b0 = np.asarray(p.robot.base, float), np.asarray(p.robot.platform, float)
+    d = math.radians(TRK.orientation_deg)
+    worst = -math.inf
+    for dA, db, dC, da in zip(_draws(rng, 200, np.full((6, 3), 0.05)),
+                              _draws(rng, 200, np.full((6, 3), 0.03)),
+                              _draws(rng, 200, np.full(3, TRK.position)),
+                              _draws(rng, 200, np.full(3, d))):
+        phi = rng.uniform(*a.phi_range) + da[2]
+        tau = statics(A0 + dA, b0 + db, C0 + dC, pp.psi + da[0], pp.theta + da[1], phi, W)[3]
+        worst = max(worst, float(np.max(np.abs(tau))))
+    assert worst <= a.upper_bound_tolerances
+    assert worst > a.upper_bound  # the box's robots do reach above the nominal bound
+    nominal = api.solve(_problem(None, None)).pose
+    assert nominal.upper_bound_tolerances is None
+    assert "upper_bound_tolerances" not in nominal.to_json()
+
+
+def test_step_bounds_over_the_tolerance_box_hold_for_every_robot_and_pose():
+    """Each certified step's ``upper_bound_tolerances`` (the circle, ten steps): robots in
+    the tolerance box at poses in the tracking box, at T in the step and φ in its range,
+    have their criterion below it."""
+    rng = np.random.default_rng(12)
+    tol, trk = Tolerance((0.05,) * 6, (0.05,) * 6, 0.02), Tracking(0.01, 0.005)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = api.load_problem(EX / "paper" / "circle_eps50.toml")
+    p = dataclasses.replace(p, compare=[], robot=dataclasses.replace(
+        p.robot, tolerance=tol, tracking=trk),
+        trajectory=dataclasses.replace(p.trajectory, T1=0.1))
+    res = api.solve(p)
+    W = np.array([100.0, 0.0, 900.0, 0.0, 0.0, 0.0])
+    A0, b0 = np.asarray(p.robot.base, float), np.asarray(p.robot.platform, float)
+    d = math.radians(trk.orientation_deg)
+    checked = 0
+    for s in res.steps:
+        if s.status != "ok":
+            continue
+        assert s.upper_bound_tolerances is not None and s.upper_bound_tolerances >= s.upper_bound
+        rep = np.asarray(s.phi_range) - 2 * math.pi * s.turns
+        for dA, db, dC, da in zip(_draws(rng, 20, np.full((6, 3), 0.05)),
+                                  _draws(rng, 20, np.full((6, 3), 0.05)),
+                                  _draws(rng, 20, np.full(3, trk.position)),
+                                  _draws(rng, 20, np.full(3, d))):
+            C, psi, theta = circle_pose(rng.uniform(s.t0, s.t1))
+            phi = rng.uniform(*rep) + da[2]
+            tau = statics(A0 + dA, b0 + db, C + dC, psi + da[0], theta + da[1], phi, W)[3]
+            assert float(np.max(np.abs(tau))) <= s.upper_bound_tolerances
+        checked += 1
+    assert checked >= 5

@@ -90,15 +90,15 @@ def _sing_classify(ictx):
         return out
     # violated for the nominal robot: violated for the machine (it must hold for every
     # robot of the box); proved only where it holds for every one of them
-    ok = np.flatnonzero(out == compare.TRUE)
-    if ok.size:
-        sub = ictx._subset(ok).actual if ok.size < ictx.n else act
-        robust = np.full(ok.size, compare.TRUE, np.int8)
+    # (over every box: a subset context would lose the nominal det M's cached polynomial)
+    ok = out == compare.TRUE
+    if ok.any():
+        robust = np.full(ictx.n, compare.TRUE, np.int8)
         if ictx.det_min > 0:
-            robust = np.minimum(robust, _abs_at_least(sub.det, ictx.det_min))
+            robust = np.minimum(robust, _abs_at_least(act.det, ictx.det_min))
         if ictx.det_rel_min > 0:
-            robust = np.minimum(robust, _abs_at_least(sub.det_n, ictx.det_rel_min))
-        out[ok] = robust
+            robust = np.minimum(robust, _abs_at_least(act.det_n, ictx.det_rel_min))
+        out[ok] = robust[ok]
     return out
 
 

@@ -6,11 +6,8 @@ every entry of ``M`` and every ``ρ_i²`` is then ``α cos φ + β sin φ + γ``
 :func:`trig_forms` encloses the coefficients ``(α, β, γ)`` (and, given the derivatives
 of the partial pose in T, their T-derivatives) over intervals of the partial pose, with
 the backend's interval operations only: for every partial pose in the given intervals,
-its coefficients lie in the returned intervals.  Given a box of joints (``box``, a
-:class:`~critera.model.tolerance.GeometryBox`: the robots within the tolerances) the
-joints enter as intervals too, and the coefficients then contain those of every robot of
-the box at every partial pose of the intervals; :func:`widen_pose` widens a pose by the
-tracking box.
+its coefficients lie in the returned intervals.  :func:`widen_pose` widens a pose by the
+tracking box of the tolerances.
 """
 
 from __future__ import annotations
@@ -18,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def trig_forms(B, robot, pose, dpose=None, box=None):
+def trig_forms(B, robot, pose, dpose=None):
     """The 42 forms ``α cos φ + β sin φ + γ`` of M and ρ² over partial-pose intervals.
 
     Returns ``((α, β, γ), d)``: intervals of shape (m, 7, 6).  Index 0..5 of
@@ -31,12 +28,6 @@ def trig_forms(B, robot, pose, dpose=None, box=None):
     the coefficients' derivatives in T, by the chain and product rules on the
     same formulas (so ``α_T cos φ + β_T sin φ + γ_T`` encloses ∂/∂T of each form
     at fixed φ over the cells); otherwise ``d`` is None.
-
-    With ``box`` (a :class:`~critera.model.tolerance.GeometryBox`) the joints ``A_i`` and
-    ``b_i`` are its intervals instead of ``robot.base`` / ``robot.platform``: every
-    formula above holds for each robot of the box (Q stays a rotation), so the interval
-    evaluation contains the coefficients (and T-derivatives, the joints being constant
-    in T) of every one of them.
     """
     cat = B.concatenate
     col = lambda iv: iv.reshape((-1, 1, 1))  # noqa: E731  (m,) -> (m, 1, 1)
@@ -47,19 +38,13 @@ def trig_forms(B, robot, pose, dpose=None, box=None):
     q1 = cat([cp, sp, zero], axis=1)
     q2 = cat([-(sp * ct), cp * ct, st], axis=1)
     q3 = cat([sp * st, -(cp * st), ct], axis=1)
-    if box is None:
-        P = robot.platform.astype(float).T[None]  # (1, 3, 6): component, leg
-        base = robot.base.astype(float).T[None]
-        Pi = None
-    else:  # the joints of every robot within the tolerances, as intervals
-        P = Pi = B.wrap(box.platform_lo.T[None].copy(), box.platform_hi.T[None].copy())
-        base = B.wrap(box.base_lo.T[None].copy(), box.base_hi.T[None].copy())
+    P = robot.platform.astype(float).T[None]  # (1, 3, 6): component, leg
     bx, by, bz = P[:, 0:1, :], P[:, 1:2, :], P[:, 2:3, :]
     a = q1 * bx + q2 * by
     b = q2 * bx - q1 * by
     c = q3 * bz
     C = cat([col(pose[k]) for k in ("x", "y", "z")], axis=1)
-    D = C - base  # (m, 3, 6)
+    D = C - robot.base.astype(float).T[None]  # (m, 3, 6)
     i1, i2 = [1, 2, 0], [2, 0, 1]
 
     def cross(u, v):  # u × v, componentwise on axis 1
@@ -69,8 +54,7 @@ def trig_forms(B, robot, pose, dpose=None, box=None):
         w = u * v
         return w[:, 0:1] + w[:, 1:2] + w[:, 2:3]
 
-    if Pi is None:
-        Pi = B.interval(P, P)
+    Pi = B.interval(P, P)
     norm_b = dot(Pi, Pi)  # |b_i|², enclosed
     U = dot(D, a) * 2.0
     V = dot(D, b) * 2.0

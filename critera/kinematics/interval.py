@@ -77,14 +77,11 @@ class IntervalContext:
                  problem=None, shared: dict | None = None, mean_value: bool = True,
                  time: TimeData | None = None, cells=None, cell_pose=None,
                  det_rel_min: float | None = None, forms=None, prepared_forms=None,
-                 prepared_derivatives=None, det_polynomials=None, box=None):
+                 prepared_derivatives=None, det_polynomials=None, tolerance_box=None):
         self.robot = robot
-        #: the box of joints the forms are built over (a GeometryBox; None: the nominal
-        #: joints), for the twin of a context under tolerances (its pose widened too)
-        self.box = box
-        #: that twin, over the same boxes (None: no tolerances); :attr:`actual` reads
-        #: its matrix M
-        self.robust = None
+        #: the box of robots and poses of the tolerances and tracking error (a
+        #: :class:`~critera.model.tolerance.GeometryBox`; None: none), read by :attr:`actual`
+        self.tolerance_box = tolerance_box
         # what depends on the partial pose only (forms, prepared forms, det M(φ)),
         # shared between the contexts of a fixed pose
         self.shared = {} if shared is None else shared
@@ -120,14 +117,14 @@ class IntervalContext:
         """The enclosures that hold for the actual robot and pose: this context where no
         tolerance moves a joint or the pose, otherwise a
         :class:`~critera.kinematics.tolerance_box.ActualView` over every robot within the
-        tolerances and every pose within the tracking box (the quantities and the
-        singularity constraint read it; the constraints that carry margins read this
-        context's nominal values)."""
-        if self.robust is None:
+        tolerances and every pose within the tracking box (the quantities of the
+        criterion's constraints and the singularity constraint read it; the constraints
+        that carry margins read this context's nominal values)."""
+        if self.tolerance_box is None:
             return self
         from critera.kinematics.tolerance_box import ActualView
 
-        return ActualView(self, self.robust)
+        return ActualView(self, self.tolerance_box)
 
     @cached_property
     def forms(self):
@@ -139,7 +136,7 @@ class IntervalContext:
         """
         if "forms" in self.shared:
             return self.shared["forms"]
-        forms, _ = trig_forms(self.B, self.robot, self._form_pose, box=self.box)
+        forms, _ = trig_forms(self.B, self.robot, self._form_pose)
         if interval_rows(forms[0]) == 1:
             self.shared["forms"] = forms
         return forms
@@ -276,14 +273,11 @@ class IntervalContext:
             {k: take_cell(v) for k, v in t.dpose.items()},
             {k: take_cell(v) for k, v in t.centre_pose.items()},
             t.T_rad[idx], [take(w) for w in t.centre_wrench], [take(w) for w in t.dwrench])
-        sub = IntervalContext(self.robot, {k: take(v) for k, v in self.pose.items()},
-                              [take(w) for w in self.wrench], take(self.T), self.B, self.det_min,
-                              self.problem, None, self.mean_value, time,
-                              None if self.cells is None else self.cells[idx], self.cell_pose,
-                              det_rel_min=self.det_rel_min, box=self.box)
-        if self.robust is not None:
-            sub.robust = self.robust._subset(idx)
-        return sub
+        return IntervalContext(self.robot, {k: take(v) for k, v in self.pose.items()},
+                               [take(w) for w in self.wrench], take(self.T), self.B, self.det_min,
+                               self.problem, None, self.mean_value, time,
+                               None if self.cells is None else self.cells[idx], self.cell_pose,
+                               det_rel_min=self.det_rel_min, tolerance_box=self.tolerance_box)
 
     def _det_mean_value(self):
         """The mean-value form of det M over each box, ``(lo, hi)`` arrays (see
@@ -392,13 +386,13 @@ class IntervalContext:
         prep = self.B.prepare_trig_forms
         if prep is None or self.time is None:
             return None
-        _, d = trig_forms(self.B, self.robot, self._form_pose, self.time.dpose, box=self.box)
+        _, d = trig_forms(self.B, self.robot, self._form_pose, self.time.dpose)
         return self._per_box(prep(*d))
 
     @cached_property
     def _prepared_centre(self):
         """The 42 forms at the cells' centre times, prepared, one row per box."""
-        (a, b, g), _ = trig_forms(self.B, self.robot, self.time.centre_pose, box=self.box)
+        (a, b, g), _ = trig_forms(self.B, self.robot, self.time.centre_pose)
         return self._per_box(self.B.prepare_trig_forms(a, b, g))
 
 

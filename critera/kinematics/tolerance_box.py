@@ -1,29 +1,39 @@
 """The kinematics and statics over the tolerance and tracking boxes: :class:`ActualView`.
 
 A robot with ``[tolerance]`` on its joints, or a problem with ``[tracking]``, is certified
-for every *actual* robot ``r`` of the tolerance box (each joint coordinate within its ±)
-at every *actual* pose ``p'`` of the tracking box of the commanded pose ``p`` (each of x,
-y, z within ``± position``, each of ψ, θ, φ within ``± angle``).  The nominal context
-``ctx`` encloses the quantities of the nominal robot ``r0`` at the commanded poses of its
-boxes; its twin ``rctx`` (same boxes, the joints as intervals, the pose widened by the
-tracking box: :func:`critera.kinematics.forms.trig_forms` with ``box``,
-:func:`~critera.kinematics.forms.widen_pose`) encloses ``A_r = M(r, p')ᵀ`` for every such
-``r`` and ``p'``.  The actual quantities are enclosed as the nominal ones plus a
-perturbation, which keeps them nearly as tight as the nominal ones:
+for every *actual* robot ``r`` of the tolerance box (each coordinate of ``A_i`` within
+``± ta_i``, of ``b_i`` within ``± tb_i``) at every *actual* pose ``p'`` of the tracking box
+of the commanded pose ``p`` (each of x, y, z within ``± tp``, each of ψ, θ, φ within
+``± δ``).  The context ``ctx`` encloses the quantities of the nominal robot ``r0`` at the
+commanded poses of its boxes; the actual ones are enclosed as those plus a perturbation
+bounded over the boxes, which keeps them nearly as tight as the nominal ones whatever the
+width of the boxes.  With ``A = Mᵀ`` (column i: leg i's ``AB_i`` and ``CB_i × AB_i``) and
+``E = A(r, p') − A(r0, p)`` (:class:`~critera.model.tolerance.GeometryBox` holds the bounds,
+each rounded up):
 
-- ρ: ``|ρ_i(r, p') − ρ_i(r0, p)| ≤ m_i`` (:mod:`critera.model.tolerance`, the leg
-  margin without the leg-length tolerance), so ``ρ_act = ρ_nom + [−m_i, m_i]``;
-- σ: with ``E = A_r − A_0`` (``A_0 = M(r0, p)ᵀ``; ``E ∈ [A_rob] − [A_nom]``) and the same
-  wrench ``W`` (the load as the problem states it, at the commanded pose),
-  ``A_r (σ_r − σ_0) = W − A_r σ_0 = −E σ_0``, so ``σ_r − σ_0`` lies in the verified
+- ``AB'_i − AB_i = dC − dA_i + R'·db_i + (R' − R)·b_i``: each coordinate within
+  ``a_i = tp + ta_i + √3·tb_i + 3δ·|b_i|`` (``|(R' − R)·b_i| ≤ 3δ·|b_i|``,
+  :mod:`critera.model.tolerance`), its norm within ``m_i = √3·(ta_i + tb_i + tp) +
+  3δ·|b_i|``;
+- the moment column ``CB × AB = CB × D`` (``D = C − A_i``): ``CB'×D' − CB×D = δCB × D' +
+  CB × δD`` with ``|δCB| = |R'·db_i + (R' − R)·b_i| ≤ c_i = √3·tb_i + 3δ·|b_i|`` and
+  ``δD = dC − dA_i``, two coordinates of which have norm at most ``d_i = √2·(tp + ta_i)``;
+  since ``|(u × v)_k| ≤ |u|·|v_⊥k|`` (``v_⊥k``: v without its coordinate k), coordinate k
+  is within ``n_ik = c_i·(|D_⊥k| + d_i) + |b_i|·d_i``, ``|D_⊥k|`` bounded from the box's
+  partial pose.  So each entry of column i of ``E`` lies in ``[−a_i, a_i]`` (rows 0..2)
+  or ``[−n_ik, n_ik]`` (rows 3..5), and ``A_r ∈ [A_rob] = [A_nom] + [E]``;
+- ρ: ``|ρ_i(r, p') − ρ_i(r0, p)| ≤ m_i``, so ``ρ_act = ρ_nom + [−m_i, m_i]``;
+- σ: with the same wrench ``W`` (the load as the problem states it, at the commanded
+  pose), ``A_r (σ_r − σ_0) = W − A_r σ_0 = −E σ_0``, so ``σ_r − σ_0`` lies in the verified
   solution set ``Δσ`` of ``[A_rob] x = −[E][σ_nom]`` and ``σ_act = σ_nom + Δσ``;
 - τ: ``τ_r − τ_0 = (ρ_r − ρ_0) σ_r + ρ_0 (σ_r − σ_0)``, so
   ``τ_act = τ_nom + [−m, m]·σ_act + ρ_nom·Δσ`` (intersected with ``ρ_act·σ_act``);
-- det M: along ``A_t = A_0 + t E`` (t ∈ [0, 1]; each ``A_t`` lies in the interval
-  matrix ``[A_rob]``, which holds ``A_0`` and ``A_r`` and is convex), Jacobi's formula
-  gives ``det A_r = det A_0 · exp(∫ tr(A_t⁻¹ E) dt)``, so ``det_act = det_nom ·
+- det M: along ``A_t = A_0 + t·E`` (t ∈ [0, 1]; each ``A_t`` lies in the interval matrix
+  ``[A_rob]``, which holds ``A_0`` and ``A_r`` and is convex), Jacobi's formula gives
+  ``det A_r = det A_0 · exp(∫ tr(A_t⁻¹ E) dt)``, so ``det_act = det_nom ·
   exp(tr([A_rob⁻¹][E]))`` where the inverse of every matrix of ``[A_rob]`` is verified
-  (entire elsewhere); det J_n from it and ``ρ_act``.
+  (entire elsewhere); det J_n from it and ``ρ_act``;
+- the pose: x … φ widened by the tracking box.
 
 Guarantee: each enclosure contains the quantity of every robot of the tolerance box at
 every pose of the tracking box of every commanded pose of the context's boxes (outward
@@ -37,9 +47,23 @@ from functools import cached_property
 import numpy as np
 
 from critera.intervals.fpstate import quiet
+from critera.intervals.linear_system import PreconditionedSystem
 from critera.intervals.matrix_products import matvec_interval_interval
-from critera.intervals.rounding import sub_down, sub_up, sum_bounds
+from critera.intervals.rounding import add_down, add_up, mul_up, nudge_up, sub_up, sum_bounds
 from critera.kinematics.forms import widen_pose
+
+
+def _trace_bounds(B, system, e_lo, e_hi):
+    """``(lo, hi, ok)``: ``tr(A⁻¹E)`` enclosed for every matrix ``A`` of ``system`` and every
+    ``E`` of ``[e_lo, e_hi]`` ((m, 6, 6), the systems' layout), (m,) arrays; ``ok`` where
+    every such ``A`` is proved nonsingular (elsewhere the bounds are not valid)."""
+    m = e_lo.shape[0]
+    X_lo, X_hi, ok = system.inverse_rows(iterations=2)
+    with quiet():  # tr(A⁻¹E) = Σ_kj (A⁻¹)ᵀ[k, j] E[k, j]
+        p = B.wrap(X_lo, X_hi) * B.wrap(e_lo, e_hi)
+        lo, hi = sum_bounds(np.asarray(p.lo).reshape(m, 36), np.asarray(p.hi).reshape(m, 36))
+    ok = np.asarray(ok, bool) & ~np.isnan(lo) & ~np.isnan(hi)
+    return np.asarray(lo, float), np.asarray(hi, float), ok
 
 
 def _entire_where_nan(B, iv):
@@ -59,9 +83,8 @@ class ActualView:
 
     actual = property(lambda self: self)
 
-    def __init__(self, ctx, rctx):
-        self._ctx, self._r = ctx, rctx
-        self.box = rctx.box
+    def __init__(self, ctx, box):
+        self._ctx, self.box = ctx, box
 
     def __getattr__(self, name):
         return getattr(self._ctx, name)
@@ -83,16 +106,40 @@ class ActualView:
 
     @cached_property
     def _E(self):
-        """``[A_rob] − [A_nom]`` as ``(lo, hi)`` arrays (n, 6, 6) (the layout of the
-        systems: [column of M, leg])."""
-        n = self._ctx.n
-        a, r = self._ctx._trig_all, self._r._trig_all
-        a_lo = np.broadcast_to(a.lo, (n, 7, 6))[:, :6, :]
-        a_hi = np.broadcast_to(a.hi, (n, 7, 6))[:, :6, :]
-        r_lo = np.broadcast_to(r.lo, (n, 7, 6))[:, :6, :]
-        r_hi = np.broadcast_to(r.hi, (n, 7, 6))[:, :6, :]
-        return (np.ascontiguousarray(sub_down(r_lo, a_hi)),
-                np.ascontiguousarray(sub_up(r_hi, a_lo)))
+        """``[E]`` as ``(lo, hi)`` arrays (n, 6, 6), ``[row of A = Mᵀ, leg]`` (see the
+        module docstring): ``± a_i`` on rows 0..2 and ``± n_ik`` on rows 3..5 of leg i's
+        column, every bound rounded up."""
+        ctx, box = self._ctx, self.box
+        n = ctx.n
+        base = np.asarray(ctx.robot.base, float)  # (6, 3)
+        # |C_j − A_ij| over each box, from above: (n, 3, 6) [coordinate, leg]
+        far = np.empty((n, 3, 6))
+        for j, k in enumerate(("x", "y", "z")):
+            lo = np.broadcast_to(np.asarray(ctx.pose[k].lo, float), (n,))[:, None]
+            hi = np.broadcast_to(np.asarray(ctx.pose[k].hi, float), (n,))[:, None]
+            far[:, j, :] = np.maximum(sub_up(hi, base[None, :, j]), sub_up(base[None, :, j], lo))
+        sq = mul_up(far, far)
+        c, d = np.asarray(box.platform_shift, float), np.asarray(box.d_shift, float)
+        nb = np.asarray(box.norm_b, float)
+        hi = np.empty((n, 6, 6))
+        hi[:, :3, :] = np.asarray(box.ab_shift, float)[None, None, :]
+        for k in range(3):  # |(δCB × D')_k| + |(CB × δD)_k| ≤ c·(|D_⊥k| + d) + |b|·d
+            i, j = [m for m in range(3) if m != k]
+            perp = nudge_up(np.sqrt(add_up(sq[:, i, :], sq[:, j, :])))
+            hi[:, 3 + k, :] = add_up(mul_up(c, add_up(perp, d)), mul_up(nb, d))
+        hi[np.isnan(hi)] = np.inf
+        return -hi, hi
+
+    @cached_property
+    def _system(self):
+        """``[A_rob] = [A_nom] + [E]``, preconditioned (every ``A_r`` of the boxes)."""
+        ctx = self._ctx
+        t = ctx._trig_all
+        a_lo = np.broadcast_to(t.lo, (ctx.n, 7, 6))[:, :6, :]
+        a_hi = np.broadcast_to(t.hi, (ctx.n, 7, 6))[:, :6, :]
+        e_lo, e_hi = self._E
+        return PreconditionedSystem(np.ascontiguousarray(add_down(a_lo, e_lo)),
+                                    np.ascontiguousarray(add_up(a_hi, e_hi)))
 
     @cached_property
     def delta_sigma(self):
@@ -105,7 +152,7 @@ class ActualView:
         with quiet():
             q_lo, q_hi = matvec_interval_interval(e_lo, e_hi, np.ascontiguousarray(s_lo),
                                                   np.ascontiguousarray(s_hi))
-            d_lo, d_hi, ok = self._r.system.solve(-q_hi, -q_lo)
+            d_lo, d_hi, ok = self._system.solve(-q_hi, -q_lo)
         d_lo, d_hi = np.asarray(d_lo, float).copy(), np.asarray(d_hi, float).copy()
         bad = ~np.asarray(ok, bool)[:, None] | np.isnan(d_lo) | np.isnan(d_hi)
         d_lo[bad], d_hi[bad] = -np.inf, np.inf
@@ -132,16 +179,13 @@ class ActualView:
         """``det_nom · exp(tr([A_rob⁻¹][E]))``, (n,) (entire where ``[A_rob]`` is not
         proved nonsingular)."""
         ctx, B, n = self._ctx, self._ctx.B, self._ctx.n
-        X_lo, X_hi, ok = self._r.system.inverse_rows(iterations=2)
         e_lo, e_hi = self._E
+        tr_lo, tr_hi, ok = _trace_bounds(B, self._system, e_lo, e_hi)
         with quiet():
-            p = B.wrap(X_lo, X_hi) * B.wrap(e_lo, e_hi)
-            tr = B.wrap(*sum_bounds(np.asarray(p.lo).reshape(n, 36),
-                                    np.asarray(p.hi).reshape(n, 36)))
-            out = ctx.det * B.exp(tr)
+            out = ctx.det * B.exp(B.wrap(tr_lo, tr_hi))
         lo = np.broadcast_to(np.asarray(out.lo, float), (n,)).copy()
         hi = np.broadcast_to(np.asarray(out.hi, float), (n,)).copy()
-        bad = ~np.asarray(ok, bool) | np.isnan(lo) | np.isnan(hi)
+        bad = ~ok | np.isnan(lo) | np.isnan(hi)
         lo[bad], hi[bad] = -np.inf, np.inf
         return B.wrap(lo, hi)
 

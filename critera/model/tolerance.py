@@ -36,8 +36,10 @@ The leg interference and the keep-outs are certified over the tolerances too, wi
 clearances increased by margins of the same kind (:mod:`critera.model.body_margins`).  The
 singularity measure, the criterion's domain and ``criterion_max`` are certified over them by
 enclosing det M, det J_n, σ and τ over the box of joints and the tracking box
-(:mod:`critera.kinematics.tolerance_box`, :func:`geometry_box`); the criterion's bracket and
-the plugins' constraints are the nominal robot's at the commanded poses (:data:`COVERS`).
+(:mod:`critera.kinematics.tolerance_box`, from the bounds of :func:`geometry_box`), and
+``solve`` bounds the criterion over them on each certified range
+(:mod:`critera.postsolve.tolerance_bounds`); the criterion's bracket and the plugins'
+constraints are the nominal robot's at the commanded poses (:data:`COVERS`).
 ``verify`` certifies the legs, the interference and the keep-outs over the tolerances, the
 rest for the nominal robot (:data:`COVERS_VERIFY`).
 """
@@ -59,8 +61,9 @@ TRACKING_KEYS = ("position", "orientation_deg")
 COVERS = ("the leg-length limits, the leg interference, the keep-outs, the singularity "
           "measure, the criterion's domain and criterion_max hold for every robot within the "
           "tolerances and every pose within the tracking box of the commanded pose (the load "
-          "as stated); the criterion's bracket [LB, UB] and the plugins' constraints are "
-          "certified for the nominal robot at the commanded pose only")
+          "as stated), and so does solve's bound 'UB over the tolerance box' "
+          "(upper_bound_tolerances); the criterion's bracket [LB, UB] and the plugins' "
+          "constraints are certified for the nominal robot at the commanded pose only")
 #: What a ``verify`` certificate covers under tolerances (its segments' kinematics is the
 #: nominal robot's).
 COVERS_VERIFY = ("the leg-length limits, the leg interference and the keep-outs hold for every "
@@ -126,52 +129,47 @@ float_up, float_down = fraction_up, fraction_down
 
 @dataclass(frozen=True)
 class GeometryBox:
-    """The box of every robot within the joint tolerances and of every pose within the
-    tracking box, as floats that contain it: each base joint ``A_i`` in
-    ``[base_lo[i], base_hi[i]]`` and each platform joint ``b_i`` in ``[platform_lo[i],
-    platform_hi[i]]`` ((6, 3) arrays, per coordinate), the actual position within
+    """The bounds the enclosures over the tolerance and tracking boxes are built from
+    (:mod:`critera.kinematics.tolerance_box`), each rounded up: the actual position within
     ``± position`` of the commanded one per coordinate and each Euler angle within
-    ``± angle`` radians (both rounded up); ``leg_shift`` (6,): each leg's
-    ``m_i = √3·(ta_i + tb_i + tp) + 3δ·|b_i|`` (rounded up), the most an actual leg's
-    length differs from the nominal leg's at the commanded pose (the leg margin without
-    the leg-length tolerance)."""
+    ``± angle`` radians; per leg (arrays (6,)), ``leg_shift`` ``m_i = √3·(ta_i + tb_i + tp)
+    + 3δ·|b_i|``, the most the actual leg vector ``AB'_i`` differs from the nominal one at
+    the commanded pose (in norm: the leg margin without the leg-length tolerance),
+    ``platform_shift`` ``c_i = √3·tb_i + 3δ·|b_i|``, the most ``CB'_i = R'·(b_i + db)``
+    differs from ``CB_i = R·b_i``, ``norm_b`` ``|b_i|``, ``ab_shift`` ``tp + ta_i + √3·tb_i +
+    3δ·|b_i|``, the most each coordinate of ``AB'_i`` differs from that of ``AB_i``, and
+    ``d_shift`` ``√2·(tp + ta_i)``, the most any two coordinates of ``D'_i = C' − A'_i``
+    differ from those of ``D_i = C − A_i`` (in norm)."""
 
-    base_lo: np.ndarray
-    base_hi: np.ndarray
-    platform_lo: np.ndarray
-    platform_hi: np.ndarray
     position: float
     angle: float
     leg_shift: np.ndarray
+    platform_shift: np.ndarray
+    norm_b: np.ndarray
+    ab_shift: np.ndarray
+    d_shift: np.ndarray
 
 
 def geometry_box(robot) -> GeometryBox | None:
     """The :class:`GeometryBox` of ``robot``'s ``[tolerance]`` and ``[tracking]``, or None
     when neither moves a joint or the pose (no joint tolerance, no tracking error: a
-    leg-length tolerance alone changes no kinematics, only the leg margins).  Each bound
-    is the float outside the exact decimal box (computed in rational arithmetic)."""
+    leg-length tolerance alone changes no kinematics, only the leg margins).  The bounds
+    are computed in exact rational arithmetic (√3, |b_i| and π from above) and rounded up."""
     tol = robot.tolerance or Tolerance()
     trk = robot.tracking or Tracking()
     if not (any(tol.base_joint) or any(tol.platform_joint) or trk.position
             or trk.orientation_deg):
         return None
-
-    def box(points, tols):
-        P = np.asarray(points, float)
-        lo, hi = np.empty((6, 3)), np.empty((6, 3))
-        for i in range(6):
-            t = decimal(tols[i])
-            for k in range(3):
-                c = Fraction(float(P[i, k]))
-                lo[i, k], hi[i, k] = float_down(c - t), float_up(c + t)
-        return lo, hi
-
-    base_lo, base_hi = box(robot.base, tol.base_joint)
-    plat_lo, plat_hi = box(robot.platform, tol.platform_joint)
-    angle = float_up(decimal(trk.orientation_deg) * _PI_UP / 180)
-    shift = exact_margins(robot.platform, Tolerance(tol.base_joint, tol.platform_joint, 0.0), trk)
-    return GeometryBox(base_lo, base_hi, plat_lo, plat_hi, float_up(decimal(trk.position)), angle,
-                       np.array([float_up(m) for m in shift]))
+    sqrt3, ta, tb, tp, delta, _, _ = margin_terms(robot.platform, tol, trk)
+    P = np.asarray(robot.platform, float)
+    norm_b = [_sqrt_up(sum(Fraction(float(c)) ** 2 for c in P[i])) for i in range(6)]
+    up = lambda qs: np.array([float_up(q) for q in qs])  # noqa: E731
+    sqrt2 = _sqrt_up(Fraction(2))
+    return GeometryBox(float_up(tp), float_up(delta),
+                       up(sqrt3 * (ta[i] + tb[i] + tp) + 3 * delta * norm_b[i] for i in range(6)),
+                       up(sqrt3 * tb[i] + 3 * delta * norm_b[i] for i in range(6)), up(norm_b),
+                       up(tp + ta[i] + sqrt3 * tb[i] + 3 * delta * norm_b[i] for i in range(6)),
+                       up(sqrt2 * (tp + ta[i]) for i in range(6)))
 
 
 def margin_terms(platform, tolerance: Tolerance | None, tracking: Tracking | None):

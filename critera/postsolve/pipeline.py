@@ -102,6 +102,13 @@ def _solve_trajectory(funcs, t0, common, *, progress, phi_rate_max, phi_accel_ma
     status, reason, stop = run.status, run.reason, run.stop
     steps, comparisons, samples, smooth, turns = post_solve(funcs, run.steps, phi_rate_max,
                                                             phi_accel_max, smooth_method)
+    if funcs.geometry_box is not None:  # the criterion over the tolerance box, per step
+        import dataclasses
+
+        from critera.postsolve.tolerance_bounds import step_bounds
+
+        steps = [dataclasses.replace(s, upper_bound_tolerances=u)
+                 for s, u in zip(steps, step_bounds(funcs, run.steps))]
     from critera.postsolve.law_checks import law_failures
 
     failures = law_failures(steps, smooth, turns["smooth"], problem.law_slack)
@@ -133,6 +140,10 @@ def _solve_pose(funcs, t0, common, *, progress, max_boxes, time_limit):
                       pose=None, comparisons=[], reason=f"{exc}: nothing certified",
                       stopped=str(exc), **common)
     comparisons = compare_pose(funcs, answer) if answer is not None and answer.phi is not None else []
+    if funcs.geometry_box is not None and answer is not None:  # the criterion over the box
+        from critera.postsolve.tolerance_bounds import pose_bound
+
+        answer.upper_bound_tolerances = pose_bound(funcs, answer)
     return Result(
         kind="pose",
         status="ok" if status == "ok" else ("infeasible" if status == "infeasible" else "partial"),

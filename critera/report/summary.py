@@ -46,6 +46,8 @@ def print_pose_result(con, result, ruled_out: dict | None = None) -> None:
         if a.lower_bound_outside_slivers is not None:
             table.add_row("LB outside the slivers", _f(a.lower_bound_outside_slivers, 10))
         table.add_row("value at φ (point)", _f(a.value, 10))
+        if a.upper_bound_tolerances is not None:
+            table.add_row("UB over the tolerance box", _f(a.upper_bound_tolerances, 10))
     if ruled_out is not None:
         table.add_row("φ ruled out by (proved)", ", ".join(
             f"{n} {math.degrees(w):.1f}°" for n, w in ruled_out.items()) or "nothing")
@@ -288,6 +290,10 @@ def print_trajectory_result(con, result, law: str = "optimal") -> None:
         if gaps:
             summ.add_row("worst UB − LB", _f(max(gaps), 4))
         summ.add_row("largest UB (ok steps)", _f(max(s.upper_bound for s in ok), 10))
+        tb = [s.upper_bound_tolerances for s in ok]
+        if any(u is not None for u in tb):  # None: no finite bound over the box there
+            summ.add_row("largest UB over the tolerance box",
+                         "none finite" if None in tb else _f(max(tb), 10))
     summ.add_row("boxes evaluated", str(sum(s.boxes for s in steps)))
     dropped = sum(s.dropped_width for s in steps)
     if dropped:

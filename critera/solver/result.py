@@ -43,9 +43,13 @@ class PoseAnswer:
     #: when the bracket closes only outside the dropped slivers (status not_closed):
     #: the lower bound over the rest of the feasible set; None otherwise
     lower_bound_outside_slivers: float | None = None
+    #: with tolerances (:mod:`critera.postsolve.tolerance_bounds`): the criterion of every
+    #: robot within them, at every pose within the tracking box, is at most this on
+    #: ``phi_range`` (the bracket above is the nominal robot's); None: none given
+    upper_bound_tolerances: float | None = None
 
     def to_json(self) -> dict:
-        return {
+        return _with_tolerance_bound(self, {
             "phi": _num(self.phi),
             "phi_range": None if self.phi_range is None else [float(v) for v in self.phi_range],
             "value": _num(self.value),
@@ -56,7 +60,7 @@ class PoseAnswer:
             "dropped_by": {k: float(v) for k, v in (self.dropped_by or {}).items()},
             "dropped_near_phi": {k: float(v) for k, v in (self.dropped_near or {}).items()},
             "lower_bound_outside_slivers": _num(self.lower_bound_outside_slivers),
-        }
+        })
 
 
 @dataclass
@@ -103,9 +107,13 @@ class TrajectoryStep:
     #: False for a span a limit or an interrupt left unsolved (the run stopped before
     #: it: nothing was tried there), True for every step the solver settled
     solved: bool = True
+    #: with tolerances (:mod:`critera.postsolve.tolerance_bounds`): the criterion of every
+    #: robot within them, at every pose within the tracking box, is at most this for every
+    #: φ of ``phi_range`` at every T of the step; None: none given
+    upper_bound_tolerances: float | None = None
 
     def to_json(self) -> dict:
-        return {
+        return _with_tolerance_bound(self, {
             "t0": float(self.t0),
             "t1": float(self.t1),
             "phi": _num(self.phi),
@@ -122,7 +130,15 @@ class TrajectoryStep:
             "dropped_by": None if self.dropped_by is None else {
                 k: float(v) for k, v in self.dropped_by.items()},
             "turns": int(self.turns),
-        }
+        })
+
+
+def _with_tolerance_bound(answer, d: dict) -> dict:
+    """``d`` with ``upper_bound_tolerances`` where the answer has one (the JSON of a run
+    without tolerances is unchanged)."""
+    if answer.upper_bound_tolerances is not None:
+        d["upper_bound_tolerances"] = float(answer.upper_bound_tolerances)
+    return d
 
 
 def _range(r):
