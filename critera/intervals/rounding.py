@@ -129,6 +129,19 @@ def array_namespace(*arrays):
 compiled_steps = None
 
 
+#: The compiled pass of :func:`nudge_down` (mode 0), :func:`nudge_up` (1),
+#: :func:`nudge_down_normal` (2) and :func:`nudge_up_normal` (3) on numpy arrays: ``f(x,
+#: mode)`` returns their floats bit for bit, or None (installed as :data:`compiled_steps`).
+compiled_nudges = None
+
+
+def _compiled_nudge(x, mode: int):
+    """The compiled nudge of the numpy array ``x`` (see :data:`compiled_nudges`), or None."""
+    if compiled_nudges is None or type(x) is not np.ndarray:
+        return None
+    return compiled_nudges(x, mode)
+
+
 def _compiled_step(x, upward: bool):
     """The compiled steps of the numpy array ``x`` (see :data:`compiled_steps`), or None."""
     if compiled_steps is None or type(x) is not np.ndarray:
@@ -237,6 +250,9 @@ def nudge_down(x, *, xp=np):
     half ulp of round-to-nearest), and costs about a fifth of ``np.nextafter``.
     +inf becomes MAX; −inf and nan are preserved.
     """
+    out = _compiled_nudge(x, 0) if xp is np else None
+    if out is not None:
+        return out
     with quiet(xp):
         y = x - (xp.abs(x) * _NUDGE + TINY)
         nan = xp.isnan(y)
@@ -248,6 +264,9 @@ def nudge_down(x, *, xp=np):
 def nudge_up(x, *, xp=np):
     """An upper bound of the exact result of one correctly rounded operation ``x``
     (see :func:`nudge_down`).  −inf becomes −MAX; +inf and nan are preserved."""
+    out = _compiled_nudge(x, 1) if xp is np else None
+    if out is not None:
+        return out
     with quiet(xp):
         y = x + (xp.abs(x) * _NUDGE + TINY)
         nan = xp.isnan(y)
@@ -267,12 +286,18 @@ def nudge_down_normal(x, *, xp=np):
     MAX; −inf gives nan (``−inf − inf``): callers that meet infinities replace
     nan bounds by the whole line.  Used by the linear-algebra kernels.
     """
+    out = _compiled_nudge(x, 2) if xp is np else None
+    if out is not None:
+        return out
     return xp.minimum(x - (xp.abs(x) * _NUDGE + NORMAL_TINY), MAX)
 
 
 def nudge_up_normal(x, *, xp=np):
     """An upper bound of the exact result of one correctly rounded operation ``x``
     (mirror of :func:`nudge_down_normal`): −inf becomes −MAX, +inf gives nan."""
+    out = _compiled_nudge(x, 3) if xp is np else None
+    if out is not None:
+        return out
     return xp.maximum(x + (xp.abs(x) * _NUDGE + NORMAL_TINY), -MAX)
 
 

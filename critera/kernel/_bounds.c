@@ -153,6 +153,34 @@ static PyObject *py_steps(PyObject *s, PyObject *args) {
     release(&B);
     Py_RETURN_NONE;
 }
+/* nudges(x, out, mode): rounding.py's nudge_down (mode 0), nudge_up (1),
+ * nudge_down_normal (2) or nudge_up_normal (3) of each element of x, written into out. */
+static PyObject *py_nudges(PyObject *s, PyObject *args) {
+    PyObject *o[2];
+    int mode;
+    if (!PyArg_ParseTuple(args, "OOi", &o[0], &o[1], &mode)) return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 2; j++) {
+        if (get_doubles(o[j], &B.b[j], j == 1) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    if (B.b[0].len != B.b[1].len || mode < 0 || mode > 3) {
+        release(&B);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: nudges: sizes or mode do not fit");
+        return NULL;
+    }
+    Py_ssize_t n = B.b[0].len / 8;
+    const double *x = B.b[0].buf;
+    double *out = B.b[1].buf;
+    Py_BEGIN_ALLOW_THREADS
+    if (mode == 0) for (Py_ssize_t i = 0; i < n; i++) out[i] = ck_nudge_down(x[i]);
+    else if (mode == 1) for (Py_ssize_t i = 0; i < n; i++) out[i] = ck_nudge_up(x[i]);
+    else if (mode == 2) for (Py_ssize_t i = 0; i < n; i++) out[i] = ck_nudge_down_normal(x[i]);
+    else for (Py_ssize_t i = 0; i < n; i++) out[i] = ck_nudge_up_normal(x[i]);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
 static PyObject *py_interval_add(PyObject *s, PyObject *a) { return py_interval_op(a, 0); }
 static PyObject *py_interval_mul(PyObject *s, PyObject *a) { return py_interval_op(a, 1); }
 static PyObject *py_interval_div(PyObject *s, PyObject *a) { return py_interval_op(a, 2); }
@@ -224,6 +252,9 @@ static PyMethodDef methods[] = {
     {"box_pair_gaps", py_box_pair_gaps, METH_VARARGS,
      "box_pair_gaps(n, lo, hi, pairs, out): lower bounds (n, 15) of the distances between\n"
      "the legs' boxes of each pair (leg_checks.h; leg_gaps.box_distance bit for bit)."},
+    {"nudges", py_nudges, METH_VARARGS,
+     "nudges(x, out, mode): rounding.py's nudge_down (0), nudge_up (1), nudge_down_normal (2)\n"
+     "or nudge_up_normal (3) of each element of x, written into out (float64, as many)."},
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"steps", py_steps, METH_VARARGS,
      "steps(x, out, up): the next float above (up) or below each element of x, written into\n"

@@ -81,14 +81,35 @@ def steps(x, upward: bool):
     fn = getattr(k, "steps", None)
     if fn is None:
         return None
+    return _elementwise(fn, x, upward)
+
+
+def nudges(x, mode: int):
+    """rounding's ``nudge_down`` (``mode`` 0), ``nudge_up`` (1), ``nudge_down_normal`` (2)
+    or ``nudge_up_normal`` (3) of the float64 array ``x`` through the kernel, bit for bit
+    (rounding.h's ``ck_nudge_*``), or None (as :func:`steps`: numpy's code then runs)."""
+    if x.dtype != _F64 or x.ndim == 0 or x.size < STEPS_MIN:
+        return None
+    k = kernel()
+    if k is None:
+        return None
+    fn = getattr(k, "nudges", None)
+    if fn is None:
+        return None
+    return _elementwise(fn, x, mode)
+
+
+def _elementwise(fn, x, arg):
+    """``fn(x, out, arg)`` into an ``out`` laid out as numpy lays out a ufunc's result, or
+    None where that layout is not one buffer."""
     if x.flags.c_contiguous:
         out = np.empty(x.shape)
-        fn(x, out, upward)
+        fn(x, out, arg)
         return out
     out = np.empty_like(x)
     order = sorted(range(x.ndim), key=lambda a: -out.strides[a])  # outermost axis first
     view = out.transpose(order)
     if not view.flags.c_contiguous:
         return None
-    fn(np.ascontiguousarray(x.transpose(order)), view, upward)
+    fn(np.ascontiguousarray(x.transpose(order)), view, arg)
     return out

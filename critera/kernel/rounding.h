@@ -61,6 +61,19 @@ static inline double ck_nudge_up(double x) {
     return y;
 }
 
+/* rounding.py's nudge_down_normal / nudge_up_normal (the linear-algebra kernels' margin:
+ * |x| 2^-52 + 2^-1022, a zero moved to a normal number), with numpy's minimum / maximum
+ * against -+MAX (a nan stays nan: +inf - inf below, -inf + inf above) */
+static inline double ck_nudge_down_normal(double x) {
+    double y = x - (fabs(x) * CK_NUDGE + CK_NORMAL_TINY);
+    return y != y ? y : (y < CK_MAX ? y : CK_MAX);
+}
+
+static inline double ck_nudge_up_normal(double x) {
+    double y = x + (fabs(x) * CK_NUDGE + CK_NORMAL_TINY);
+    return y != y ? y : (y > -CK_MAX ? y : -CK_MAX);
+}
+
 static inline double ck_add_down(double a, double b) { return ck_nudge_down(a + b); }
 static inline double ck_add_up(double a, double b) { return ck_nudge_up(a + b); }
 static inline double ck_mul_down(double a, double b) { return ck_nudge_down(a * b); }

@@ -379,3 +379,35 @@ def test_the_float_steps_on_arrays_are_nextafter_bit_for_bit(compiled, shape):
             assert np.array_equal(np.signbit(got), np.signbit(want))
     assert steps(x.reshape(-1), True) is not None  # the kernel took the arrays
     assert steps(x.T, True) is not None and (x.size < 128 or steps(x[::2], False) is not None)
+
+
+@pytest.mark.parametrize("shape", [(400,), (20, 6, 3), (70, 1)])
+def test_the_nudges_on_arrays_are_the_numpy_codes(compiled, monkeypatch, shape):
+    """rounding's nudge_down / nudge_up / nudge_down_normal / nudge_up_normal through the
+    kernel (``nudges``): the numpy code's floats, bit for bit (signs of zeros included),
+    on special values and every layout; small and 0-d arrays are left to numpy."""
+    import critera.kinematics  # noqa: F401  (installs the hooks)
+    from critera.kernel.arith import nudges
+
+    assert rounding.compiled_nudges is nudges
+    rng = np.random.default_rng(17)
+    n = int(np.prod(shape))
+    vals = np.array(SPECIAL + [-SUB, 2.0**-1022 - SUB, -(2.0**-1022), 1.0 - 2.0**-53])
+    x = np.concatenate([vals, rng.normal(size=n) * 10.0 ** rng.integers(-320, 308, n)])[:n]
+    x = x.reshape(shape)
+    fns = (rounding.nudge_down, rounding.nudge_up, rounding.nudge_down_normal,
+           rounding.nudge_up_normal)
+    for arr in (x, x.T, x[..., :1], x[::2], np.float64(x.flat[3]), x.reshape(-1)[:5],
+                np.swapaxes(x, 0, -1)[::-1]):
+        with np.errstate(all="ignore"):  # the _normal nudges: no errstate of their own
+            got = [fn(arr) for fn in fns]
+        with monkeypatch.context() as m:
+            m.setattr(rounding, "compiled_nudges", None)
+            with np.errstate(all="ignore"):
+                want = [fn(arr) for fn in fns]
+        for g, w in zip(got, want):
+            assert np.shape(g) == np.shape(w) and type(g) is type(w)
+            assert np.ndim(g) == 0 or g.strides == w.strides
+            np.testing.assert_array_equal(g, w)
+            assert np.array_equal(np.signbit(g), np.signbit(w))
+    assert nudges(x.reshape(-1), 3) is not None  # the kernel took the array
