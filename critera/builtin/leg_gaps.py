@@ -107,16 +107,16 @@ def pair_gaps(ictx, skip_upper=None):
         todo = ~(first >= np.asarray(skip_upper, float)[None, :])
         lo, hi = first.copy(), np.full(first.shape, np.inf)
         if todo.any():
-            shape = first.shape
-            AB = leg_vectors(ictx)
-            ABi = tuple(B.wrap(c.lo[:, PAIR_I][todo], c.hi[:, PAIR_I][todo]) for c in AB)
-            ABj = tuple(B.wrap(c.lo[:, PAIR_J][todo], c.hi[:, PAIR_J][todo]) for c in AB)
-            pick = lambda x: np.broadcast_to(x, shape + x.shape[2:])[todo]  # noqa: E731
-            Ai, Aj = pick(A[PAIR_I][None]), pick(A[PAIR_J][None])
-            P0, P1 = _along(B, Ai, ABi, pick(f0[None, :, 0])), _along(B, Ai, ABi, pick(f1[None, :, 0]))
-            Q0, Q1 = _along(B, Aj, ABj, pick(f0[None, :, 1])), _along(B, Aj, ABj, pick(f1[None, :, 1]))
-            lo[todo], hi[todo] = segment_segment_gap(B, P0, P1, Q0, Q1,
-                                                     skip_upper=pick(np.asarray(skip_upper, float)[None]))
+            rows, cols = np.nonzero(todo)  # the open (box, pair) entries, in todo's order
+            li, lj = PAIR_I[cols], PAIR_J[cols]
+            Mlo, Mhi = ictx.M_arrays  # (n, 6, 6), row = leg, columns 0..2 = AB_i
+            ABi = tuple(B.wrap(Mlo[rows, li, k], Mhi[rows, li, k]) for k in range(3))
+            ABj = tuple(B.wrap(Mlo[rows, lj, k], Mhi[rows, lj, k]) for k in range(3))
+            Ai, Aj = A[li], A[lj]
+            P0, P1 = _along(B, Ai, ABi, f0[cols, 0]), _along(B, Ai, ABi, f1[cols, 0])
+            Q0, Q1 = _along(B, Aj, ABj, f0[cols, 1]), _along(B, Aj, ABj, f1[cols, 1])
+            lo[todo], hi[todo] = segment_segment_gap(
+                B, P0, P1, Q0, Q1, skip_upper=np.asarray(skip_upper, float)[cols])
         return lo, hi
     AB = leg_vectors(ictx)
     ABi = tuple(c[:, PAIR_I] for c in AB)
