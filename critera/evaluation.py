@@ -74,6 +74,10 @@ class PointEvaluation:
     constraints: dict  # name -> (satisfied: bool, explanation: str)
     #: the scale-free singularity measure |det J_n| (docs/conventions.md)
     det_n: float = float("nan")
+    #: with tolerances: certified ``(lo, hi)`` of "criterion", "det", "det_n" and "tau"
+    #: (arrays (6,)) over every robot within them at every pose within the tracking box
+    #: (:meth:`ProblemFunctions.tolerance_ranges`); None without
+    ranges: dict | None = None
 
 
 class ProblemFunctions:
@@ -229,7 +233,27 @@ class ProblemFunctions:
             criterion=crit,
             constraints=cons,
             det_n=float(ctx.det_n[0]),
+            ranges=self.tolerance_ranges(phi, float(ctx.T[0])),
         )
+
+    def tolerance_ranges(self, phi: float, T: float) -> dict | None:
+        """The criterion's, det M's, det J_n's and τ's certified ranges at (T, φ) over every
+        robot within the tolerances and every pose within the tracking box (interval
+        enclosures, ``(lo, hi)``; τ's as arrays (6,)); None without tolerances."""
+        if self.geometry_box is None:
+            return None
+        B = self.backend
+        one = lambda v: B.wrap(np.full(1, float(v)), np.full(1, float(v)))  # noqa: E731
+        ictx = self.interval_context(one(phi), one(T))
+        act = ictx.actual
+        c = self.criterion_interval(ictx, actual=True)
+
+        def pair(iv):
+            return float(np.asarray(iv.lo).ravel()[0]), float(np.asarray(iv.hi).ravel()[0])
+
+        return {"criterion": pair(c), "det": pair(act.det), "det_n": pair(act.det_n),
+                "tau": (np.asarray(act.tau.lo, float).reshape(-1, 6)[0].copy(),
+                        np.asarray(act.tau.hi, float).reshape(-1, 6)[0].copy())}
 
     # -- boxes ----------------------------------------------------------------
     def _table_time_derivatives(self, funcs):

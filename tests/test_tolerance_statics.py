@@ -284,3 +284,50 @@ def test_step_bounds_over_the_tolerance_box_hold_for_every_robot_and_pose():
             assert float(np.max(np.abs(tau))) <= s.upper_bound_tolerances
         checked += 1
     assert checked >= 5
+
+
+def test_eval_prints_the_ranges_over_the_tolerance_box():
+    """``critera eval`` with tolerances: the criterion's, det M's, det J_n's and τ's
+    certified ranges hold the values of robots and poses drawn in the boxes (the shipped
+    nategh2009 pose: joints ±0.02, tracking ±0.01, ±0.001°), and the table prints them
+    rounded outward."""
+    import re
+    import subprocess
+    import sys
+
+    rng = np.random.default_rng(13)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = api.load_problem(EX / "nategh2009" / "pose.toml")
+    phi0 = math.radians(-20.0)
+    ev = api.evaluate(p, phi0)
+    R = ev.ranges
+    assert R is not None
+    assert R["criterion"][0] <= ev.criterion <= R["criterion"][1]
+    tol, trk = p.robot.tolerance, p.robot.tracking
+    A0, b0 = np.asarray(p.robot.base, float), np.asarray(p.robot.platform, float)
+    pp = p.pose
+    C0 = np.array([pp.x, pp.y, pp.z])
+    L = float(p.robot.length_scale)
+    d = math.radians(trk.orientation_deg)
+    for dA, db, dC, da in zip(_draws(rng, 60, np.full((6, 3), tol.base_joint[0])),
+                              _draws(rng, 60, np.full((6, 3), tol.platform_joint[0])),
+                              _draws(rng, 60, np.full(3, trk.position)),
+                              _draws(rng, 60, np.full(3, d))):
+        rho, det, sigma, tau = statics(A0 + dA, b0 + db, C0 + dC, pp.psi + da[0],
+                                       pp.theta + da[1], phi0 + da[2], ev.wrench)
+        e = 1e-9
+        assert R["criterion"][0] - e * 4e3 <= np.max(np.abs(tau)) <= R["criterion"][1] + e * 4e3
+        assert R["det"][0] * (1 - e) <= det <= R["det"][1] * (1 + e)
+        det_n = det / (np.prod(rho) * L ** 3)
+        assert R["det_n"][0] * (1 - e) <= det_n <= R["det_n"][1] * (1 + e)
+        assert np.all(R["tau"][0] - e * 4e3 <= tau) and np.all(tau <= R["tau"][1] + e * 4e3)
+    run = subprocess.run([sys.executable, "-m", "critera", "eval",
+                          str(EX / "nategh2009" / "pose.toml"), "--phi-deg", "-20"],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    m = re.search(r"│ criterion\s+│\s+\[([-\d.e+]+), ([-\d.e+]+)\] │", run.stdout)
+    assert m, run.stdout
+    lo, hi = float(m.group(1)), float(m.group(2))
+    assert lo <= R["criterion"][0] and R["criterion"][1] <= hi  # rounded outward
+    assert hi - lo < 1.001 * (R["criterion"][1] - R["criterion"][0]) + 0.02

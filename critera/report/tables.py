@@ -78,9 +78,16 @@ def print_evaluation(con, problem, ev) -> None:
     if tol:
         from critera.model.tolerance import tolerance_words
 
-        con.print(Text(tolerance_words(r) + ". Only ρ has a range over the tolerance box here: "
-                       "det M, det J_n, τ and the criterion are the nominal robot's at the "
-                       "commanded pose."))
+        if ev.ranges is None:  # a leg-length tolerance only: nothing else moves
+            con.print(Text(tolerance_words(r) + ". Only ρ has a range over the tolerance box "
+                           "here: det M, det J_n, τ and the criterion are the nominal robot's "
+                           "at the commanded pose."))
+        else:
+            con.print(Text(tolerance_words(r) + ". det M, det J_n, τ and the criterion are the "
+                           "nominal robot's at the commanded pose; their ranges over the "
+                           "tolerance and tracking boxes (certified enclosures, rounded "
+                           "outward) follow."))
+            con.print(_ranges_table(ev.ranges))
 
     cons = Table(title="Constraints", title_justify="left")
     cons.add_column("constraint")
@@ -90,6 +97,40 @@ def print_evaluation(con, problem, ev) -> None:
         cons.add_row(Text(str(name)), Text("yes", style="green") if ok else Text("no", style="red"),
                      Text(str(why)))
     con.print(cons)
+
+
+def _outward(lo: float, hi: float) -> str:
+    """``[lo, hi]`` with six significant digits, rounded outward exactly (decimal
+    arithmetic on the floats' exact values: the printed range holds the enclosure)."""
+    from decimal import ROUND_CEILING, ROUND_FLOOR, Decimal
+
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return f"[{lo:g}, {hi:g}]"
+    big = max(abs(lo), abs(hi))
+    if big == 0:
+        return "[0, 0]"
+    e = math.floor(math.log10(big))
+    q = Decimal(1).scaleb(e - 5)
+    a = Decimal(lo).quantize(q, rounding=ROUND_FLOOR)
+    b = Decimal(hi).quantize(q, rounding=ROUND_CEILING)
+    if 1e-2 <= big < 1e9:
+        return f"[{a:f}, {b:f}]"
+    return f"[{a:.5e}, {b:.5e}]"
+
+
+def _ranges_table(ranges) -> Table:
+    """The certified ranges of :attr:`PointEvaluation.ranges` as a table."""
+    t = Table(title="Over the tolerance and tracking boxes (certified)", show_header=False,
+              title_justify="left")
+    t.add_column("quantity", style="bold")
+    t.add_column("range", justify="right", overflow="fold")
+    t.add_row("criterion", _outward(*ranges["criterion"]))
+    t.add_row("det M", _outward(*ranges["det"]))
+    t.add_row("det J_n (scale-free)", _outward(*ranges["det_n"]))
+    lo, hi = ranges["tau"]
+    for i in range(6):
+        t.add_row(f"τ{i + 1}", _outward(float(lo[i]), float(hi[i])))
+    return t
 
 
 def print_plugins(con, registry) -> None:
