@@ -48,7 +48,18 @@ _INF = np.inf
 # Scalar interval arithmetic (elementwise, outward rounded)
 # ---------------------------------------------------------------------------
 
+#: The compiled :func:`_imul`: ``f(a_lo, a_hi, b_lo, b_hi)`` returns its ``(lo, hi)`` bit for
+#: bit, or None for operands it does not take.  None here (critera.intervals depends on
+#: numpy only); the compiled kernel installs itself (:func:`critera.kernel.hooks.install`)
+#: and then follows ``CRITERA_KERNEL`` at each call.
+compiled_imul = None
+
+
 def _imul(a_lo, a_hi, b_lo, b_hi):
+    if compiled_imul is not None:
+        out = compiled_imul(a_lo, a_hi, b_lo, b_hi)
+        if out is not None:
+            return out
     p1 = a_lo * b_lo
     p2 = a_lo * b_hi
     p3 = a_hi * b_lo

@@ -181,6 +181,43 @@ static PyObject *py_nudges(PyObject *s, PyObject *args) {
     release(&B);
     Py_RETURN_NONE;
 }
+/* det_mul(n, a_lo, a_hi, b_lo, b_hi, lo, hi): critera.intervals.determinant's _imul over n
+ * intervals of each operand: the min / max of the four endpoint products (numpy's minimum
+ * / maximum: a nan is kept), moved out by ck_nudge_down_normal / ck_nudge_up_normal, and
+ * the whole line where a bound is nan (_sanitize). */
+static PyObject *py_det_mul(PyObject *s, PyObject *args) {
+    PyObject *o[6];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4], &o[5]))
+        return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 6; j++) {
+        if (get_doubles(o[j], &B.b[j], j >= 4) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    int ok = n >= 0;
+    for (int j = 0; j < 6; j++) ok = ok && B.b[j].len / 8 == n;
+    if (!ok) {
+        release(&B);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: det_mul: sizes do not fit");
+        return NULL;
+    }
+    const double *al = B.b[0].buf, *ah = B.b[1].buf, *bl = B.b[2].buf, *bh = B.b[3].buf;
+    double *lo = B.b[4].buf, *hi = B.b[5].buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n; i++) {
+        double p1 = al[i] * bl[i], p2 = al[i] * bh[i], p3 = ah[i] * bl[i], p4 = ah[i] * bh[i];
+        double l = ck_nudge_down_normal(ck_min(ck_min(p1, p2), ck_min(p3, p4)));
+        double h = ck_nudge_up_normal(ck_max(ck_max(p1, p2), ck_max(p3, p4)));
+        int bad = (l != l) | (h != h);
+        lo[i] = bad ? -INFINITY : l;
+        hi[i] = bad ? INFINITY : h;
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
 static PyObject *py_interval_add(PyObject *s, PyObject *a) { return py_interval_op(a, 0); }
 static PyObject *py_interval_mul(PyObject *s, PyObject *a) { return py_interval_op(a, 1); }
 static PyObject *py_interval_div(PyObject *s, PyObject *a) { return py_interval_op(a, 2); }
@@ -255,6 +292,9 @@ static PyMethodDef methods[] = {
     {"nudges", py_nudges, METH_VARARGS,
      "nudges(x, out, mode): rounding.py's nudge_down (0), nudge_up (1), nudge_down_normal (2)\n"
      "or nudge_up_normal (3) of each element of x, written into out (float64, as many)."},
+    {"det_mul", py_det_mul, METH_VARARGS,
+     "det_mul(n, a_lo, a_hi, b_lo, b_hi, out_lo, out_hi): the determinant kernels' interval\n"
+     "product (critera.intervals.determinant._imul) of n intervals, written into out."},
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"steps", py_steps, METH_VARARGS,
      "steps(x, out, up): the next float above (up) or below each element of x, written into\n"

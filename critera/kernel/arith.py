@@ -113,3 +113,35 @@ def _elementwise(fn, x, arg):
         return None
     fn(np.ascontiguousarray(x.transpose(order)), view, arg)
     return out
+
+
+def det_mul(a_lo, a_hi, b_lo, b_hi):
+    """``critera.intervals.determinant._imul`` through the kernel, bit for bit (``det_mul``:
+    the same products, numpy's minimum / maximum, ``nudge_*_normal`` and the whole line for
+    a nan bound), the operands broadcast against each other first; or None (the compiled
+    path is off, the build has no ``det_mul``, a result of fewer than :data:`STEPS_MIN`
+    elements or not float64: numpy's code then runs)."""
+    k = kernel()
+    fn = None if k is None else getattr(k, "det_mul", None)
+    if fn is None:
+        return None
+    ops = [np.asarray(a) for a in (a_lo, a_hi, b_lo, b_hi)]
+    if any(a.dtype != _F64 for a in ops):
+        return None
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in ops))
+    except ValueError:
+        return None
+    if len(shape) == 0 or _size(shape) < STEPS_MIN:
+        return None
+    ops = [_c(np.broadcast_to(a, shape)) for a in ops]
+    lo, hi = np.empty(shape), np.empty(shape)
+    fn(lo.size, *ops, lo, hi)
+    return lo, hi
+
+
+def _size(shape) -> int:
+    out = 1
+    for d in shape:
+        out *= int(d)
+    return out

@@ -411,3 +411,35 @@ def test_the_nudges_on_arrays_are_the_numpy_codes(compiled, monkeypatch, shape):
             np.testing.assert_array_equal(g, w)
             assert np.array_equal(np.signbit(g), np.signbit(w))
     assert nudges(x.reshape(-1), 3) is not None  # the kernel took the array
+
+
+@pytest.mark.parametrize("sa, sb", [((300,), (300,)), ((40, 5, 1), (40, 1, 5)), ((80,), ()),
+                                    ((20, 6, 6), (20, 6, 6))])
+def test_the_determinants_product_is_the_numpy_code(compiled, monkeypatch, sa, sb):
+    """critera.intervals.determinant._imul through the kernel (``det_mul``): the numpy
+    code's bounds, bit for bit, on operands with signed zeros, subnormals, infinities and
+    nan, broadcast; det_enclosure the same on both paths."""
+    import critera.kinematics  # noqa: F401  (installs the hooks)
+    from critera.intervals import determinant
+    from critera.kernel.arith import det_mul
+
+    assert determinant.compiled_imul is det_mul
+    rng = np.random.default_rng(hash((sa, sb)) % 2**32)
+    a, b = _operands(rng, sa), _operands(rng, sb)
+    got = determinant._imul(a.lo, a.hi, b.lo, b.hi)
+    with monkeypatch.context() as m:
+        m.setattr(determinant, "compiled_imul", None)
+        with np.errstate(all="ignore"):
+            want = determinant._imul(a.lo, a.hi, b.lo, b.hi)
+    assert got[0].shape == np.shape(want[0])
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
+    M = rng.normal(size=(50, 6, 6))
+    lo, hi = M - 1e-6 * rng.random((50, 6, 6)), M + 1e-6 * rng.random((50, 6, 6))
+    lo[0, 0, 0], hi[1, :, 0] = -np.inf, 0.0
+    got = determinant.det_enclosure(lo, hi)
+    with monkeypatch.context() as m:
+        m.setattr(determinant, "compiled_imul", None)
+        want = determinant.det_enclosure(lo, hi)
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
