@@ -1,13 +1,13 @@
 """What a tolerance costs: each problem solved nominally and with a [tolerance] / [tracking].
 
-    python benchmarks/bench_tolerance.py [--repeat 3] [--only circle50 ...]
+    python benchmarks/bench_tolerance.py [--repeat 3] [--only circle50 ...] [--clock cpu]
         [--joint 0.05] [--leg-length 0.02] [--position 0.01] [--orientation-deg 0.005]
 
 The tolerances (robot units and degrees, the sizes of issue 26's example by default) are set
 on the problem's robot in code (``Robot.tolerance`` / ``Robot.tracking``: what the robot
 file's ``[tolerance]`` and the problem file's ``[tracking]`` give), replacing any the files
-have; "nominal" clears them.  Per problem and variant: the median wall time of
-``critera.api.solve`` over ``--repeat`` runs after one warm-up run, the two variants
+have; "nominal" clears them.  Per problem and variant: the median wall time (``--clock cpu``:
+the process's CPU time) of ``critera.api.solve`` over ``--repeat`` runs after one warm-up run, the two variants
 interleaved (the machine is shared: both see the same load), the garbage collector paused
 while timing; the steps certified / failed, the boxes evaluated (the sum over the steps, or
 the pose's), the largest leg margin, and whether every certified answer (φ, φ-ranges,
@@ -34,7 +34,9 @@ PROBLEMS = {
     "cone50": EX / "paper" / "cone.toml",
     "genhexkins_pocket": EX / "genhexkins" / "pocket.toml",
     "nategh2009_pocket": EX / "nategh2009" / "pocket.toml",
+    "mm_hexapod_pocket": EX / "mm_hexapod" / "pocket.toml",
 }
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
 
 
 def answers(r):
@@ -52,13 +54,13 @@ def summary(r):
     return f"{ok}/{len(r.steps) - ok}", sum(s.boxes for s in r.steps)
 
 
-def timed(problem):
+def timed(problem, clock=time.perf_counter):
     gc.collect()
     gc.disable()
     try:
-        t = time.perf_counter()
+        t = clock()
         r = solve(problem)
-        return time.perf_counter() - t, r
+        return clock() - t, r
     finally:
         gc.enable()
 
@@ -71,12 +73,15 @@ def main(argv=None):
     ap.add_argument("--leg-length", type=float, default=0.02)
     ap.add_argument("--position", type=float, default=0.01)
     ap.add_argument("--orientation-deg", type=float, default=0.005)
+    ap.add_argument("--clock", choices=list(CLOCKS), default="wall")
     a = ap.parse_args(argv)
+    clock = CLOCKS[a.clock]
     tol = Tolerance((a.joint,) * 6, (a.joint,) * 6, a.leg_length)
     trk = Tracking(a.position, a.orientation_deg)
     print(f"tolerance: joint ±{a.joint:g}, leg_length ±{a.leg_length:g}; tracking: position "
           f"±{a.position:g}, orientation ±{a.orientation_deg:g}° (robot units)")
-    print("| problem | variant | steps ok/failed | boxes | leg margin | median time | answers |")
+    print(f"| problem | variant | steps ok/failed | boxes | leg margin | median {a.clock} time "
+          "| answers |")
     print("|---|---|---|---|---|---|---|")
     for name in a.only or list(PROBLEMS):
         with warnings.catch_warnings():
@@ -93,7 +98,7 @@ def main(argv=None):
             results[k] = timed(q)[1]
         for _ in range(a.repeat):
             for k, q in variants.items():
-                t, results[k] = timed(q)
+                t, results[k] = timed(q, clock)
                 times[k].append(t)
         same = answers(results["nominal"]) == answers(results["tolerance"])
         for k, q in variants.items():

@@ -24,8 +24,7 @@ from critera.intervals.fpstate import quiet
 #: refinement of the boxes that carry the bound
 PHI_PIECES = 4
 T_PIECES = 16
-ROUNDS = 2
-CUT = 0.5
+ROUNDS = 8
 BATCH = 16_384
 
 
@@ -71,21 +70,21 @@ def _split(boxes):
 
 def _bounds(funcs, boxes, nominal, m: int) -> list:
     """The largest upper bound over each owner's boxes (``m`` owners), refined for
-    :data:`ROUNDS` rounds: the boxes whose bound is in the upper half of the owner's
-    excess over ``nominal`` (its nominal upper bound) are cut and bounded again.  The
-    boxes always cover what they covered."""
+    :data:`ROUNDS` rounds: each owner's box that carries its bound, where that is above
+    ``nominal`` (its nominal upper bound), is cut and bounded again.  The boxes always
+    cover what they covered."""
     U = _upper(funcs, *boxes[:4])
     for _ in range(ROUNDS):
-        best = np.full(m, -np.inf)
-        np.maximum.at(best, boxes[4], U)
         own = boxes[4]
-        cut = (U > nominal[own] + CUT * (best[own] - nominal[own])) & np.isfinite(best[own])
-        wide = (boxes[1] > boxes[0]) | (boxes[3] > boxes[2])
-        cut &= wide
-        if not cut.any():
+        order = np.lexsort((-U, own))  # per owner, its largest bound first
+        first = order[np.r_[True, own[order][1:] != own[order][:-1]]]
+        wide = (boxes[1][first] > boxes[0][first]) | (boxes[3][first] > boxes[2][first])
+        cut_idx = first[wide & (U[first] > nominal[own[first]]) & np.isfinite(U[first])]
+        if not cut_idx.size:
             break
-        keep = ~cut
-        new = _split([a[cut] for a in boxes])
+        keep = np.ones(U.size, bool)
+        keep[cut_idx] = False
+        new = _split([a[cut_idx] for a in boxes])
         U = np.concatenate([U[keep], _upper(funcs, *new[:4])])
         boxes = [np.concatenate([a[keep], b]) for a, b in zip(boxes, new)]
     best = np.full(m, -np.inf)
