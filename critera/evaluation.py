@@ -237,23 +237,13 @@ class ProblemFunctions:
         )
 
     def tolerance_ranges(self, phi: float, T: float) -> dict | None:
-        """The criterion's, det M's, det J_n's and τ's certified ranges at (T, φ) over every
-        robot within the tolerances and every pose within the tracking box (interval
-        enclosures, ``(lo, hi)``; τ's as arrays (6,)); None without tolerances."""
+        """The certified ranges at (T, φ) over the tolerance and tracking boxes
+        (:func:`critera.kinematics.tolerance_box.point_ranges`); None without them."""
         if self.geometry_box is None:
             return None
-        B = self.backend
-        one = lambda v: B.wrap(np.full(1, float(v)), np.full(1, float(v)))  # noqa: E731
-        ictx = self.interval_context(one(phi), one(T))
-        act = ictx.actual
-        c = self.criterion_interval(ictx, actual=True)
+        from critera.kinematics.tolerance_box import point_ranges
 
-        def pair(iv):
-            return float(np.asarray(iv.lo).ravel()[0]), float(np.asarray(iv.hi).ravel()[0])
-
-        return {"criterion": pair(c), "det": pair(act.det), "det_n": pair(act.det_n),
-                "tau": (np.asarray(act.tau.lo, float).reshape(-1, 6)[0].copy(),
-                        np.asarray(act.tau.hi, float).reshape(-1, 6)[0].copy())}
+        return point_ranges(self, phi, T)
 
     # -- boxes ----------------------------------------------------------------
     def _table_time_derivatives(self, funcs):

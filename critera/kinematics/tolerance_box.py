@@ -198,3 +198,22 @@ class ActualView:
             prod = prod * rho[:, i]
         with quiet():
             return self.det / (prod * self._ctx._scale_cube)
+
+
+def point_ranges(funcs, phi: float, T: float) -> dict:
+    """The criterion's, det M's, det J_n's and τ's certified ranges at (T, φ) over every
+    robot within the tolerances and every pose within the tracking box (interval
+    enclosures, ``(lo, hi)``; τ's as arrays (6,)), for ``critera eval`` (``funcs``: a problem's ``ProblemFunctions``)."""
+    B = funcs.backend
+    one = lambda v: B.wrap(np.full(1, float(v)), np.full(1, float(v)))  # noqa: E731
+    with quiet():
+        ictx = funcs.interval_context(one(phi), one(T))
+        act = ictx.actual
+        c = funcs.criterion_interval(ictx, actual=True)
+
+        def pair(iv):
+            return float(np.asarray(iv.lo).ravel()[0]), float(np.asarray(iv.hi).ravel()[0])
+
+        return {"criterion": pair(c), "det": pair(act.det), "det_n": pair(act.det_n),
+                "tau": (np.asarray(act.tau.lo, float).reshape(-1, 6)[0].copy(),
+                        np.asarray(act.tau.hi, float).reshape(-1, 6)[0].copy())}

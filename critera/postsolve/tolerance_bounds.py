@@ -130,3 +130,4 @@ def step_bounds(funcs, steps) -> list:
     for i, u in zip(index, _bounds(funcs, boxes, nominal, len(index))):
         out[i] = u
     return out
+
