@@ -81,9 +81,20 @@ def _as_pair(lo, hi):
     return lo, hi
 
 
+#: The compiled :func:`_mid_rad`: ``f(lo, hi)`` returns its ``(c, r)`` bit for bit, or None
+#: for arrays it does not take.  None here (critera.intervals depends on numpy only); the
+#: compiled kernel installs itself (:func:`critera.kernel.hooks.install`) and then follows
+#: ``CRITERA_KERNEL`` at each call.
+compiled_mid_rad = None
+
+
 def _mid_rad(lo, hi):
     """Midpoint-radius form: a float centre ``c`` and a float ``r`` with
     ``[lo, hi]`` contained in ``[c - r, c + r]`` exactly (``r`` rounded up)."""
+    if compiled_mid_rad is not None:
+        out = compiled_mid_rad(lo, hi)
+        if out is not None:
+            return out
     c = 0.5 * lo + 0.5 * hi
     d = np.maximum(hi - c, c - lo)
     # a float difference is 0 only when exact; otherwise round it up.

@@ -218,6 +218,39 @@ static PyObject *py_det_mul(PyObject *s, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* mid_rad(lo, hi, c, r): critera.intervals.matrix_products._mid_rad of each element: the
+ * centre c = 0.5 lo + 0.5 hi and r = max(hi - c, c - lo) (numpy's maximum: nan kept), moved
+ * up by ck_nudge_up_normal where it is not an exact 0. */
+static PyObject *py_mid_rad(PyObject *s, PyObject *args) {
+    PyObject *o[4];
+    if (!PyArg_ParseTuple(args, "OOOO", &o[0], &o[1], &o[2], &o[3])) return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 4; j++) {
+        if (get_doubles(o[j], &B.b[j], j >= 2) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    int ok = 1;
+    for (int j = 1; j < 4; j++) ok = ok && B.b[j].len == B.b[0].len;
+    if (!ok) {
+        release(&B);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: mid_rad: sizes do not fit");
+        return NULL;
+    }
+    Py_ssize_t n = B.b[0].len / 8;
+    const double *lo = B.b[0].buf, *hi = B.b[1].buf;
+    double *c = B.b[2].buf, *r = B.b[3].buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n; i++) {
+        double m = 0.5 * lo[i] + 0.5 * hi[i];
+        double d = ck_max(hi[i] - m, m - lo[i]);
+        c[i] = m;
+        r[i] = d == 0.0 ? 0.0 : ck_nudge_up_normal(d);
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
 static PyObject *py_interval_add(PyObject *s, PyObject *a) { return py_interval_op(a, 0); }
 static PyObject *py_interval_mul(PyObject *s, PyObject *a) { return py_interval_op(a, 1); }
 static PyObject *py_interval_div(PyObject *s, PyObject *a) { return py_interval_op(a, 2); }
@@ -295,6 +328,9 @@ static PyMethodDef methods[] = {
     {"det_mul", py_det_mul, METH_VARARGS,
      "det_mul(n, a_lo, a_hi, b_lo, b_hi, out_lo, out_hi): the determinant kernels' interval\n"
      "product (critera.intervals.determinant._imul) of n intervals, written into out."},
+    {"mid_rad", py_mid_rad, METH_VARARGS,
+     "mid_rad(lo, hi, c, r): the midpoint-radius form of each interval (critera.intervals.\n"
+     "matrix_products._mid_rad), written into c and r (float64, as many elements)."},
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"steps", py_steps, METH_VARARGS,
      "steps(x, out, up): the next float above (up) or below each element of x, written into\n"

@@ -145,3 +145,22 @@ def _size(shape) -> int:
     for d in shape:
         out *= int(d)
     return out
+
+
+def mid_rad(lo, hi):
+    """``critera.intervals.matrix_products._mid_rad`` through the kernel, bit for bit
+    (``mid_rad``), or None (the compiled path is off, the build has none, or ``lo`` and
+    ``hi`` are not C-contiguous float64 arrays of one shape and at least :data:`STEPS_MIN`
+    elements: the results are laid out as numpy's would be, so that the products taking
+    them run as on the numpy path)."""
+    if (type(lo) is not np.ndarray or type(hi) is not np.ndarray or lo.shape != hi.shape
+            or lo.dtype != _F64 or hi.dtype != _F64 or lo.ndim == 0 or lo.size < STEPS_MIN
+            or not (lo.flags.c_contiguous and hi.flags.c_contiguous)):
+        return None
+    k = kernel()
+    fn = None if k is None else getattr(k, "mid_rad", None)
+    if fn is None:
+        return None
+    c, r = np.empty(lo.shape), np.empty(lo.shape)
+    fn(lo, hi, c, r)
+    return c, r

@@ -5,7 +5,8 @@ attribute, None by default) that :func:`install` fills: the prepared forms' pass
 (:data:`critera.intervals.trigforms.compiled_over`), interval addition and
 multiplication (:data:`critera.intervals.arithmetic.compiled`) and the float steps on
 arrays (:data:`critera.intervals.rounding.compiled_steps`, ``compiled_nudges``) and the
-determinant kernels' interval product (:data:`critera.intervals.determinant.compiled_imul`).  Each installed function
+determinant kernels' interval product (:data:`critera.intervals.determinant.compiled_imul`)
+and the midpoint-radius form (:data:`critera.intervals.matrix_products.compiled_mid_rad`).  Each installed function
 follows ``CRITERA_KERNEL`` at every call (None on the numpy path: the numpy code runs).
 :mod:`critera.kinematics.interval` calls :func:`install` when it is imported.
 """
@@ -15,9 +16,9 @@ from __future__ import annotations
 
 def install() -> None:
     """Fill the hooks of critera.intervals with the kernel's passes (idempotent)."""
-    from critera.intervals import arithmetic, determinant, rounding, trigforms
+    from critera.intervals import arithmetic, determinant, matrix_products, rounding, trigforms
 
-    from .arith import det_mul, interval_op, nudges, steps
+    from .arith import det_mul, interval_op, mid_rad, nudges, steps
     from .forms import forms_over
 
     trigforms.compiled_over = forms_over
@@ -25,3 +26,4 @@ def install() -> None:
     rounding.compiled_steps = steps
     rounding.compiled_nudges = nudges
     determinant.compiled_imul = det_mul
+    matrix_products.compiled_mid_rad = mid_rad

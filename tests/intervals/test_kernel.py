@@ -443,3 +443,27 @@ def test_the_determinants_product_is_the_numpy_code(compiled, monkeypatch, sa, s
         want = determinant.det_enclosure(lo, hi)
     np.testing.assert_array_equal(got[0], want[0])
     np.testing.assert_array_equal(got[1], want[1])
+
+
+@pytest.mark.parametrize("shape", [(300,), (40, 6, 6), (70, 1)])
+def test_the_midpoint_radius_form_is_the_numpy_code(compiled, monkeypatch, shape):
+    """matrix_products._mid_rad through the kernel (``mid_rad``): the numpy code's centre
+    and radius, bit for bit, on special bounds; transposed operands are left to numpy."""
+    import critera.kinematics  # noqa: F401  (installs the hooks)
+    from critera.intervals import matrix_products
+    from critera.kernel.arith import mid_rad
+
+    assert matrix_products.compiled_mid_rad is mid_rad
+    rng = np.random.default_rng(19)
+    iv = _operands(rng, shape)
+    lo, hi = np.ascontiguousarray(iv.lo), np.ascontiguousarray(iv.hi)
+    for a, b in ((lo, hi), (lo.T, hi.T), (lo[:3], hi[:3])):
+        with np.errstate(all="ignore"):
+            got = matrix_products._mid_rad(a, b)
+            with monkeypatch.context() as m:
+                m.setattr(matrix_products, "compiled_mid_rad", None)
+                want = matrix_products._mid_rad(a, b)
+        for g, w in zip(got, want):
+            assert g.shape == w.shape and g.strides == w.strides
+            np.testing.assert_array_equal(g, w)
+    assert mid_rad(lo, hi) is not None
