@@ -16,5 +16,6 @@ else:
     FLAGS = ["-O3", "-std=c99", "-fno-fast-math", "-ffp-contract=off", "-fno-math-errno"]
 
 setup(ext_modules=[Extension("critera.kernel._bounds", ["critera/kernel/_bounds.c"],
-                             depends=["critera/kernel/rounding.h", "critera/kernel/leg_checks.h"], extra_compile_args=FLAGS,
+                             depends=["critera/kernel/rounding.h", "critera/kernel/leg_checks.h",
+                                      "critera/kernel/segment_gaps.h"], extra_compile_args=FLAGS,
                              optional=True)])

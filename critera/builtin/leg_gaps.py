@@ -17,9 +17,11 @@ from functools import cached_property
 import numpy as np
 
 from critera.builtin.leg_points import _PAIRS, PAIR_I, PAIR_J, pair_fractions
+from critera.intervals.backend import NUMPY_BACKEND
 from critera.intervals.fpstate import quiet
 from critera.kernel.legs import box_pair_gaps as compiled_box_pair_gaps
 from critera.kernel.legs import leg_boxes as compiled_leg_boxes
+from critera.kernel.legs import segment_gaps as compiled_segment_gaps
 from critera.intervals.rounding import step_down as _down
 from critera.intervals.rounding import step_up as _up
 from critera.kinematics.segment_gaps import (
@@ -94,6 +96,16 @@ def pair_box_gaps(ictx):
     return box_distance(Plo, Phi, Qlo, Qhi)
 
 
+def _segment_gaps(B, P0, P1, Q0, Q1, skip_upper):
+    """:func:`segment_segment_gap`'s bounds: through the compiled kernel (the same floats)
+    where the build has it and ``B`` is the numpy backend, the numpy code otherwise."""
+    if B is NUMPY_BACKEND:
+        out = compiled_segment_gaps(P0, P1, Q0, Q1, skip_upper)
+        if out is not None:
+            return out
+    return segment_segment_gap(B, P0, P1, Q0, Q1, skip_upper=skip_upper)
+
+
 def pair_gaps(ictx, skip_upper=None):
     """``(lo, hi)`` floats (n, 15): ``lo ≤ dist ≤ hi`` between the checked pieces of the
     legs of each pair (:data:`PAIRS`), at every pose of each box (``skip_upper``: where
@@ -115,15 +127,15 @@ def pair_gaps(ictx, skip_upper=None):
             Ai, Aj = A[li], A[lj]
             P0, P1 = _along(B, Ai, ABi, f0[cols, 0]), _along(B, Ai, ABi, f1[cols, 0])
             Q0, Q1 = _along(B, Aj, ABj, f0[cols, 1]), _along(B, Aj, ABj, f1[cols, 1])
-            lo[todo], hi[todo] = segment_segment_gap(
-                B, P0, P1, Q0, Q1, skip_upper=np.asarray(skip_upper, float)[cols])
+            lo[todo], hi[todo] = _segment_gaps(B, P0, P1, Q0, Q1,
+                                               np.asarray(skip_upper, float)[cols])
         return lo, hi
     AB = leg_vectors(ictx)
     ABi = tuple(c[:, PAIR_I] for c in AB)
     ABj = tuple(c[:, PAIR_J] for c in AB)
     P0, P1 = _along(B, A[PAIR_I], ABi, f0[:, 0]), _along(B, A[PAIR_I], ABi, f1[:, 0])
     Q0, Q1 = _along(B, A[PAIR_J], ABj, f0[:, 1]), _along(B, A[PAIR_J], ABj, f1[:, 1])
-    return segment_segment_gap(B, P0, P1, Q0, Q1, skip_upper=skip_upper)
+    return _segment_gaps(B, P0, P1, Q0, Q1, skip_upper)
 
 
 

@@ -2,7 +2,7 @@
  * r cos(phi + s) + g' over a batch of phi-boxes in one call (critera.intervals.trigforms,
  * PreparedForms.over, is the numpy reference), and interval addition, multiplication and
  * division over arrays (critera.intervals.arithmetic's add, mul and div, bit for bit), and
- * the cheap tests of the legs' point checks (leg_checks.h).  Every bound is moved outward by the
+ * the cheap tests of the legs' point checks (leg_checks.h), the segments' gaps (segment_gaps.h).  Every bound is moved outward by the
  * functions of rounding.h, the kernel's one rounding place; this file holds no rounding
  * of its own.  Arrays come through the buffer protocol (C-contiguous float64), so the
  * build needs Python's headers only, not numpy's.
@@ -295,6 +295,7 @@ static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
 }
 
 #include "leg_checks.h"
+#include "segment_gaps.h"
 
 static PyMethodDef methods[] = {
     {"forms_over", py_forms_over, METH_VARARGS,
@@ -322,6 +323,9 @@ static PyMethodDef methods[] = {
     {"box_pair_gaps", py_box_pair_gaps, METH_VARARGS,
      "box_pair_gaps(n, lo, hi, pairs, out): lower bounds (n, 15) of the distances between\n"
      "the legs' boxes of each pair (leg_checks.h; leg_gaps.box_distance bit for bit)."},
+    {"segment_gaps", py_segment_gaps, METH_VARARGS,
+     "segment_gaps(n, X, skip, out): bounds (lo, hi) of the distances between segments whose\n"
+     "end points lie in boxes (segment_gaps.h; segment_segment_gap bit for bit), out (2, n)."},
     {"nudges", py_nudges, METH_VARARGS,
      "nudges(x, out, mode): rounding.py's nudge_down (0), nudge_up (1), nudge_down_normal (2)\n"
      "or nudge_up_normal (3) of each element of x, written into out (float64, as many)."},

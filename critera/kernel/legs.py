@@ -2,7 +2,10 @@
 :func:`pair_tests` and :func:`cylinder_tests` give the booleans of the numpy tests of
 :mod:`critera.builtin.leg_points` (the pairs' slab and line tests, a cylinder's test), by
 the same floating-point operations, or None where the compiled path is off or the build
-has no such function (the numpy code runs).
+has no such function (the numpy code runs).  The same for the bounds computed from them:
+the whole legs' boxes and their pairs' distances (:func:`leg_boxes`,
+:func:`box_pair_gaps`), and the separating planes between segments in boxes
+(:func:`segment_gaps`, ``segment_gaps.h``).
 """
 
 from __future__ import annotations
@@ -79,3 +82,26 @@ def box_pair_gaps(lo, hi, pairs):
     out = np.empty((n, 15))
     fn(n, _c(lo), _c(hi), _c(pairs), out)
     return out
+
+
+def segment_gaps(P0, P1, Q0, Q1, skip_upper=None):
+    """``(lo, hi)`` floats of the vectors' broadcast shape: the bounds that
+    :func:`critera.kinematics.segment_gaps.segment_segment_gap` gives over the numpy
+    backend for the segments with end points in the boxes ``P0``, ``P1``, ``Q0``, ``Q1``
+    (three intervals each), the same floats (``skip_upper`` as there), or None."""
+    fn = _fn("segment_gaps")
+    if fn is None:
+        return None
+    bounds = [b for V in (P0, P1, Q0, Q1) for c in V for b in (c.lo, c.hi)]
+    if skip_upper is not None:
+        bounds.append(np.asarray(skip_upper, _F64))
+    shape = np.broadcast_shapes(*(np.shape(b) for b in bounds))
+    n = int(np.prod(shape))
+    X = np.empty((24, n))
+    for j in range(24):
+        X[j] = np.broadcast_to(bounds[j], shape).reshape(-1)
+    skip = np.full(n, np.nan) if skip_upper is None else \
+        np.ascontiguousarray(np.broadcast_to(bounds[24], shape), _F64).reshape(-1)
+    out = np.empty((2, n))
+    fn(n, X, skip, out)
+    return out[0].reshape(shape), out[1].reshape(shape)
