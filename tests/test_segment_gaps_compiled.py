@@ -1,6 +1,7 @@
-"""The compiled segments' gap (critera/kernel/segment_gaps.h) gives the floats of
-:func:`critera.kinematics.segment_gaps.segment_segment_gap` over the numpy backend, bit
-for bit: random pairs of segments in boxes, parallel, crossing, touching, point and
+"""The compiled segments' gaps (critera/kernel/segment_gaps.h) give the floats of
+:func:`critera.kinematics.segment_gaps.segment_segment_gap` and
+:func:`~critera.kinematics.segment_gaps.segment_cylinder_gap` over the numpy backend, bit
+for bit: random segments and cylinders in boxes, parallel, crossing, touching, point and
 zero-width boxes, NaN, infinite and signed-zero bounds, with and without skip_upper."""
 
 from __future__ import annotations
@@ -138,4 +139,87 @@ def test_the_pairs_gaps_take_the_numpy_code_where_the_build_has_none(monkeypatch
     with_kernel = leg_gaps._segment_gaps(B, *V, skip)
     monkeypatch.setattr(leg_gaps, "compiled_segment_gaps", lambda *a: None)
     without = leg_gaps._segment_gaps(B, *V, skip)
+    assert all(_same(a, b) for a, b in zip(with_kernel, without))
+
+
+def _check_cylinder(lo, hi, radius, start, stop, skip=None):
+    """lo, hi (4, ..., 3): the boxes of P0, P1, C and W."""
+    from critera.kernel.legs import cylinder_gaps
+    from critera.kinematics.segment_gaps import segment_cylinder_gap
+
+    V = [_vec(lo[j], hi[j]) for j in range(4)]
+    got = cylinder_gaps(*V, radius, start, stop, skip_upper=skip)
+    with np.errstate(all="ignore"):
+        ref = segment_cylinder_gap(B, *V, radius, start, stop, skip_upper=skip)
+    assert _same(got[0], ref[0]) and _same(got[1], ref[1])
+    return ref
+
+
+def _cylinder_boxes(rng, n, width, axis_width):
+    lo, hi = _boxes(rng, n, width)
+    w = rng.normal(size=(n, 3))
+    w /= np.linalg.norm(w, axis=-1, keepdims=True)
+    e = rng.uniform(0, axis_width, size=(n, 3))
+    lo[3], hi[3] = w - e, w + e
+    return lo, hi
+
+
+def test_random_cylinders_give_the_numpy_floats():
+    rng = np.random.default_rng(12)
+    for width, axis_width in ((0.0, 0.0), (1e-9, 1e-12), (0.01, 1e-4), (1.0, 0.05), (10.0, 0.5)):
+        for radius, start, stop in ((3.0, -5.0, 5.0), (0.0, 0.0, 0.0), (8.0, 0.0, 30.0)):
+            lo, hi = _cylinder_boxes(rng, 800, width, axis_width)
+            lo_, hi_ = _check_cylinder(lo, hi, radius, start, stop)
+            assert (lo_ <= hi_).all()
+            _check_cylinder(lo, hi, radius, start, stop, rng.uniform(0, 10, 800))
+
+
+def test_degenerate_cylinders_give_the_numpy_floats():
+    rng = np.random.default_rng(13)
+    n = 500
+    lo, hi = _cylinder_boxes(rng, n, 0.05, 1e-3)
+    m = 0.5 * lo + 0.5 * hi
+    # the segment along the axis, through it, touching the side, a point segment
+    lo[1, :100], hi[1, :100] = lo[0, :100] + 4 * m[3, :100], hi[0, :100] + 4 * m[3, :100]
+    lo[2, :50], hi[2, :50] = lo[0, :50], hi[0, :50]
+    lo[1, 100:200], hi[1, 100:200] = lo[0, 100:200], hi[0, 100:200]
+    lo[2, 200:300], hi[2, 200:300] = m[0, 200:300], m[0, 200:300]  # an end on the axis
+    # the axis's box holding zero, NaN, infinite and signed-zero bounds
+    lo[3, 300:350], hi[3, 300:350] = -1.0, 1.0
+    lo[:, 350:400], hi[:, 350:400] = -0.0, 0.0
+    lo[3, 350:400, 2], hi[3, 350:400, 2] = 1.0, 1.0
+    lo[0, 400:420, 1], hi[0, 400:420, 1] = np.nan, np.nan
+    hi[1, 420:440, 0] = np.inf
+    lo[2, 440:460, 2] = -np.inf
+    lo[3, 460:480, 0], hi[3, 460:480, 0] = np.nan, np.nan
+    lo[:, 480:500], hi[:, 480:500] = -np.inf, np.inf
+    for radius, start, stop in ((3.0, -5.0, 5.0), (0.5, 0.0, 0.0)):
+        _check_cylinder(lo, hi, radius, start, stop)
+        _check_cylinder(lo, hi, radius, start, stop, np.full(n, 1.0))
+    # broadcast: one cylinder for every row, as keepout_gaps passes a fixed one
+    V = [_vec(lo[j], hi[j]) for j in range(2)]
+    lo2, hi2 = lo[:2].reshape(2, 50, 10, 3), hi[:2].reshape(2, 50, 10, 3)
+    V = [_vec(lo2[j], hi2[j]) for j in range(2)]
+    V += [_vec(lo[j, :1][None], hi[j, :1][None]) for j in (2, 3)]
+    from critera.kernel.legs import cylinder_gaps
+    from critera.kinematics.segment_gaps import segment_cylinder_gap
+    got = cylinder_gaps(*V, 3.0, -5.0, 5.0, skip_upper=np.full(10, 2.0))
+    with np.errstate(all="ignore"):
+        ref = segment_cylinder_gap(B, *V, 3.0, -5.0, 5.0, skip_upper=np.full(10, 2.0))
+    assert got[0].shape == (50, 10) and _same(got[0], ref[0]) and _same(got[1], ref[1])
+
+
+def test_the_cylinders_gaps_take_the_numpy_code_where_the_build_has_none(monkeypatch):
+    from types import SimpleNamespace
+
+    from critera.builtin import leg_gaps
+
+    rng = np.random.default_rng(14)
+    lo, hi = _cylinder_boxes(rng, 300, 0.5, 0.01)
+    V = [_vec(lo[j], hi[j]) for j in range(4)]
+    ko = SimpleNamespace(radius=3.0, start=-5.0, stop=5.0)
+    skip = np.full(300, 2.0)
+    with_kernel = leg_gaps._cylinder_gaps(B, *V, ko, skip)
+    monkeypatch.setattr(leg_gaps, "compiled_cylinder_gaps", lambda *a: None)
+    without = leg_gaps._cylinder_gaps(B, *V, ko, skip)
     assert all(_same(a, b) for a, b in zip(with_kernel, without))

@@ -20,6 +20,7 @@ from critera.builtin.leg_points import _PAIRS, PAIR_I, PAIR_J, pair_fractions
 from critera.intervals.backend import NUMPY_BACKEND
 from critera.intervals.fpstate import quiet
 from critera.kernel.legs import box_pair_gaps as compiled_box_pair_gaps
+from critera.kernel.legs import cylinder_gaps as compiled_cylinder_gaps
 from critera.kernel.legs import leg_boxes as compiled_leg_boxes
 from critera.kernel.legs import segment_gaps as compiled_segment_gaps
 from critera.intervals.rounding import step_down as _down
@@ -104,6 +105,17 @@ def _segment_gaps(B, P0, P1, Q0, Q1, skip_upper):
         if out is not None:
             return out
     return segment_segment_gap(B, P0, P1, Q0, Q1, skip_upper=skip_upper)
+
+
+def _cylinder_gaps(B, P0, P1, C, W, ko, skip_upper):
+    """:func:`segment_cylinder_gap`'s bounds for the cylinder ``ko``: compiled (the same
+    floats) where the build has it and ``B`` is the numpy backend, the numpy code otherwise."""
+    if B is NUMPY_BACKEND:
+        out = compiled_cylinder_gaps(P0, P1, C, W, ko.radius, ko.start, ko.stop, skip_upper)
+        if out is not None:
+            return out
+    return segment_cylinder_gap(B, P0, P1, C, W, ko.radius, ko.start, ko.stop,
+                                skip_upper=skip_upper)
 
 
 def pair_gaps(ictx, skip_upper=None):
@@ -321,8 +333,7 @@ def keepout_gaps(ictx, skip_upper: bool = False):
         else:
             C = tuple(_exact(B, np.array([[v]])) for v in (ko.center[0], ko.center[1], 0.0))
             W = tuple(_exact(B, np.array([[v]])) for v in (0.0, 0.0, 1.0))
-        out.append(segment_cylinder_gap(B, P0, P1, C, W, ko.radius, ko.start, ko.stop,
-                                        skip_upper=skip))
+        out.append(_cylinder_gaps(B, P0, P1, C, W, ko, skip))
     return out
 
 
@@ -375,8 +386,8 @@ def _platform_cylinder_gaps(ictx, ko, AB, pose_axis, legs, skip):
     A_open = np.broadcast_to(A, shape + (3,))[todo]
     P0 = tuple(_exact(B, A_open[:, k]) for k in range(3))
     P1 = _along(B, A_open, each(sub(AB)), np.ones(len(A_open)))
-    l2, h2 = segment_cylinder_gap(B, P0, P1, each(C), each(W), ko.radius, ko.start, ko.stop,
-                                  skip_upper=np.broadcast_to(skip, shape)[todo])
+    l2, h2 = _cylinder_gaps(B, P0, P1, each(C), each(W), ko,
+                            np.broadcast_to(skip, shape)[todo])
     open_ = np.zeros(first.shape, bool)
     open_[rows] = todo
     lo[open_], hi[open_] = np.maximum(l2, first[open_]), h2

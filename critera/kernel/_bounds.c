@@ -326,6 +326,10 @@ static PyMethodDef methods[] = {
     {"segment_gaps", py_segment_gaps, METH_VARARGS,
      "segment_gaps(n, X, skip, out): bounds (lo, hi) of the distances between segments whose\n"
      "end points lie in boxes (segment_gaps.h; segment_segment_gap bit for bit), out (2, n)."},
+    {"cylinder_gaps", py_cylinder_gaps, METH_VARARGS,
+     "cylinder_gaps(n, X, radius, start, stop, skip, out): bounds (lo, hi) of the distances\n"
+     "between segments and solid cylinders whose points and axes lie in boxes (segment_gaps.h;\n"
+     "segment_cylinder_gap bit for bit), out (2, n)."},
     {"nudges", py_nudges, METH_VARARGS,
      "nudges(x, out, mode): rounding.py's nudge_down (0), nudge_up (1), nudge_down_normal (2)\n"
      "or nudge_up_normal (3) of each element of x, written into out (float64, as many)."},

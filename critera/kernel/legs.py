@@ -92,7 +92,17 @@ def segment_gaps(P0, P1, Q0, Q1, skip_upper=None):
     fn = _fn("segment_gaps")
     if fn is None:
         return None
-    bounds = [b for V in (P0, P1, Q0, Q1) for c in V for b in (c.lo, c.hi)]
+    X, skip, shape = _stacked((P0, P1, Q0, Q1), skip_upper)
+    n = X.shape[1]
+    out = np.empty((2, n))
+    fn(n, X, skip, out)
+    return out[0].reshape(shape), out[1].reshape(shape)
+
+
+def _stacked(vectors, skip_upper):
+    """The 24 bounds of four vectors of intervals broadcast to one shape, as rows of a
+    (24, n) array, the skip bounds (n,) (NaN: none), and the shape."""
+    bounds = [b for V in vectors for c in V for b in (c.lo, c.hi)]
     if skip_upper is not None:
         bounds.append(np.asarray(skip_upper, _F64))
     shape = np.broadcast_shapes(*(np.shape(b) for b in bounds))
@@ -102,6 +112,18 @@ def segment_gaps(P0, P1, Q0, Q1, skip_upper=None):
         X[j] = np.broadcast_to(bounds[j], shape).reshape(-1)
     skip = np.full(n, np.nan) if skip_upper is None else \
         np.ascontiguousarray(np.broadcast_to(bounds[24], shape), _F64).reshape(-1)
-    out = np.empty((2, n))
-    fn(n, X, skip, out)
+    return X, skip, shape
+
+
+def cylinder_gaps(P0, P1, C, W, radius, start, stop, skip_upper=None):
+    """``(lo, hi)`` floats of the vectors' broadcast shape: the bounds that
+    :func:`critera.kinematics.segment_gaps.segment_cylinder_gap` gives over the numpy
+    backend for one cylinder (``radius``, ``start``, ``stop`` floats), the same floats, or
+    None (also for array-valued cylinder sizes)."""
+    fn = _fn("cylinder_gaps")
+    if fn is None or any(np.ndim(v) for v in (radius, start, stop)):
+        return None
+    X, skip, shape = _stacked((P0, P1, C, W), skip_upper)
+    out = np.empty((2, X.shape[1]))
+    fn(X.shape[1], X, float(radius), float(start), float(stop), skip, out)
     return out[0].reshape(shape), out[1].reshape(shape)

@@ -1,9 +1,11 @@
-/* The certified distance between two segments whose end points lie in boxes
- * (critera.kinematics.segment_gaps.segment_segment_gap over the numpy backend, whose code
- * is the reference): the same floating-point operations in the same order, element by
- * element, so the same floats.  The floating-point choice of the separating plane's normal
- * (the boxes' midpoints, their segments' closest parameters, the cross product's
- * fallback) is a heuristic: any normal gives a valid bound.  The bounds themselves are
+/* The certified distances between two segments whose end points lie in boxes, and between
+ * such a segment and a solid cylinder whose point and axis lie in boxes
+ * (critera.kinematics.segment_gaps.segment_segment_gap and segment_cylinder_gap over the
+ * numpy backend, whose code is the reference): the same floating-point operations in the
+ * same order, element by element, so the same floats.  The floating-point choice of the
+ * separating plane's normal (the boxes' midpoints, the closest parameters, the cross
+ * product's fallback, the alternating projections onto the cylinder) is a heuristic: any
+ * normal gives a valid bound.  The bounds themselves are
  * interval operations whose outward rounding is rounding.h's (ck_nudge_*, ck_down, ck_up
  * and the interval add / mul / div built on them): this file steps no float itself.
  * Sums of three terms follow numpy's order where the reference uses numpy's reductions:
@@ -15,6 +17,8 @@
 #define CRITERA_KERNEL_SEGMENT_GAPS_H
 
 typedef struct { double lo, hi; } sg_iv;
+
+#define SG_PROJECTION_STEPS 8 /* segment_gaps._PROJECTION_STEPS */
 
 /* np.clip(x, 0.0, 1.0): NaN stays, -0 stays */
 static inline double sg_clip01(double x) {
@@ -184,6 +188,153 @@ static PyObject *py_segment_gaps(PyObject *self, PyObject *args) {
         }
     Py_BEGIN_ALLOW_THREADS
     segment_gaps(n, B.b[0].buf, B.b[1].buf, B.b[2].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
+/* ------------------------------------------------------------ segment to cylinder */
+static inline sg_iv sg_min(sg_iv x, sg_iv y) {
+    if (x.lo != x.lo || y.lo != y.lo) return sg_make(NAN, NAN);
+    return sg_make(ck_min(x.lo, y.lo), ck_min(x.hi, y.hi));
+}
+/* np.clip(x, lo, hi) with array bounds: NaN stays; maximum, then minimum */
+static inline double sg_clip(double x, double lo, double hi) {
+    if (x != x) return x;
+    double m = x > lo ? x : lo;
+    return m < hi ? m : hi;
+}
+/* np.einsum("...k,...k") of two (n, 3) arrays */
+static inline double sg_einsum3(const double *u, const double *v) {
+    return (u[0] * v[0] + u[2] * v[2]) + u[1] * v[1];
+}
+/* _direction: v where usable, fb otherwise, e_z where neither is; normalised */
+static inline void sg_direction(const double *v, const double *fb, double *out) {
+    for (int k = 0; k < 3; k++) out[k] = sg_ok(v) ? v[k] : fb[k];
+    if (!sg_ok(out)) { out[0] = 0.0; out[1] = 0.0; out[2] = 1.0; }
+    double len = sg_norm3(out);
+    for (int k = 0; k < 3; k++) out[k] = out[k] / len;
+}
+/* point_cylinder_distance's closest point c of x */
+static inline void sg_cylinder_point(const double *x, const double *C, const double *w,
+                                     double radius, double start, double stop, double *c) {
+    double d[3], r[3];
+    for (int k = 0; k < 3; k++) d[k] = x[k] - C[k];
+    double h = sg_einsum3(d, w);
+    for (int k = 0; k < 3; k++) r[k] = d[k] - h * w[k];
+    double rad = sg_norm3(r), hc = sg_clip(h, start, stop);
+    double scale = rad > radius ? radius / (rad > 0 ? rad : 1.0) : 1.0;
+    for (int k = 0; k < 3; k++) c[k] = (C[k] + hc * w[k]) + scale * r[k];
+}
+/* segment_cylinder_distance(..., far=radius)'s s and closest point c */
+static void sg_cylinder_closest(const double *p0, const double *p1, const double *C,
+                                const double *w, double radius, double start, double stop,
+                                double *s_out, double *c) {
+    double a[3], b[3], ba[3], d[3], x[3];
+    for (int k = 0; k < 3; k++) {
+        a[k] = C[k] + start * w[k];
+        b[k] = C[k] + stop * w[k];
+        ba[k] = b[k] - a[k];
+        d[k] = p1[k] - p0[k];
+    }
+    double s0, t0;
+    sg_closest(p0, p1, a, b, &s0, &t0);
+    for (int k = 0; k < 3; k++) x[k] = ((p0[k] + s0 * d[k]) - a[k]) - t0 * ba[k];
+    double dist = sg_norm3(x) - radius;
+    if (dist >= radius) {
+        *s_out = s0;
+        for (int k = 0; k < 3; k++) c[k] = a[k] + t0 * ba[k];
+        return;
+    }
+    /* segment_body_projection from s0 */
+    double dd = sg_einsum3(d, d), safe = dd > 0 ? dd : 1.0, s = sg_clip01(s0), cp[3];
+    for (int step = 0; step < SG_PROJECTION_STEPS; step++) {
+        for (int k = 0; k < 3; k++) x[k] = p0[k] + s * d[k];
+        sg_cylinder_point(x, C, w, radius, start, stop, c);
+        for (int k = 0; k < 3; k++) cp[k] = c[k] - p0[k];
+        s = dd > 0 ? sg_clip01(sg_einsum3(cp, d) / safe) : 0.0;
+        s = sg_finite_or0(s);
+    }
+    for (int k = 0; k < 3; k++) x[k] = p0[k] + s * d[k];
+    sg_cylinder_point(x, C, w, radius, start, stop, c);
+    *s_out = s;
+}
+
+/* segment_cylinder_gap of one element: V holds P0, P1, C, W (three intervals each) */
+static void sg_cylinder_gap(const sg_iv *V, double radius, double start, double stop,
+                            double skip, double *lo_out, double *hi_out) {
+    const sg_iv *P0 = V, *P1 = V + 3, *C = V + 6, *W = V + 9;
+    static const double e_z[3] = {0.0, 0.0, 1.0};
+    double m[4][3];
+    for (int j = 0; j < 4; j++)
+        for (int k = 0; k < 3; k++)
+            m[j][k] = sg_finite_or0(0.5 * V[3 * j + k].lo + 0.5 * V[3 * j + k].hi);
+    const double *p0 = m[0], *p1 = m[1], *c_m = m[2];
+    double w_m[3], s, c[3], g[3], fb[3], n[3];
+    sg_direction(m[3], e_z, w_m);
+    sg_cylinder_closest(p0, p1, c_m, w_m, radius, start, stop, &s, c);
+    for (int k = 0; k < 3; k++) {
+        g[k] = c[k] - (p0[k] + s * (p1[k] - p0[k]));
+        fb[k] = c_m[k] - 0.5 * (p0[k] + p1[k]);
+    }
+    sg_direction(g, fb, n);
+    sg_iv nw = sg_dot(n, W), R = sg_make(radius, radius), a = sg_make(start, start),
+          b = sg_make(stop, stop);
+    sg_iv nn = sg_sqrt(sg_add(sg_add(sg_sqr(sg_make(n[0], n[0])), sg_sqr(sg_make(n[1], n[1]))),
+                              sg_sqr(sg_make(n[2], n[2]))));
+    sg_iv perp = sg_sqrt(sg_sub(sg_sqr(nn), sg_sqr(nw)));
+    sg_iv cyl_min = sg_sub(sg_add(sg_dot(n, C), sg_min(sg_mul(nw, a), sg_mul(nw, b))),
+                           sg_mul(R, perp));
+    sg_iv low = sg_sub(cyl_min, sg_support(n, P0, P1));
+    double q, q_hi;
+    ck_interval_div(low.lo, low.hi, nn.lo, nn.hi, &q, &q_hi);
+    double lo = q != q ? 0.0 : ck_max(q, 0.0);
+    *lo_out = lo;
+    *hi_out = INFINITY;
+    if (lo >= skip) return;
+    sg_iv D[3], zero = sg_make(0.0, 0.0);
+    for (int k = 0; k < 3; k++) D[k] = sg_sub(sg_on_segment(P0, P1, s, k), C[k]);
+    sg_iv h = sg_add(sg_add(sg_mul(D[0], W[0]), sg_mul(D[1], W[1])), sg_mul(D[2], W[2]));
+    sg_iv len2 = sg_add(sg_add(sg_sqr(D[0]), sg_sqr(D[1])), sg_sqr(D[2]));
+    sg_iv rad = sg_sqrt(sg_sub(len2, sg_sqr(h)));
+    sg_iv out_r = sg_max(sg_sub(rad, R), zero);
+    sg_iv out_h = sg_max(sg_max(sg_sub(a, h), sg_sub(h, b)), zero);
+    double upper = sg_sqrt(sg_add(sg_sqr(out_r), sg_sqr(out_h))).hi;
+    *hi_out = upper != upper ? INFINITY : upper;
+}
+
+/* X (24, n): the bounds of P0, P1, C, W as for segment_gaps; one cylinder's radius,
+ * start and stop; skip (n,); out (2, n) */
+static void cylinder_gaps(Py_ssize_t n, const double *X, double radius, double start,
+                          double stop, const double *skip, double *out) {
+    for (Py_ssize_t i = 0; i < n; i++) {
+        sg_iv V[12];
+        for (int j = 0; j < 12; j++) V[j] = sg_make(X[(2 * j) * n + i], X[(2 * j + 1) * n + i]);
+        sg_cylinder_gap(V, radius, start, stop, skip[i], &out[i], &out[n + i]);
+    }
+}
+
+/* cylinder_gaps(n, X, radius, start, stop, skip, out) */
+static PyObject *py_cylinder_gaps(PyObject *self, PyObject *args) {
+    PyObject *o[3];
+    Py_ssize_t n;
+    double radius, start, stop;
+    if (!PyArg_ParseTuple(args, "nOdddOO", &n, &o[0], &radius, &start, &stop, &o[1], &o[2]))
+        return NULL;
+    Buffers B = {.got = 0};
+    for (int j = 0; j < 3; j++) {
+        if (get_doubles(o[j], &B.b[j], j == 2) < 0) { release(&B); return NULL; }
+        B.got++;
+    }
+    Py_ssize_t want[3] = {24 * n, n, 2 * n};
+    for (int j = 0; j < 3; j++)
+        if (n < 0 || B.b[j].len / 8 != want[j]) {
+            release(&B);
+            PyErr_SetString(PyExc_ValueError, "critera kernel: cylinder_gaps: sizes do not fit");
+            return NULL;
+        }
+    Py_BEGIN_ALLOW_THREADS
+    cylinder_gaps(n, B.b[0].buf, radius, start, stop, B.b[1].buf, B.b[2].buf);
     Py_END_ALLOW_THREADS
     release(&B);
     Py_RETURN_NONE;
