@@ -102,7 +102,7 @@ def boundary_cells(bounder, T, grid) -> np.ndarray:
     for a in range(0, T.size, rows):  # some boundaries at a time: bounded memory
         t = T[a:a + rows]
         verdict, _ = sweep_verdicts(bounder, np.tile(grid, t.size), np.tile(ends, t.size),
-                             np.repeat(t, m))
+                                    np.repeat(t, m), feasible_only=True)
         out[a:a + rows] = (verdict == "feasible").reshape(t.size, m)
     return out
 

@@ -75,16 +75,25 @@ def law_turns(bounder, steps, phi) -> list[Turn]:
             for j, t, v, c in zip(k, T, verdict, viol)]
 
 
-def sweep_verdicts(bounder, lo, hi, T):
+def sweep_verdicts(bounder, lo, hi, T, feasible_only: bool = False):
     """Per sweep ``[lo, hi] × {T}``: its verdict and the constraint proved broken.  A
     sweep is feasible when every piece is proved feasible, infeasible as soon as one
-    piece is proved infeasible; undecided pieces are halved up to :data:`LEVELS` times."""
+    piece is proved infeasible; undecided pieces are halved up to :data:`LEVELS` times.
+
+    ``feasible_only``: the caller needs only to know which sweeps are proved feasible
+    (any other verdict is one to it).  Then, where the robot has tolerances, a sweep whose
+    undecided piece has a midpoint φ that is not proved feasible on its own (the thin
+    box ``[φ, φ]``) is given up, undecided: no piece holding that φ can be proved (the
+    band of φ where the nominal robot is feasible and the tolerance box is not proved is
+    never shrunk by halving, which only doubles its pieces).  A sweep is still called
+    feasible only when every piece of it is proved so."""
     n = lo.size
     verdict = np.full(n, "undecided", dtype=object)
     viol = np.full(n, -1)
     owner = np.arange(n)
     broken = np.zeros(n, bool)
     left = np.zeros(n, bool)  # a piece still undecided after the last level
+    give_up = feasible_only and getattr(getattr(bounder, "funcs", None), "geometry_box", None) is not None
     for level in range(LEVELS + 1):
         b = bounder(lo, hi, T[owner], T[owner], criterion=False)
         bad = np.flatnonzero((b.status == compare.FALSE) & ~broken[owner])
@@ -92,10 +101,15 @@ def sweep_verdicts(bounder, lo, hi, T):
             o, first = np.unique(owner[bad], return_index=True)
             broken[o] = True
             verdict[o], viol[o] = "infeasible", b.violated[bad[first]]
-        und = np.flatnonzero((b.status == compare.UNDECIDED) & ~broken[owner])
+        open_ = ~broken[owner] & ~left[owner] if give_up else ~broken[owner]
+        und = np.flatnonzero((b.status == compare.UNDECIDED) & open_)
         if und.size == 0:
             break
         mid = 0.5 * (lo[und] + hi[und])
+        if give_up and level < LEVELS:
+            und, mid = _hopeful(bounder, und, mid, owner, T, left)
+            if und.size == 0:
+                break
         halvable = (mid > lo[und]) & (mid < hi[und])
         if level == LEVELS or not halvable.all():
             left[owner[und]] = True
@@ -107,3 +121,14 @@ def sweep_verdicts(bounder, lo, hi, T):
         lo, hi = np.concatenate([lo[und], mid]), np.concatenate([mid, hi[und]])
     verdict[~broken & ~left] = "feasible"
     return verdict, viol
+
+
+def _hopeful(bounder, und, mid, owner, T, left):
+    """The undecided pieces ``und`` (with midpoints ``mid``) whose midpoint is proved
+    feasible as a thin box; the sweeps of the others are marked ``left`` (given up) and
+    their pieces dropped."""
+    thin = bounder(mid, mid.copy(), T[owner[und]], T[owner[und]], criterion=False)
+    fails = thin.status != compare.TRUE
+    left[owner[und[fails]]] = True
+    keep = ~left[owner[und]]
+    return und[keep], mid[keep]

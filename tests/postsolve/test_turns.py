@@ -66,3 +66,47 @@ def test_the_genhexkins_pocket_law_turns_through_the_workspace_edge():
     assert doc["optimal"]["checked"] == len(res.turns["optimal"])
     assert len(doc["optimal"]["not_feasible"]) == len(bad)
     assert "smooth" in doc
+
+
+class _Counting:
+    """A bounder that counts the boxes it is asked to bound."""
+
+    def __init__(self, bounder):
+        self.bounder, self.funcs, self.boxes = bounder, bounder.funcs, 0
+
+    def __call__(self, lo, hi, *args, **kwargs):
+        self.boxes += np.size(lo)
+        return self.bounder(lo, hi, *args, **kwargs)
+
+
+def _cell_sweeps(funcs, feasible_only):
+    from critera.postsolve.turns import sweep_verdicts
+    grid = np.radians(np.arange(-180.0, 180.0, 2.0))
+    T = np.repeat([0.2, 0.55, 0.9], grid.size)
+    lo, hi = np.tile(grid, 3), np.tile(grid + math.radians(2.0), 3)
+    counting = _Counting(Bounder(funcs))
+    verdict, _ = sweep_verdicts(counting, lo, hi, T, feasible_only=feasible_only)
+    return verdict == "feasible", counting.boxes
+
+
+def test_feasible_only_changes_nothing_without_tolerances(circle):
+    a, _ = _cell_sweeps(circle, False)
+    b, _ = _cell_sweeps(circle, True)
+    assert a.any() and (a == b).all()
+
+
+def test_feasible_only_gives_up_the_tolerance_band_early():
+    """Under tolerances the band of φ that is feasible nominally but not proved over the
+    tolerance box is given up instead of halved to the last level: far fewer boxes, and
+    never a cell called feasible that the full halving does not prove."""
+    import dataclasses
+
+    from critera.model.tolerance import Tolerance, Tracking
+    p = load_problem(EXAMPLES / "paper" / "circle.toml")
+    robot = dataclasses.replace(p.robot, tolerance=Tolerance((0.05,) * 6, (0.05,) * 6, 0.02),
+                                tracking=Tracking(0.01, 0.005))
+    funcs = ProblemFunctions(dataclasses.replace(p, robot=robot))
+    full, full_boxes = _cell_sweeps(funcs, False)
+    quick, quick_boxes = _cell_sweeps(funcs, True)
+    assert quick.any() and not (quick & ~full).any()
+    assert quick_boxes < full_boxes / 3
