@@ -58,6 +58,16 @@ static int get_doubles(PyObject *o, Py_buffer *b, int writable) {
     return 0;
 }
 
+/* get_all(o, k, w, B): the buffers of o[0..k-1] into B, o[w..k-1] writable; on failure
+ * every buffer taken is released, the Python error is set and -1 returned. */
+static int get_all(PyObject **o, int k, int w, Buffers *B) {
+    for (int j = 0; j < k; j++) {
+        if (get_doubles(o[j], &B->b[j], j >= w) < 0) { release(B); return -1; }
+        B->got++;
+    }
+    return 0;
+}
+
 static PyObject *py_forms_over(PyObject *self, PyObject *args) {
     PyObject *o[10];
     Py_ssize_t n, F;
@@ -65,10 +75,7 @@ static PyObject *py_forms_over(PyObject *self, PyObject *args) {
                           &o[5], &o[6], &o[7], &o[8], &o[9]))
         return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 10; j++) {
-        if (get_doubles(o[j], &B.b[j], j >= 8) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 10, 8, &B) < 0) return NULL;
     Py_ssize_t nf = B.b[0].len / 8, np_ = B.b[6].len / 8;
     int ok = n >= 0 && F >= 0 && B.b[8].len / 8 == n * F && B.b[9].len / 8 == n * F
              && (nf == F || nf == n * F) && (np_ == n || np_ == n * F)
@@ -97,10 +104,7 @@ static PyObject *py_interval_op(PyObject *args, int op) {
     if (!PyArg_ParseTuple(args, "nOOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4], &o[5]))
         return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 6; j++) {
-        if (get_doubles(o[j], &B.b[j], j >= 4) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 6, 4, &B) < 0) return NULL;
     Py_ssize_t nx = B.b[0].len / 8, ny = B.b[2].len / 8;
     if (n < 0 || B.b[1].len != B.b[0].len || B.b[3].len != B.b[2].len || (nx != n && nx != 1)
         || (ny != n && ny != 1) || B.b[4].len / 8 != n || B.b[5].len / 8 != n) {
@@ -132,10 +136,7 @@ static PyObject *py_steps(PyObject *s, PyObject *args) {
     int upward;
     if (!PyArg_ParseTuple(args, "OOp", &o[0], &o[1], &upward)) return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 2; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 1) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 2, 1, &B) < 0) return NULL;
     if (B.b[0].len != B.b[1].len) {
         release(&B);
         PyErr_SetString(PyExc_ValueError, "critera kernel: steps: sizes do not fit");
@@ -160,10 +161,7 @@ static PyObject *py_nudges(PyObject *s, PyObject *args) {
     int mode;
     if (!PyArg_ParseTuple(args, "OOi", &o[0], &o[1], &mode)) return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 2; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 1) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 2, 1, &B) < 0) return NULL;
     if (B.b[0].len != B.b[1].len || mode < 0 || mode > 3) {
         release(&B);
         PyErr_SetString(PyExc_ValueError, "critera kernel: nudges: sizes or mode do not fit");
@@ -191,10 +189,7 @@ static PyObject *py_det_mul(PyObject *s, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nOOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4], &o[5]))
         return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 6; j++) {
-        if (get_doubles(o[j], &B.b[j], j >= 4) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 6, 4, &B) < 0) return NULL;
     int ok = n >= 0;
     for (int j = 0; j < 6; j++) ok = ok && B.b[j].len / 8 == n;
     if (!ok) {
@@ -225,10 +220,7 @@ static PyObject *py_mid_rad(PyObject *s, PyObject *args) {
     PyObject *o[4];
     if (!PyArg_ParseTuple(args, "OOOO", &o[0], &o[1], &o[2], &o[3])) return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 4; j++) {
-        if (get_doubles(o[j], &B.b[j], j >= 2) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 4, 2, &B) < 0) return NULL;
     int ok = 1;
     for (int j = 1; j < 4; j++) ok = ok && B.b[j].len == B.b[0].len;
     if (!ok) {

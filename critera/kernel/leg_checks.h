@@ -96,10 +96,7 @@ static PyObject *py_pair_tests(PyObject *self, PyObject *args) {
                           &o[6], &o[7], &slack_rel, &o[8]))
         return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 9; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 8) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 9, 8, &B) < 0) return NULL;
     Py_ssize_t want[9] = {18 * n, 6 * n, 18, 30, 45, 15, 15, 15, 15 * n};
     for (int j = 0; j < 9; j++)
         if (n < 0 || B.b[j].len / 8 != want[j]) {
@@ -124,10 +121,7 @@ static PyObject *py_cylinder_tests(PyObject *self, PyObject *args) {
                           &start, &stop, &o[5]))
         return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 6; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 5) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 6, 5, &B) < 0) return NULL;
     Py_ssize_t nc = B.b[2].len / 24;
     if (n < 0 || B.b[0].len / 8 != 18 * n || B.b[1].len / 8 != 18 || B.b[2].len != 24 * nc
         || B.b[3].len != B.b[2].len || (nc != 1 && nc != n) || B.b[4].len / 8 != 6
@@ -191,10 +185,7 @@ static PyObject *py_leg_boxes(PyObject *self, PyObject *args) {
     Py_ssize_t n;
     if (!PyArg_ParseTuple(args, "nOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4])) return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 5; j++) {
-        if (get_doubles(o[j], &B.b[j], j >= 3) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 5, 3, &B) < 0) return NULL;
     Py_ssize_t want[5] = {36 * n, 36 * n, 18, 18 * n, 18 * n};
     for (int j = 0; j < 5; j++)
         if (n < 0 || B.b[j].len / 8 != want[j]) {
@@ -215,10 +206,7 @@ static PyObject *py_box_pair_gaps(PyObject *self, PyObject *args) {
     Py_ssize_t n;
     if (!PyArg_ParseTuple(args, "nOOOO", &n, &o[0], &o[1], &o[2], &o[3])) return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 4; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 3) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 4, 3, &B) < 0) return NULL;
     Py_ssize_t want[4] = {18 * n, 18 * n, 30, 15 * n};
     for (int j = 0; j < 4; j++)
         if (n < 0 || B.b[j].len / 8 != want[j]) {

@@ -175,10 +175,7 @@ static PyObject *py_segment_gaps(PyObject *self, PyObject *args) {
     Py_ssize_t n;
     if (!PyArg_ParseTuple(args, "nOOO", &n, &o[0], &o[1], &o[2])) return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 3; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 2) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 3, 2, &B) < 0) return NULL;
     Py_ssize_t want[3] = {24 * n, n, 2 * n};
     for (int j = 0; j < 3; j++)
         if (n < 0 || B.b[j].len / 8 != want[j]) {
@@ -322,10 +319,7 @@ static PyObject *py_cylinder_gaps(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nOdddOO", &n, &o[0], &radius, &start, &stop, &o[1], &o[2]))
         return NULL;
     Buffers B = {.got = 0};
-    for (int j = 0; j < 3; j++) {
-        if (get_doubles(o[j], &B.b[j], j == 2) < 0) { release(&B); return NULL; }
-        B.got++;
-    }
+    if (get_all(o, 3, 2, &B) < 0) return NULL;
     Py_ssize_t want[3] = {24 * n, n, 2 * n};
     for (int j = 0; j < 3; j++)
         if (n < 0 || B.b[j].len / 8 != want[j]) {
