@@ -223,3 +223,21 @@ def test_the_cylinders_gaps_take_the_numpy_code_where_the_build_has_none(monkeyp
     monkeypatch.setattr(leg_gaps, "compiled_cylinder_gaps", lambda *a: None)
     without = leg_gaps._cylinder_gaps(B, *V, ko, skip)
     assert all(_same(a, b) for a, b in zip(with_kernel, without))
+
+
+def test_the_wrappers_refuse_arrays_that_do_not_fit():
+    """Wrong sizes, a negative count or a dtype other than float64 raise (and leave the
+    buffers released: the arrays can be resized afterwards), never read out of bounds."""
+    k = kernel()
+    X, skip, out = np.zeros(24 * 2), np.zeros(2), np.zeros(4)
+    k.segment_gaps(2, X, skip, out)  # the sizes that fit
+    for args in [(3, X, skip, out), (-1, X, skip, out), (2, X, skip, np.zeros(3)),
+                 (2, X[:-1].copy(), skip, out)]:
+        with pytest.raises(ValueError, match="sizes do not fit"):
+            k.segment_gaps(*args)
+    with pytest.raises(TypeError, match="float64"):
+        k.segment_gaps(2, X.astype(np.float32), skip, out)
+    with pytest.raises(ValueError, match="sizes do not fit"):
+        k.cylinder_gaps(3, X, 1.0, 0.0, 1.0, skip, out)
+    for a in (X, skip, out):
+        a.resize(a.size + 1, refcheck=False)  # fails while a buffer is still held

@@ -68,6 +68,18 @@ static int get_all(PyObject **o, int k, int w, Buffers *B) {
     return 0;
 }
 
+/* sizes_fit(B, want, k, n, msg): 0 when n >= 0 and buffer j of B holds want[j] float64
+ * (j < k); otherwise every buffer of B is released, ValueError(msg) set and -1 returned. */
+static int sizes_fit(Buffers *B, const Py_ssize_t *want, int k, Py_ssize_t n, const char *msg) {
+    for (int j = 0; j < k; j++)
+        if (n < 0 || B->b[j].len / 8 != want[j]) {
+            release(B);
+            PyErr_SetString(PyExc_ValueError, msg);
+            return -1;
+        }
+    return 0;
+}
+
 static PyObject *py_forms_over(PyObject *self, PyObject *args) {
     PyObject *o[10];
     Py_ssize_t n, F;

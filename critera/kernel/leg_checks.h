@@ -97,13 +97,8 @@ static PyObject *py_pair_tests(PyObject *self, PyObject *args) {
         return NULL;
     Buffers B = {.got = 0};
     if (get_all(o, 9, 8, &B) < 0) return NULL;
-    Py_ssize_t want[9] = {18 * n, 6 * n, 18, 30, 45, 15, 15, 15, 15 * n};
-    for (int j = 0; j < 9; j++)
-        if (n < 0 || B.b[j].len / 8 != want[j]) {
-            release(&B);
-            PyErr_SetString(PyExc_ValueError, "critera kernel: pair_tests: sizes do not fit");
-            return NULL;
-        }
+    const Py_ssize_t want[9] = {18 * n, 6 * n, 18, 30, 45, 15, 15, 15, 15 * n};
+    if (sizes_fit(&B, want, 9, n, "critera kernel: pair_tests: sizes do not fit") < 0) return NULL;
     Py_BEGIN_ALLOW_THREADS
     pair_tests(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf, B.b[4].buf, B.b[5].buf,
                B.b[6].buf, B.b[7].buf, slack_rel, B.b[8].buf);
@@ -186,13 +181,8 @@ static PyObject *py_leg_boxes(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4])) return NULL;
     Buffers B = {.got = 0};
     if (get_all(o, 5, 3, &B) < 0) return NULL;
-    Py_ssize_t want[5] = {36 * n, 36 * n, 18, 18 * n, 18 * n};
-    for (int j = 0; j < 5; j++)
-        if (n < 0 || B.b[j].len / 8 != want[j]) {
-            release(&B);
-            PyErr_SetString(PyExc_ValueError, "critera kernel: leg_boxes: sizes do not fit");
-            return NULL;
-        }
+    const Py_ssize_t want[5] = {36 * n, 36 * n, 18, 18 * n, 18 * n};
+    if (sizes_fit(&B, want, 5, n, "critera kernel: leg_boxes: sizes do not fit") < 0) return NULL;
     Py_BEGIN_ALLOW_THREADS
     leg_boxes(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf, B.b[4].buf);
     Py_END_ALLOW_THREADS
@@ -207,13 +197,8 @@ static PyObject *py_box_pair_gaps(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nOOOO", &n, &o[0], &o[1], &o[2], &o[3])) return NULL;
     Buffers B = {.got = 0};
     if (get_all(o, 4, 3, &B) < 0) return NULL;
-    Py_ssize_t want[4] = {18 * n, 18 * n, 30, 15 * n};
-    for (int j = 0; j < 4; j++)
-        if (n < 0 || B.b[j].len / 8 != want[j]) {
-            release(&B);
-            PyErr_SetString(PyExc_ValueError, "critera kernel: box_pair_gaps: sizes do not fit");
-            return NULL;
-        }
+    const Py_ssize_t want[4] = {18 * n, 18 * n, 30, 15 * n};
+    if (sizes_fit(&B, want, 4, n, "critera kernel: box_pair_gaps: sizes do not fit") < 0) return NULL;
     Py_BEGIN_ALLOW_THREADS
     box_pair_gaps(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf);
     Py_END_ALLOW_THREADS

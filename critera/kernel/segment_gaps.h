@@ -176,13 +176,8 @@ static PyObject *py_segment_gaps(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nOOO", &n, &o[0], &o[1], &o[2])) return NULL;
     Buffers B = {.got = 0};
     if (get_all(o, 3, 2, &B) < 0) return NULL;
-    Py_ssize_t want[3] = {24 * n, n, 2 * n};
-    for (int j = 0; j < 3; j++)
-        if (n < 0 || B.b[j].len / 8 != want[j]) {
-            release(&B);
-            PyErr_SetString(PyExc_ValueError, "critera kernel: segment_gaps: sizes do not fit");
-            return NULL;
-        }
+    const Py_ssize_t want[3] = {24 * n, n, 2 * n};
+    if (sizes_fit(&B, want, 3, n, "critera kernel: segment_gaps: sizes do not fit") < 0) return NULL;
     Py_BEGIN_ALLOW_THREADS
     segment_gaps(n, B.b[0].buf, B.b[1].buf, B.b[2].buf);
     Py_END_ALLOW_THREADS
@@ -320,13 +315,8 @@ static PyObject *py_cylinder_gaps(PyObject *self, PyObject *args) {
         return NULL;
     Buffers B = {.got = 0};
     if (get_all(o, 3, 2, &B) < 0) return NULL;
-    Py_ssize_t want[3] = {24 * n, n, 2 * n};
-    for (int j = 0; j < 3; j++)
-        if (n < 0 || B.b[j].len / 8 != want[j]) {
-            release(&B);
-            PyErr_SetString(PyExc_ValueError, "critera kernel: cylinder_gaps: sizes do not fit");
-            return NULL;
-        }
+    const Py_ssize_t want[3] = {24 * n, n, 2 * n};
+    if (sizes_fit(&B, want, 3, n, "critera kernel: cylinder_gaps: sizes do not fit") < 0) return NULL;
     Py_BEGIN_ALLOW_THREADS
     cylinder_gaps(n, B.b[0].buf, radius, start, stop, B.b[1].buf, B.b[2].buf);
     Py_END_ALLOW_THREADS
