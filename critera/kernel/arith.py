@@ -73,30 +73,25 @@ def steps(x, upward: bool):
     own call then runs).  The result is laid out in memory as numpy lays out a ufunc's
     (``empty_like``: the order of ``x``'s axes in memory), so what follows runs as on the
     numpy path."""
-    if x.dtype != _F64 or x.ndim == 0 or x.size < STEPS_MIN:
-        return None
-    k = kernel()
-    if k is None:
-        return None
-    fn = getattr(k, "steps", None)
-    if fn is None:
-        return None
-    return _elementwise(fn, x, upward)
+    return _compiled_elementwise("steps", x, upward)
 
 
 def nudges(x, mode: int):
     """rounding's ``nudge_down`` (``mode`` 0), ``nudge_up`` (1), ``nudge_down_normal`` (2)
     or ``nudge_up_normal`` (3) of the float64 array ``x`` through the kernel, bit for bit
     (rounding.h's ``ck_nudge_*``), or None (as :func:`steps`: numpy's code then runs)."""
+    return _compiled_elementwise("nudges", x, mode)
+
+
+def _compiled_elementwise(name: str, x, arg):
+    """The kernel's elementwise function ``name`` of ``x`` (see :func:`_elementwise`), or
+    None where it is not to be used: ``x`` not a float64 array of at least
+    :data:`STEPS_MIN` elements, the compiled path off, or a build without ``name``."""
     if x.dtype != _F64 or x.ndim == 0 or x.size < STEPS_MIN:
         return None
     k = kernel()
-    if k is None:
-        return None
-    fn = getattr(k, "nudges", None)
-    if fn is None:
-        return None
-    return _elementwise(fn, x, mode)
+    fn = None if k is None else getattr(k, name, None)
+    return None if fn is None else _elementwise(fn, x, arg)
 
 
 def _elementwise(fn, x, arg):
