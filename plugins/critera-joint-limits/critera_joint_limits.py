@@ -29,6 +29,12 @@ operation is the backend's outward-rounded interval arithmetic, so:
   their limits at every pose of the box, ``-1`` only if one joint is proved beyond
   its limit at every pose of the box, ``0`` otherwise.
 
+With ``[tolerance]`` on the joints (robot file) or ``[tracking]`` (problem file), the
+cosines are widened by the most an actual robot's at an actual pose can differ from the
+nominal one's (:func:`_tolerance_shift`), so ``1`` then holds for every robot within the
+tolerances at every pose within the tracking box, and ``-1`` only where every one of them
+is beyond a limit.
+
 The robot TOML declares the joints in a ``[joints]`` table (the constraint is
 enabled only when it is present)::
 
@@ -303,8 +309,43 @@ def _base_dot(ictx, cfg):
     return over_phi(ictx, *coeffs)
 
 
+def _tolerance_shift(ictx, kind: str):
+    """The most ``cos(angle)`` of an actual robot at an actual pose differs from the nominal
+    one at the commanded pose, per leg ((n, 6), rounded up), or None without a tolerance box.
+
+    With ``x = AB'_i`` (actual) and ``y = AB_i`` (nominal), ``|x/|x| − y/|y|| ≤ 2|x − y|/|y|``
+    (``x/|x| − y/|y| = (x − y)/|y| + x(1/|x| − 1/|y|)`` and ``||y| − |x|| ≤ |x − y|``), and
+    ``|x − y| ≤ m_i``, the box's ``leg_shift``; so the unit leg vector moves by at most
+    ``2·m_i / ρ_i`` (``ρ_i`` from below over the box).  The base axis is fixed; the platform
+    axis ``R'·p̂`` moves by at most ``3δ`` (each of the three Euler angles within ``± δ``),
+    so the cosine of the platform joint moves by at most ``2·m_i/ρ_i + 3δ``."""
+    box = getattr(ictx, "tolerance_box", None)
+    if box is None:
+        return None
+    from critera.intervals.rounding import add_up, div_up, mul_up
+
+    rho_lo = np.broadcast_to(np.asarray(ictx.rho.lo, float), (ictx.n, 6))
+    with np.errstate(all="ignore"):
+        shift = div_up(mul_up(2.0, np.asarray(box.leg_shift, float)[None, :]), rho_lo)
+        if kind == "platform":
+            shift = add_up(shift, mul_up(3.0, float(box.angle)))
+    return np.where(rho_lo > 0.0, shift, np.inf)
+
+
+def _widened(B, iv, shift):
+    if shift is None:
+        return iv
+    from critera.intervals.rounding import add_up, sub_down
+
+    with np.errstate(all="ignore"):
+        return B.wrap(sub_down(np.asarray(iv.lo, float), shift), add_up(np.asarray(iv.hi, float), shift))
+
+
 def interval_cosines(ictx) -> dict:
-    """``kind -> enclosure of cos(angle)`` (interval (n, 6)) over each box, per checked kind."""
+    """``kind -> enclosure of cos(angle)`` (interval (n, 6)) over each box, per checked kind:
+    of the nominal robot at the box's poses, or, where the context carries a tolerance box
+    (``[tolerance]`` on the joints, ``[tracking]``), of every robot within the tolerances at
+    every pose within the tracking box (:func:`_tolerance_shift`)."""
     cfg = joint_config(ictx.robot)
     if cfg is None:
         return {}
@@ -314,9 +355,10 @@ def interval_cosines(ictx) -> dict:
         norm = _axis_norm(B, cfg.axis[kind])
         with np.errstate(all="ignore"):
             if kind == "base":
-                out[kind] = B.div(_base_dot(ictx, cfg), B.mul(ictx.rho, norm))
+                c = B.div(_base_dot(ictx, cfg), B.mul(ictx.rho, norm))
             else:  # u_i·(R p_i), enclosed by the context (z-x-z forms, or a program's segment)
-                out[kind] = B.div(ictx.leg_along_platform(cfg.axis["platform"]), norm)
+                c = B.div(ictx.leg_along_platform(cfg.axis["platform"]), norm)
+        out[kind] = _widened(B, c, _tolerance_shift(ictx, kind))
     return out
 
 
