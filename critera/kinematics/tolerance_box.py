@@ -77,7 +77,8 @@ def _entire_where_nan(B, iv):
 class ActualView:
     """The actual robot's and pose's enclosures over the boxes of ``ctx`` (see the module
     docstring): ``pose``, ``rho``, ``sigma``, ``tau``, ``det``, ``det_n`` — what the
-    built-in quantities read — and everything else read from ``ctx`` itself (n, B,
+    built-in quantities read — with ``rho2``, ``M_arrays`` and ``system`` (M and the
+    preconditioned ``Mᵀ`` over the boxes), and everything else read from ``ctx`` itself (n, B,
     robot, wrench, T, thresholds, and the nominal matrix, forms … for a plugin's own
     quantities: those are the nominal robot's)."""
 
@@ -140,6 +141,28 @@ class ActualView:
         e_lo, e_hi = self._E
         return PreconditionedSystem(np.ascontiguousarray(add_down(a_lo, e_lo)),
                                     np.ascontiguousarray(add_up(a_hi, e_hi)))
+
+    @cached_property
+    def rho2(self):
+        """``ρ_act²``, (n, 6)."""
+        with quiet():
+            return self._ctx.B.sqr(self.rho)
+
+    @cached_property
+    def M_arrays(self):
+        """``(lo, hi)`` arrays (n, 6, 6) of M (row = leg) holding every actual robot's at
+        every actual pose of the boxes: ``[M_nom] + [E]ᵀ``."""
+        m_lo, m_hi = self._ctx.M_arrays
+        e_lo, e_hi = self._E
+        return (np.ascontiguousarray(add_down(m_lo, e_lo.transpose(0, 2, 1))),
+                np.ascontiguousarray(add_up(m_hi, e_hi.transpose(0, 2, 1))))
+
+    @property
+    def system(self):
+        """``[A_rob] = [Mᵀ_nom] + [E]`` preconditioned, as the context's ``system`` is for
+        the nominal robot: its solves enclose every solution for every actual robot at
+        every actual pose, and where ``ok`` every such matrix is nonsingular."""
+        return self._system
 
     @cached_property
     def delta_sigma(self):

@@ -52,6 +52,13 @@ that contains ``cond`` at every pose of the box, rounding included:
   term proportional to the width).  Backends without prepared trigonometric
   forms get the direct bound only.
 
+Under tolerances (``[tolerance]`` on the joints, ``[tracking]``), the constraint reads the
+context's view over every robot within the tolerances at every pose within the tracking
+box (``ictx.actual``): its M, ρ² and verified inverse hold all of them, ``|b_i|`` is taken
+as ``|b_i| + c_i`` (``c_i`` the most ``CB_i`` moves), and only the direct bound is used.
+The quantity ``cond`` is the nominal robot's in the criterion's bracket and the view's in
+the criterion over the tolerance box.
+
 Both bounds hold over the whole box, so the constraint can answer
 ``FALSE`` (violated on the whole box) where ``lower > cond_max``, ``TRUE`` where
 ``upper ≤ cond_max``.
@@ -396,9 +403,25 @@ def _mean_value(ictx, L, b2_hi, M_lo, M_hi, r2_lo, r2_hi, X_lo, X_hi, ok, FA, FI
     return lo, hi, valid
 
 
+def _actual_box(ictx):
+    """The tolerance box where ``ictx`` is the view over it (``ictx.actual is ictx``: its
+    M, ρ² and system hold every robot within the tolerances at every pose within the
+    tracking box), else None."""
+    box = getattr(ictx, "tolerance_box", None)
+    return box if box is not None and getattr(ictx, "actual", None) is ictx else None
+
+
+def _over_tolerances(ictx):
+    """The context over the tolerance and tracking boxes where there is one (``ictx.actual``),
+    else ``ictx`` itself."""
+    return getattr(ictx, "actual", ictx)
+
+
 def cond_bounds(ictx, length: float | None = None, mean_value: bool = True):
     """``(lower, upper)`` float arrays (n,): ``lower ≤ κ_F(A) ≤ upper`` at every pose of
-    every box of the IntervalContext ``ictx`` (see the module docstring).
+    every box of the IntervalContext ``ictx`` (see the module docstring); for every robot
+    within the tolerances at every pose within the tracking box where ``ictx`` is the view
+    over them (``ictx.actual``: the direct bound, from its M, ρ² and system).
 
     ``mean_value=False`` gives the direct bound only (for tests and comparisons).
     Cached on the context (the criterion and the constraint share one computation).
@@ -410,6 +433,11 @@ def cond_bounds(ictx, length: float | None = None, mean_value: bool = True):
         return cache[key]
     n = ictx.n
     b2_hi = _platform_norms_up(ictx.robot)
+    box = _actual_box(ictx)
+    if box is not None:  # every robot of the tolerance box: |b'_i| ≤ |b_i| + c_i
+        reach = nudge_up(np.asarray(box.norm_b, float) + np.asarray(box.platform_shift, float))
+        b2_hi = nudge_up(reach * reach)
+        mean_value = False  # the derivatives are the nominal robot's
     with np.errstate(all="ignore"):
         M_lo, M_hi = ictx.M_arrays                      # (n, 6, 6), row = leg
         r2_lo, r2_hi = _rho2_arrays(ictx)               # (n, 6)
@@ -458,7 +486,7 @@ def _constraint_point(ctx) -> np.ndarray:
 
 def _constraint_classify(ictx) -> np.ndarray:
     cmax = _cond_max(ictx)
-    lo, hi = cond_bounds(ictx)
+    lo, hi = cond_bounds(_over_tolerances(ictx))
     out = np.where(hi <= cmax, compare.TRUE, compare.UNDECIDED).astype(np.int8)
     out[lo > cmax] = compare.FALSE
     return out
