@@ -301,6 +301,57 @@ static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
 #include "leg_checks.h"
 #include "segment_gaps.h"
 
+#include "point_legs.h"
+
+/* point_legs(n, R, C, b, A, CB, AB), point_rho(n, AB, rho), point_m(n, CB, AB, M): the
+ * point kinematics' leg vectors, lengths and rows of M (point_legs.h). */
+static PyObject *py_point_legs(PyObject *s, PyObject *args) {
+    PyObject *o[6];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOOOOOO", &n, &o[0], &o[1], &o[2], &o[3], &o[4], &o[5]))
+        return NULL;
+    Buffers B = {.got = 0};
+    if (get_all(o, 6, 4, &B) < 0) return NULL;
+    const Py_ssize_t want[6] = {9 * n, 3 * n, 18, 18, 18 * n, 18 * n};
+    if (sizes_fit(&B, want, 6, n, "critera kernel: point_legs: sizes do not fit") < 0)
+        return NULL;
+    Py_BEGIN_ALLOW_THREADS
+    point_legs(n, B.b[0].buf, B.b[1].buf, B.b[2].buf, B.b[3].buf, B.b[4].buf, B.b[5].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
+static PyObject *py_point_rho(PyObject *s, PyObject *args) {
+    PyObject *o[2];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOO", &n, &o[0], &o[1])) return NULL;
+    Buffers B = {.got = 0};
+    if (get_all(o, 2, 1, &B) < 0) return NULL;
+    const Py_ssize_t want[2] = {18 * n, 6 * n};
+    if (sizes_fit(&B, want, 2, n, "critera kernel: point_rho: sizes do not fit") < 0) return NULL;
+    Py_BEGIN_ALLOW_THREADS
+    point_rho(n, B.b[0].buf, B.b[1].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
+static PyObject *py_point_m(PyObject *s, PyObject *args) {
+    PyObject *o[3];
+    Py_ssize_t n;
+    if (!PyArg_ParseTuple(args, "nOOO", &n, &o[0], &o[1], &o[2])) return NULL;
+    Buffers B = {.got = 0};
+    if (get_all(o, 3, 2, &B) < 0) return NULL;
+    const Py_ssize_t want[3] = {18 * n, 18 * n, 36 * n};
+    if (sizes_fit(&B, want, 3, n, "critera kernel: point_m: sizes do not fit") < 0) return NULL;
+    Py_BEGIN_ALLOW_THREADS
+    point_m(n, B.b[0].buf, B.b[1].buf, B.b[2].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"forms_over", py_forms_over, METH_VARARGS,
      "forms_over(n, F, r_lo, r_hi, s_lo, s_hi, g_lo, g_hi, phi_lo, phi_hi, out_lo, out_hi):\n"
@@ -334,6 +385,13 @@ static PyMethodDef methods[] = {
      "cylinder_gaps(n, X, radius, start, stop, skip, out): bounds (lo, hi) of the distances\n"
      "between segments and solid cylinders whose points and axes lie in boxes (segment_gaps.h;\n"
      "segment_cylinder_gap bit for bit), out (2, n)."},
+    {"point_legs", py_point_legs, METH_VARARGS,
+     "point_legs(n, R, C, b, A, CB, AB): R b_i and the leg vectors (C + R b_i) - A_i of n\n"
+     "poses (point_legs.h; PointContext.CB and .AB bit for bit), written into CB, AB."},
+    {"point_rho", py_point_rho, METH_VARARGS,
+     "point_rho(n, AB, rho): the lengths (n, 6) of the leg vectors AB (n, 6, 3) (point_legs.h)."},
+    {"point_m", py_point_m, METH_VARARGS,
+     "point_m(n, CB, AB, M): the rows (AB_i, CB_i x AB_i) of M (n, 6, 6) (point_legs.h)."},
     {"nudges", py_nudges, METH_VARARGS,
      "nudges(x, out, mode): rounding.py's nudge_down (0), nudge_up (1), nudge_down_normal (2)\n"
      "or nudge_up_normal (3) of each element of x, written into out (float64, as many)."},

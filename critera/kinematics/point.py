@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from critera.kernel import points
 from critera.kinematics.rotation import rotation_matrices
 
 POSE_NAMES = ("x", "y", "z", "psi", "theta", "phi")
@@ -66,22 +67,34 @@ class PointContext:
 
     @cached_property
     def CB(self) -> np.ndarray:
-        """``R·b_i``, shape ``(n, 6, 3)``."""
+        """``R·b_i``, shape ``(n, 6, 3)`` (through the compiled kernel, the same floats,
+        where it runs: :mod:`critera.kernel.points`; it gives :attr:`AB` at once)."""
+        both = points.legs(self.R, self.C, self.robot.platform, self.robot.base)
+        if both is not None:
+            self.__dict__.setdefault("AB", both[1])
+            return both[0]
         return np.einsum("njk,ik->nij", self.R, self.robot.platform)
 
     @cached_property
     def AB(self) -> np.ndarray:
         """Leg vectors ``C + R·b_i − A_i``, shape ``(n, 6, 3)``."""
-        return self.C[:, None, :] + self.CB - self.robot.base[None, :, :]
+        CB = self.CB
+        if "AB" in self.__dict__:  # computed with CB by the kernel
+            return self.__dict__["AB"]
+        return self.C[:, None, :] + CB - self.robot.base[None, :, :]
 
     @cached_property
     def rho(self) -> np.ndarray:
         """Leg lengths, shape ``(n, 6)``."""
-        return np.linalg.norm(self.AB, axis=-1)
+        out = points.lengths(self.AB)
+        return np.linalg.norm(self.AB, axis=-1) if out is None else out
 
     @cached_property
     def M(self) -> np.ndarray:
         """Semi-inverse Jacobian, rows ``(AB_i, CB_i × AB_i)``, shape ``(n, 6, 6)``."""
+        out = points.m_rows(self.CB, self.AB)
+        if out is not None:
+            return out
         return np.concatenate([self.AB, np.cross(self.CB, self.AB)], axis=-1)
 
     @cached_property
