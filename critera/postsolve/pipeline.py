@@ -237,7 +237,7 @@ def phi_limits(problem, phi_rate_max=None, phi_accel_max=None):
 def solve_poses(problem, poses, accuracy: float | None = None, *, backend: str | None = None,
                 max_boxes: int | None = None, time_limit: float | None = None,
                 progress=None, workers: int = 1, registry=None,
-                measure: bool = False):
+                measure: bool = False, tolerance_bounds: bool = True):
     """Certify many partial poses at once with the robot, criterion, load and settings of
     the pose problem ``problem``: ``poses`` is an array (N, 5) of x, y, z (the robot's
     units), ψ, θ (radians).  Returns one :class:`critera.solver.batch.BatchPose` per pose,
@@ -247,10 +247,15 @@ def solve_poses(problem, poses, accuracy: float | None = None, *, backend: str |
     poses among forked processes.  ``progress(done, total)`` after each batch.
     ``measure``: each answer also bounds the measure of its pose's feasible φ set
     (``feasible_inner ≤ |set| ≤ feasible_outer``, rad) and names the constraint that
-    rules out the most φ (``limiting``)."""
+    rules out the most φ (``limiting``).  With ``[tolerance]`` or ``[tracking]``, each
+    answer with a certified φ-range also gets ``upper_bound_tolerances``: the criterion
+    of every robot within the tolerances, at every pose within the tracking box of its
+    pose, is at most that on its φ-range (``tolerance_bounds=False``: left None)."""
+    from critera.postsolve.tolerance_bounds import batch_bounds
     from critera.solver.batch import solve_problem_poses
 
     return solve_problem_poses(problem, poses, problem_registry(problem, registry),
                                accuracy=accuracy, backend=backend, max_boxes=max_boxes,
                                time_limit=time_limit, progress=progress, workers=workers,
-                               measure=measure)
+                               measure=measure,
+                               tolerance_bounds=batch_bounds if tolerance_bounds else None)

@@ -10,6 +10,11 @@ criterion's enclosures over those boxes (``ProblemFunctions.criterion_interval(�
 actual=True)``, :mod:`critera.kinematics.tolerance_box`) on the range cut into a few pieces
 (and the step into a few T-cells).  Guarantee: every such robot and pose has its criterion
 at most that bound there; None where no finite bound was found.
+
+The batch solver's answers get the same bound at each pose (:func:`batch_bounds`, every
+pose of a chunk bounded together), and a map's points a bound over their whole cell, the
+box of poses around the grid point (:func:`cell_bounds`): for every robot and every pose
+within the tracking box of every pose of the cell, on the point's certified φ-range.
 """
 
 from __future__ import annotations
@@ -26,6 +31,10 @@ PHI_PIECES = 4
 T_PIECES = 16
 ROUNDS = 8
 BATCH = 16_384
+#: a map's cells (boxes of poses, often far wider than a pose's φ-range): rounds of
+#: refinement, and boxes cut per cell and round (the widest enclosures too)
+CELL_ROUNDS = 8
+CELL_TOP = 4
 
 
 def _pieces(lo: float, hi: float, k: int):
@@ -53,9 +62,10 @@ def _upper(funcs, phi_lo, phi_hi, T_lo, T_hi) -> np.ndarray:
 
 
 def _split(boxes):
-    """Each box ``(φ_lo, φ_hi, T_lo, T_hi, owner)`` cut in two along each of φ and T that
-    is wide: the pieces cover the box."""
-    for j in (0, 2):
+    """Each box ``(lo_0, hi_0, lo_1, hi_1, …, owner)`` (φ and T, or φ and the partial
+    pose) cut in two along each of its coordinates that is wide: the pieces cover the
+    box."""
+    for j in range(0, len(boxes) - 1, 2):
         lo, hi = boxes[j], boxes[j + 1]
         w = np.flatnonzero(hi > lo)
         if not w.size:
@@ -68,27 +78,37 @@ def _split(boxes):
     return boxes
 
 
-def _bounds(funcs, boxes, nominal, m: int) -> list:
+def _bounds(funcs, boxes, nominal, m: int, upper=None, rounds: int = ROUNDS, top: int = 1,
+            cut_infinite: bool = False) -> list:
     """The largest upper bound over each owner's boxes (``m`` owners), refined for
-    :data:`ROUNDS` rounds: each owner's box that carries its bound, where that is above
-    ``nominal`` (its nominal upper bound), is cut and bounded again.  The boxes always
-    cover what they covered."""
-    U = _upper(funcs, *boxes[:4])
-    for _ in range(ROUNDS):
-        own = boxes[4]
-        order = np.lexsort((-U, own))  # per owner, its largest bound first
-        first = order[np.r_[True, own[order][1:] != own[order][:-1]]]
-        wide = (boxes[1][first] > boxes[0][first]) | (boxes[3][first] > boxes[2][first])
-        cut_idx = first[wide & (U[first] > nominal[own[first]]) & np.isfinite(U[first])]
+    ``rounds`` rounds: each owner's ``top`` boxes with the largest bounds, where those are
+    above ``nominal`` (its nominal upper bound) and finite (or, with ``cut_infinite``,
+    infinite too), are cut and bounded again.  The boxes always cover what they covered.
+    ``upper(funcs, *bounds)``: the bound over each box (:func:`_upper`, boxes φ × T, by
+    default)."""
+    upper = _upper if upper is None else upper
+    own_at = len(boxes) - 1
+    U = upper(funcs, *boxes[:own_at])
+    for _ in range(rounds):
+        own = boxes[own_at]
+        order = np.lexsort((-U, own))  # per owner, its largest bounds first
+        starts = np.r_[True, own[order][1:] != own[order][:-1]]
+        rank = np.arange(order.size) - np.maximum.accumulate(np.where(starts, np.arange(order.size), 0))
+        first = order[rank < top]
+        wide = np.zeros(first.size, bool)
+        for j in range(0, own_at, 2):
+            wide |= boxes[j + 1][first] > boxes[j][first]
+        finite = ~np.isnan(U[first]) if cut_infinite else np.isfinite(U[first])
+        cut_idx = first[wide & (U[first] > nominal[own[first]]) & finite]
         if not cut_idx.size:
             break
         keep = np.ones(U.size, bool)
         keep[cut_idx] = False
         new = _split([a[cut_idx] for a in boxes])
-        U = np.concatenate([U[keep], _upper(funcs, *new[:4])])
+        U = np.concatenate([U[keep], upper(funcs, *new[:own_at])])
         boxes = [np.concatenate([a[keep], b]) for a, b in zip(boxes, new)]
     best = np.full(m, -np.inf)
-    np.maximum.at(best, boxes[4], U)
+    np.maximum.at(best, boxes[own_at], U)
     return [_finite(v) for v in best]
 
 
@@ -131,3 +151,89 @@ def step_bounds(funcs, steps) -> list:
         out[i] = u
     return out
 
+
+
+def _many_pieces(lo: np.ndarray, hi: np.ndarray, k: int):
+    """``k`` pieces covering each range ``[lo[i], hi[i]]`` (one for a point), as
+    ``(piece_lo, piece_hi, owner)``: consecutive pieces of a range share their edge, the
+    first starts at ``lo[i]`` and the last ends at ``hi[i]``."""
+    counts = np.where(hi > lo, k, 1)
+    owner = np.repeat(np.arange(lo.size), counts)
+    j = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    c, a, b = counts[owner], lo[owner], hi[owner]
+    p_lo, p_hi = a + (b - a) * (j / c), a + (b - a) * ((j + 1) / c)
+    first, last = j == 0, j == c - 1
+    p_lo[first], p_hi[last] = a[first], b[last]
+    return p_lo, p_hi, owner
+
+
+def _bounded(answers):
+    """The indices of the answers with a certified φ-range, their ranges (m, 2) and their
+    nominal upper bounds (−inf: none)."""
+    idx = [i for i, a in enumerate(answers) if a is not None and a.phi_range is not None]
+    rng = np.array([answers[i].phi_range for i in idx], float).reshape(-1, 2)
+    nominal = np.array([-np.inf if answers[i].upper_bound is None else answers[i].upper_bound
+                        for i in idx], float)
+    return idx, rng, nominal
+
+
+def batch_bounds(funcs, answers, T) -> list:
+    """``upper_bound_tolerances`` of each answer of a batch of poses (``answers``: a
+    :class:`~critera.solver.result.PoseAnswer` or None per pose, pose ``i`` at the time
+    ``T[i]`` of the batch problem's path, :mod:`critera.solver.batch`), all owners bounded
+    together.  Guarantee: every robot within the tolerances, at every pose within the
+    tracking box of pose ``i``, has its criterion at most ``out[i]`` on that answer's
+    certified φ-range; None without tolerances, without a range, or where no finite bound
+    was found."""
+    out = [None] * len(answers)
+    if funcs.geometry_box is None:
+        return out
+    idx, rng, nominal = _bounded(answers)
+    if not idx:
+        return out
+    p_lo, p_hi, own = _many_pieces(rng[:, 0], rng[:, 1], PHI_PIECES)
+    t = np.asarray(T, float)[np.asarray(idx)][own]
+    for i, u in zip(idx, _bounds(funcs, [p_lo, p_hi, t, t.copy(), own], nominal, len(idx))):
+        out[i] = u
+    return out
+
+
+def _upper_cells(funcs, phi_lo, phi_hi, *pose) -> np.ndarray:
+    """The criterion's upper bound over each box φ × partial pose (``pose``: lo, hi of x, y,
+    z, ψ, θ in turn) for every robot and pose of the tolerance and tracking boxes (+inf
+    where undefined)."""
+    lo, hi = np.stack(pose[0::2], axis=1), np.stack(pose[1::2], axis=1)
+    out = np.empty(phi_lo.size)
+    for a in range(0, phi_lo.size, BATCH):
+        b = min(phi_lo.size, a + BATCH)
+        with quiet():
+            ictx = funcs.pose_box_context(lo[a:b], hi[a:b], phi_lo[a:b], phi_hi[a:b])
+            up = np.asarray(funcs.criterion_interval(ictx, actual=True).hi, float)
+        out[a:b] = np.where(np.isnan(up), np.inf, up)
+    return out
+
+
+def cell_bounds(funcs, lo: np.ndarray, hi: np.ndarray, answers) -> list:
+    """``upper_bound_tolerances`` of each map point over its cell: ``lo``, ``hi`` (n, 5)
+    bound x, y, z, ψ, θ of point ``i``'s cell, ``answers[i]`` its answer (or None);
+    ``funcs``: the pose problem's (a constant load: :meth:`pose_box_context`, else a
+    :class:`~critera.errors.CriteraError`).  Guarantee: every robot within the tolerances,
+    at every pose within the tracking box of every pose of the cell, has its criterion at
+    most ``out[i]`` on that answer's certified φ-range; None without tolerances, without a
+    range, or where no finite bound was found."""
+    out = [None] * len(answers)
+    if funcs.geometry_box is None:
+        return out
+    idx, rng, nominal = _bounded(answers)
+    if not idx:
+        return out
+    p_lo, p_hi, own = _many_pieces(rng[:, 0], rng[:, 1], PHI_PIECES)
+    at = np.asarray(idx)[own]
+    lo, hi = np.asarray(lo, float)[at], np.asarray(hi, float)[at]
+    boxes = [p_lo, p_hi]
+    for j in range(5):
+        boxes += [lo[:, j].copy(), hi[:, j].copy()]
+    for i, u in zip(idx, _bounds(funcs, boxes + [own], nominal, len(idx), _upper_cells,
+                                 rounds=CELL_ROUNDS, top=CELL_TOP, cut_infinite=True)):
+        out[i] = u
+    return out

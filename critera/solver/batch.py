@@ -76,6 +76,13 @@ class BatchPose:
     def phi(self):
         return None if self.answer is None else self.answer.phi
 
+    @property
+    def upper_bound_tolerances(self):
+        """With tolerances: the criterion of every robot within them, at every pose within
+        the tracking box of this pose, is at most this on ``phi_range``
+        (:func:`critera.postsolve.tolerance_bounds.batch_bounds`); None: none given."""
+        return None if self.answer is None else self.answer.upper_bound_tolerances
+
     def to_json(self) -> dict:
         out = {"index": self.index, "pose": dict(zip(COORDS, map(float, self.pose))),
                "status": self.status, "reason": self.reason}
@@ -123,11 +130,15 @@ def batch_problem(problem, poses: np.ndarray):
 
 def solve_poses(funcs, poses, accuracy: float, width_min: float | None = None,
                 limits=None, progress=None, start: int = 0,
-                stop: int | None = None, measure: bool = False) -> list[BatchPose]:
+                stop: int | None = None, measure: bool = False,
+                tolerance_bounds=None) -> list[BatchPose]:
     """Certify the poses ``start … stop − 1`` of ``poses`` ((N, 5): x, y, z, ψ, θ) for
     the functions ``funcs`` of :func:`batch_problem` (pose ``i`` is at ``T = i``); one
     :class:`BatchPose` each, in order.  ``progress(done, total)`` is called after each
-    batch of poses.  ``measure``: also bound the measure of each pose's feasible φ set."""
+    batch of poses.  ``measure``: also bound the measure of each pose's feasible φ set.
+    ``tolerance_bounds(funcs, answers, T)``: with tolerances, each answer's
+    ``upper_bound_tolerances`` (:func:`critera.postsolve.tolerance_bounds.batch_bounds`,
+    given by the layer above; None: left None)."""
     check_environment_or_raise()
     poses = check_poses(poses)
     width_min = funcs.problem.width_min if width_min is None else width_min
@@ -135,7 +146,8 @@ def solve_poses(funcs, poses, accuracy: float, width_min: float | None = None,
     stop = poses.shape[0] if stop is None else stop
     for a in range(start, stop, BATCH_POSES):
         b = min(stop, a + BATCH_POSES)
-        out += _solve_chunk(funcs, poses, a, b, accuracy, width_min, limits, measure)
+        out += _solve_chunk(funcs, poses, a, b, accuracy, width_min, limits, measure,
+                            tolerance_bounds)
         funcs.clear_time_cache()
         if progress is not None:
             progress(b - start, stop - start)
@@ -143,7 +155,8 @@ def solve_poses(funcs, poses, accuracy: float, width_min: float | None = None,
 
 
 @quietly  # one errstate for the chunk, not one per interval operation
-def _solve_chunk(funcs, poses, a, b, accuracy, width_min, limits, measure=False) -> list[BatchPose]:
+def _solve_chunk(funcs, poses, a, b, accuracy, width_min, limits, measure=False,
+                 tolerance_bounds=None) -> list[BatchPose]:
     T = np.arange(a, b, dtype=float)
     res = arcs_at(funcs, T)
     ranges = [np.asarray(r.arcs, float).reshape(-1, 2) for r in res]
@@ -165,6 +178,11 @@ def _solve_chunk(funcs, poses, a, b, accuracy, width_min, limits, measure=False)
         answer = pose_answer(funcs, o, names, v, value=values[i])
         reason = _reason(o, v, names, funcs, k, accuracy, width_min)
         result.append(BatchPose(k, tuple(poses[k]), batch_status(o), answer, reason))
+    if tolerance_bounds is not None and funcs.geometry_box is not None:  # the chunk at once
+        answers = [bp.answer for bp in result]
+        for ans, u in zip(answers, tolerance_bounds(funcs, answers, T)):
+            if ans is not None:
+                ans.upper_bound_tolerances = u
     if fm is not None:
         for i, bp in enumerate(result):
             bp.feasible_inner, bp.feasible_outer = float(fm.inner[i]), float(fm.outer[i])
@@ -232,14 +250,17 @@ class _AtTime:
 def solve_problem_poses(problem, poses, registry=None, *, accuracy: float | None = None,
                         backend: str | None = None, max_boxes: int | None = None,
                         time_limit: float | None = None, progress=None,
-                        workers: int = 1, measure: bool = False) -> list[BatchPose]:
+                        workers: int = 1, measure: bool = False,
+                        tolerance_bounds=None) -> list[BatchPose]:
     """Certify the poses ``poses`` ((N, 5): x, y, z, ψ, θ, radians) with the robot,
     criterion, load, constraints and settings of the pose problem ``problem`` (its own
     ``[pose]`` is not used); one :class:`BatchPose` per pose, in order.  ``workers`` > 1
     shares the poses among that many forked processes (where the platform forks; else
     in process); each pose is certified however they are shared (its bracket may differ
     within ε, as the batches it is cut with differ).
-    ``measure``: also the certified measures of each pose's feasible φ set."""
+    ``measure``: also the certified measures of each pose's feasible φ set.
+    ``tolerance_bounds``: with tolerances, the function that gives each answer's
+    ``upper_bound_tolerances`` (see :func:`solve_poses`; None: left None)."""
     from critera.evaluation import ProblemFunctions
     from critera.solver.limits import make_limits
 
@@ -249,9 +270,9 @@ def solve_problem_poses(problem, poses, registry=None, *, accuracy: float | None
     limits = make_limits(max_boxes, time_limit)
     if workers > 1 and poses.shape[0] >= 2 * workers and _can_fork():
         return _solve_forked(funcs, poses, problem.accuracy, limits, int(workers), progress,
-                             measure)
+                             measure, tolerance_bounds)
     return solve_poses(funcs, poses, problem.accuracy, limits=limits, progress=progress,
-                       measure=measure)
+                       measure=measure, tolerance_bounds=tolerance_bounds)
 
 
 def _can_fork() -> bool:
@@ -265,18 +286,20 @@ _FORKED = {}  # what forked workers inherit: the functions, poses and settings
 
 def _forked_part(bounds):
     a, b = bounds
-    funcs, poses, accuracy, limits, measure = _FORKED["job"]
-    return solve_poses(funcs, poses, accuracy, limits=limits, start=a, stop=b, measure=measure)
+    funcs, poses, accuracy, limits, measure, bounds_too = _FORKED["job"]
+    return solve_poses(funcs, poses, accuracy, limits=limits, start=a, stop=b, measure=measure,
+                       tolerance_bounds=bounds_too)
 
 
-def _solve_forked(funcs, poses, accuracy, limits, workers, progress, measure=False):
+def _solve_forked(funcs, poses, accuracy, limits, workers, progress, measure=False,
+                  tolerance_bounds=None):
     """The poses in ``workers`` contiguous parts on forked processes (results in order)."""
     import multiprocessing
 
     n = poses.shape[0]
     cuts = np.linspace(0, n, workers + 1).astype(int)
     parts = list(zip(cuts[:-1].tolist(), cuts[1:].tolist()))
-    _FORKED["job"] = (funcs, poses, accuracy, limits, measure)
+    _FORKED["job"] = (funcs, poses, accuracy, limits, measure, tolerance_bounds)
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
             out = []

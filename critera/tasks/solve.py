@@ -203,7 +203,8 @@ def _ruled_out(prob, backend) -> dict | None:
     if prob.robot.legs is None or prob.pose is None:
         return None
     p = prob.pose
-    (bp,) = solve_poses(prob, [[p.x, p.y, p.z, p.psi, p.theta]], backend=backend, measure=True)
+    (bp,) = solve_poses(prob, [[p.x, p.y, p.z, p.psi, p.theta]], backend=backend, measure=True,
+                        tolerance_bounds=False)
     return bp.ruled_out
 
 
