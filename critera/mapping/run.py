@@ -3,7 +3,9 @@
 Each grid point is a partial pose solved as ``critera solve`` would solve the problem
 with that ``[pose]`` (the batch solver, :func:`critera.postsolve.pipeline.solve_poses`), with the
 measures of its feasible φ set (:mod:`critera.solver.feasible_set`).  Nothing between
-the grid points is claimed.
+the grid points is claimed, but what the certified cells say, and, with tolerances, each
+point's ``upper_bound_tolerances``: a bound on the criterion over its whole cell
+(:func:`map_bounds`).
 """
 
 from __future__ import annotations
@@ -48,6 +50,11 @@ class MapResult:
     cells: np.ndarray | None = None
     cell_phi: np.ndarray | None = None
     cells_note: str | None = None
+    #: with tolerances (:func:`map_bounds`), per point: the criterion of every robot
+    #: within them, at every pose within the tracking box of every pose of the point's
+    #: cell, is at most this on the point's certified φ-range (None: no finite bound, or
+    #: no range); None without tolerances
+    upper_bound_tolerances: list | None = None
 
     def feasible(self) -> np.ndarray:
         """Per point: 1 a φ-range proved feasible, −1 proved infeasible, 0 undecided."""
@@ -92,6 +99,8 @@ class MapResult:
                      cell_phi_deg=None if self.cells is None or not self.cells[i]
                      else math.degrees(self.cell_phi[i]),
                      reason=p.reason)
+            if self.upper_bound_tolerances is not None:
+                r["upper_bound_tolerances"] = self.upper_bound_tolerances[i]
             out.append(r)
         return out
 
@@ -182,8 +191,15 @@ def solve_map(problem, grid: MapGrid, accuracy: float | None = None, *, workers:
                           registry, time_limit)
     points = _fill(points, poses, stopped)
     res = MapResult(problem, grid, points, eps, 0.0, workers=int(workers or 1), stopped=stopped)
+    funcs = None
+    if cells or problem.robot.has_tolerances:
+        from critera.evaluation import ProblemFunctions
+
+        funcs = ProblemFunctions(problem, registry, backend=backend)
     if cells:
-        certify_cells(res, backend=backend, registry=registry)
+        certify_cells(res, backend=backend, registry=registry, funcs=funcs)
+    if funcs is not None and funcs.geometry_box is not None:
+        res.upper_bound_tolerances = map_bounds(res, funcs)
     res.elapsed = time.perf_counter() - t0
     return res
 
@@ -208,7 +224,7 @@ def _local_points(problem, poses, eps, workers, scheduler, progress, backend, re
             step = None if progress is None else (lambda d, t, a=a: progress(a + d, n))
             part = solve_poses(problem, poses[a:a + chunk], eps, backend=backend,
                                progress=step, workers=workers, registry=registry,
-                               measure=True)
+                               measure=True, tolerance_bounds=False)
             for p in part:
                 p.index += a
             out += part
@@ -240,14 +256,16 @@ def cell_boxes(grid: MapGrid) -> tuple[np.ndarray, np.ndarray]:
     return poses - half, poses + half
 
 
-def certify_cells(res: MapResult, backend=None, registry=None) -> None:
+def certify_cells(res: MapResult, backend=None, registry=None, funcs=None) -> None:
     """Try each feasible point's cell at the middle of its widest certified-feasible
-    φ-run; sets ``res.cells`` and ``res.cell_phi`` (or ``res.cells_note``)."""
+    φ-run; sets ``res.cells`` and ``res.cell_phi`` (or ``res.cells_note``).  ``funcs``:
+    the problem's functions, if already built."""
     from critera.errors import CriteraError
     from critera.evaluation import ProblemFunctions
     from critera.solver.pose_boxes import certify_boxes
 
-    funcs = ProblemFunctions(res.problem, registry, backend=backend)
+    if funcs is None:
+        funcs = ProblemFunctions(res.problem, registry, backend=backend)
     phi = np.array([np.nan if p.feasible_centre is None else p.feasible_centre
                     for p in res.points])
     lo, hi = cell_boxes(res.grid)
@@ -259,11 +277,29 @@ def certify_cells(res: MapResult, backend=None, registry=None) -> None:
     res.cell_phi = phi
 
 
+def map_bounds(res: MapResult, funcs) -> list:
+    """Per point of ``res``, its ``upper_bound_tolerances`` over its cell
+    (:func:`critera.postsolve.tolerance_bounds.cell_bounds`; the cell of
+    :func:`cell_boxes`, whether or not it is certified): every robot within the
+    tolerances, at every pose within the tracking box of every pose of the cell, has its
+    criterion at most that on the point's certified φ-range.  None where there is no
+    range or no finite bound, and for every point where the load depends on the pose
+    (boxes of poses need a constant load)."""
+    from critera.postsolve.tolerance_bounds import cell_bounds
+
+    lo, hi = cell_boxes(res.grid)
+    try:
+        return cell_bounds(funcs, lo, hi, [p.answer for p in res.points])
+    except CriteraError:
+        return [None] * len(res.points)
+
+
 def _dask_part(problem, poses, eps, backend, offset):
     """One Dask task: the poses of a chunk (indices from ``offset``)."""
     from critera.postsolve.pipeline import solve_poses
 
-    out = solve_poses(problem, poses, eps, backend=backend, measure=True)
+    out = solve_poses(problem, poses, eps, backend=backend, measure=True,
+                      tolerance_bounds=False)
     for p in out:
         p.index += offset
     return out

@@ -61,8 +61,9 @@ TRACKING_KEYS = ("position", "orientation_deg")
 COVERS = ("the leg-length limits, the leg interference, the keep-outs, the singularity "
           "measure, the criterion's domain and criterion_max hold for every robot within the "
           "tolerances and every pose within the tracking box of the commanded pose (the load "
-          "as stated), and so does solve's bound 'UB over the tolerance box' "
-          "(upper_bound_tolerances); the criterion's bracket [LB, UB] and the plugins' "
+          "as stated), and so does the bound 'UB over the tolerance box' "
+          "(upper_bound_tolerances) of solve, of a batch of poses and of map (over each "
+          "cell); the criterion's bracket [LB, UB] and the plugins' "
           "constraints are certified for the nominal robot at the commanded pose only")
 #: What a ``verify`` certificate covers under tolerances (its segments' kinematics is the
 #: nominal robot's).

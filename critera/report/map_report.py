@@ -45,8 +45,12 @@ def map_progress(console, enabled: bool = True):
 
 def map_csv_rows(axes: list[str], rows: list[dict]):
     """The CSV of a map: a header, then one row per point (empty cells for no value;
-    floats written with 17 significant digits, so they read back exactly)."""
-    head = list(axes) + [c for c in CSV_COLUMNS if c not in axes]
+    floats written with 17 significant digits, so they read back exactly);
+    ``upper_bound_tolerances`` after ``upper_bound`` where the rows have it (tolerances)."""
+    cols = list(CSV_COLUMNS)
+    if rows and "upper_bound_tolerances" in rows[0]:
+        cols.insert(cols.index("upper_bound") + 1, "upper_bound_tolerances")
+    head = list(axes) + [c for c in cols if c not in axes]
     yield head
     for r in rows:
         yield [_cell(r.get(c)) for c in head]
@@ -58,6 +62,30 @@ def _cell(v) -> str:
     if isinstance(v, float):
         return "" if math.isnan(v) else repr(float(v))
     return str(v)
+
+
+def _print_tolerance_bounds(console, pts, axes) -> None:
+    """With tolerances: the smallest and the largest ``upper_bound_tolerances`` over the
+    points (each over its whole cell), and how many points have none."""
+    if not pts or "upper_bound_tolerances" not in pts[0]:
+        return
+    has = [p for p in pts if p["upper_bound_tolerances"] is not None]
+    ranged = sum(1 for p in pts if p["phi_lo_deg"] is not None)
+    if not has:
+        console.print(f"UB over the tolerance box and the cell: none found ({ranged} points "
+                      "with a φ-range)", markup=False)
+        return
+    lo = min(has, key=lambda p: p["upper_bound_tolerances"])
+    hi = max(has, key=lambda p: p["upper_bound_tolerances"])
+
+    def at(p):
+        return ", ".join(f"{a} {p[a]:g}" for a in axes)
+
+    missing = ranged - len(has)
+    console.print(f"UB over the tolerance box and the cell: from {lo['upper_bound_tolerances']:.10g} "
+                  f"({at(lo)}) to {hi['upper_bound_tolerances']:.10g} ({at(hi)})"
+                  + (f"; none found at {missing} points with a φ-range" if missing > 0 else ""),
+                  markup=False)
 
 
 def print_map_summary(console, doc: dict, unit: str | None = None) -> None:
@@ -85,8 +113,12 @@ def print_map_summary(console, doc: dict, unit: str | None = None) -> None:
     if ub:
         best = min(ub, key=lambda p: p["upper_bound"])
         where = ", ".join(f"{a} {best[a]:g}" for a in axes)
+        tb = best.get("upper_bound_tolerances")
         console.print(f"best point: {where}: criterion in [{best['lower_bound']:.6g}, "
-                      f"{best['upper_bound']:.6g}] at φ = {best['phi_deg']:.4f}°", markup=False)
+                      f"{best['upper_bound']:.6g}] at φ = {best['phi_deg']:.4f}°"
+                      + ("" if tb is None else f" (UB over the tolerance box and the cell "
+                                               f"{tb:.10g})"), markup=False)
+    _print_tolerance_bounds(console, pts, axes)
     wide = [p for p in pts if p["feasible_inner_deg"] is not None]
     if wide:
         w = max(wide, key=lambda p: p["feasible_inner_deg"])
