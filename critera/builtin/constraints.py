@@ -121,32 +121,93 @@ def singularity_hint(funcs, T_values=None, phi_ranges=None) -> str:
     """A sentence suggesting a threshold, from a point sampling (proves nothing): the
     largest value of the measure in force (|det J_n| or |det M|) over the φ sampled with
     every leg within its limits, at the times ``T_values`` (the worst of them: a constant
-    φ must pass at every time), or '' when no sampled φ keeps the legs within limits."""
+    φ must pass at every time), or '' when no sampled φ keeps the legs within limits.
+    With tolerances or a tracking error, the measure at each φ is the worst over the
+    nominal robot and :data:`HINT_CORNERS` robots at corners of the tolerance box, each at
+    a corner of the tracking box (the sentence says so)."""
     problem = funcs.problem
     name, value = problem.singularity_threshold
     phi = np.linspace(-np.pi, np.pi, 1441)
     Ts = [None] if T_values is None else list(T_values)
-    worst = None
-    for T in Ts:
+    corners = _hint_corners(problem.robot)
+    worst = other = None
+    for j, T in enumerate(Ts):
         ctx = funcs.point_context(phi, None if T is None else np.full(phi.shape, float(T)))
         legs = np.all((ctx.rho >= ctx.robot.cert_leg_min) & (ctx.rho <= ctx.robot.cert_leg_max),
                       axis=1)
-        m = np.abs(ctx.det_n if name == "det_rel_min" else ctx.det)
-        m = np.where(legs & np.isfinite(m), m, np.nan)
-        worst = m if worst is None else np.minimum(worst, m)  # nan anywhere stays nan
+        for c in [ctx] + [_moved_context(ctx, *k) for k in corners]:
+            m = np.abs(c.det_n if name == "det_rel_min" else c.det)
+            m = np.where(legs & np.isfinite(m), m, np.nan)
+            worst = m if worst is None else np.minimum(worst, m)  # nan anywhere stays nan
+            if name == "det_min" and j == 0:  # |det J_n| at the first time, for the text
+                o = np.abs(c.det_n)
+                other = o if other is None else np.minimum(other, o)
     if worst is None or not np.any(np.isfinite(worst)):
         return ""
     k = int(np.nanargmax(worst))
     best = float(worst[k])
     measure = "|det J_n|" if name == "det_rel_min" else "|det M|"
-    other = ""
-    if name == "det_min":
-        ctx = funcs.point_context(phi[k:k + 1], None if Ts[0] is None else np.full(1, float(Ts[0])))
-        other = f" (|det J_n| {abs(float(ctx.det_n[0])):.3g} there)"
-    return (f"; sampled: the largest {measure} with the legs within limits is {best:.3g} at "
-            f"φ ≈ {np.degrees(phi[k]):.4g}°{other}: {name} = {_below(best)} or less would let "
-            f"that φ through (it is {value:g}; a threshold is a safety margin: lower it only "
-            f"as far as the loads allow, docs/conventions.md)")
+    extra = (f" (the worst of the nominal robot and {len(corners)} robots at corners of the "
+             "tolerance and tracking boxes)") if corners else ""
+    tail = f" (|det J_n| {float(other[k]):.3g} there)" if name == "det_min" else ""
+    return (f"; sampled{extra}: the largest {measure} with the legs within limits is "
+            f"{best:.3g} at φ ≈ {np.degrees(phi[k]):.4g}°{tail}: {name} = {_below(best)} or "
+            f"less would let that φ through (it is {value:g}; a threshold is a safety "
+            f"margin: lower it only as far as the loads allow, docs/conventions.md)")
+
+
+#: robots of the tolerance box the singularity hint samples besides the nominal one
+HINT_CORNERS = 16
+
+
+def _hint_corners(robot) -> list:
+    """``(dA (6, 3), db (6, 3), dpose (6,))``: corners of the tolerance box of the joints,
+    each with a corner of the tracking box (x, y, z, ψ, θ, φ), the first two all + and all
+    −, the others signs drawn with a fixed seed; [] when no tolerance moves a joint or the
+    pose."""
+    from critera.model.tolerance import geometry_box
+
+    if geometry_box(robot) is None:
+        return []
+    tol, trk = robot.tolerance, robot.tracking
+    ta = np.zeros(6) if tol is None else np.asarray(tol.base_joint, float)
+    tb = np.zeros(6) if tol is None else np.asarray(tol.platform_joint, float)
+    tp = 0.0 if trk is None else float(trk.position)
+    d = 0.0 if trk is None else float(np.radians(trk.orientation_deg))
+    half = np.array([tp] * 3 + [d] * 3)
+    rng = np.random.default_rng(0)
+    out = []
+    for k in range(HINT_CORNERS):
+        if k < 2:
+            sa = sb = np.full((6, 3), 1.0 - 2 * k)
+            sp = np.full(6, 1.0 - 2 * k)
+        else:
+            sa, sb = rng.choice([-1.0, 1.0], (6, 3)), rng.choice([-1.0, 1.0], (6, 3))
+            sp = rng.choice([-1.0, 1.0], 6)
+        out.append((sa * ta[:, None], sb * tb[:, None], sp * half))
+    return out
+
+
+class _MovedRobot:
+    """``robot`` with its joints moved (for a sampled point context only)."""
+
+    def __init__(self, robot, base, platform):
+        self._robot, self.base, self.platform = robot, base, platform
+
+    def __getattr__(self, name):
+        return getattr(self._robot, name)
+
+
+def _moved_context(ctx, dA, db, dpose):
+    """The point context of ``ctx``'s poses moved by ``dpose`` (x, y, z, ψ, θ, φ) for its
+    robot with the joints moved by ``dA``, ``db``."""
+    from critera.kinematics.point import POSE_NAMES, PointContext
+
+    r = ctx.robot
+    moved = _MovedRobot(r, np.asarray(r.base, float) + dA, np.asarray(r.platform, float) + db)
+    pose = {k: ctx.pose[k] + dpose[i] for i, k in enumerate(POSE_NAMES)}
+    return PointContext(moved, pose, ctx.wrench, ctx.T, ctx.det_min, ctx.problem,
+                        ctx.det_rel_min)
 
 
 def _below(x: float) -> str:
