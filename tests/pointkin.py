@@ -82,3 +82,22 @@ def max_abs_tau(problem, T, phi):
                                np.asarray(phi, float), wrench(problem, T, pose))
     ok = np.all((rho >= r.leg_min) & (rho <= r.leg_max), axis=1)
     return np.abs(tau).max(axis=1), ok
+
+
+def box_draws(rng, n, half):
+    """``n`` offsets in the box ``± half`` (any shape): the first half corners (each
+    coordinate at ``± half``), the others uniform inside."""
+    half = np.asarray(half, float)
+    return [half * (rng.choice([-1.0, 1.0], size=half.shape) if k < n // 2
+                    else rng.uniform(-1.0, 1.0, size=half.shape)) for k in range(n)]
+
+
+def max_abs_tau_moved(robot, dA, db, pose, phi, W):
+    """max |τ_i| (n,) of ``robot`` with its joints moved by ``dA``, ``db`` ((6, 3)) at the
+    poses ``pose`` (dict of arrays x y z psi theta) and ``phi``, under the constant wrench
+    ``W`` (6,)."""
+    n = np.asarray(phi).size
+    _, tau = legs_and_forces(np.asarray(robot.base, float) + dA,
+                             np.asarray(robot.platform, float) + db, pose,
+                             np.asarray(phi, float), np.tile(np.asarray(W, float), (n, 1)))
+    return np.abs(tau).max(axis=1)
