@@ -87,9 +87,34 @@ def worst_violation(robot, tol, trk, poses, rng, n=60):
 # -- files --------------------------------------------------------------------------------
 
 def _copy_examples(tmp_path):
+    """The examples and criteria in ``tmp_path``, the genhexkins robot and problems without
+    their shipped ``[tolerance]`` and ``[tracking]``: the nominal files that the tests here
+    add their own tables to."""
     shutil.copytree(EX, tmp_path / "examples")
     shutil.copytree(REPO / "criteria_files", tmp_path / "criteria_files")
-    return tmp_path / "examples"
+    ex = tmp_path / "examples"
+    _drop_table(ex / "robots" / "genhexkins.toml", "tolerance")
+    for name in ("pose", "pocket"):
+        _drop_table(ex / "genhexkins" / f"{name}.toml", "tracking")
+    return ex
+
+
+def _drop_table(path, name):
+    """``path`` without its table ``[name]``: the header and the key lines after it, up to the
+    first blank line, comment or table header."""
+    lines, out, inside = path.read_text().splitlines(keepends=True), [], False
+    for line in lines:
+        s = line.strip()
+        if s == f"[{name}]":
+            inside = True
+            continue
+        if inside and (not s or s.startswith(("#", "["))):
+            inside = False
+        if not inside:
+            out.append(line)
+    text = "".join(out)
+    assert f"[{name}]" not in text and text != path.read_text(), (path, name)
+    path.write_text(text)
 
 
 def _append(path, text):
@@ -200,8 +225,9 @@ def _tight_pose_problem(slack):
     """The genhexkins pose with leg k's leg_max ``slack`` above the least length leg k takes
     over φ (sampled finely, then refined): certified nominally only near that φ."""
     p = api.load_problem(EX / "genhexkins" / "pose.toml")
-    p = dataclasses.replace(p, compare=[])
-    r = p.robot
+    # the nominal robot (without the shipped file's [tolerance] and [tracking])
+    r = dataclasses.replace(p.robot, tolerance=None, tracking=None)
+    p = dataclasses.replace(p, compare=[], robot=r)
     C = np.array([p.pose.x, p.pose.y, p.pose.z])
     phis = np.linspace(-math.pi, math.pi, 20001)
     rho = np.array([legs(r.base, r.platform, C, p.pose.psi, p.pose.theta, f) for f in phis])
@@ -555,3 +581,25 @@ def test_map_and_verify_summaries_state_the_tolerances(tmp_path):
     r = CliRunner().invoke(main, ["verify", str(program), "--robot", str(ex / "robots" / "example.toml")])
     words = " ".join(r.output.split())
     assert "base joints ±0.01" in words and "tracking: position ±0" in words, r.output
+
+
+def test_shipped_genhexkins_states_its_tolerances():
+    """examples/robots/genhexkins.toml's [tolerance] (inches) and its problems' [tracking]:
+    both problems carry them, and the pose solves as it did nominally (φ* and the bracket to
+    within 1e-3 of the accuracy: the legs are nowhere near their limits there)."""
+    for name in ("pose", "pocket"):
+        p = api.load_problem(EX / "genhexkins" / f"{name}.toml")
+        assert p.robot.tolerance == Tolerance((0.001,) * 6, (0.001,) * 6, 0.002), name
+        assert p.robot.tracking == Tracking(0.0005, 0.0025), name
+    b = np.linalg.norm(np.asarray(p.robot.platform, float), axis=1)
+    m = math.sqrt(3) * 0.0025 + 3 * math.radians(0.0025) * b + 0.002
+    assert np.allclose(p.robot.leg_margin, m, rtol=1e-12, atol=0)
+    assert 0.00784 <= float(np.max(p.robot.leg_margin)) < 0.00785
+    p = api.load_problem(EX / "genhexkins" / "pose.toml")
+    nominal = dataclasses.replace(p.robot, tolerance=None, tracking=None)
+    a, b = api.solve(p), api.solve(dataclasses.replace(p, robot=nominal))
+    assert a.status == b.status == "ok"
+    assert abs(math.degrees(a.pose.phi - b.pose.phi)) < 1e-3
+    for x, y in ((a.pose.lower_bound, b.pose.lower_bound), (a.pose.upper_bound, b.pose.upper_bound)):
+        assert abs(x - y) < 1e-3 * p.accuracy
+    assert a.pose.upper_bound_tolerances >= a.pose.upper_bound

@@ -28,6 +28,7 @@ about 30-60 s (each problem is solved once per session, :func:`solved`).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -70,11 +71,23 @@ def baseline(name: str) -> dict:
     return json.loads((BASELINES / f"{name}.json").read_text())
 
 
+def nominal(problem):
+    """``problem`` for the nominal robot: the baselines were made before the examples stated
+    tolerances, so a ``[tolerance]`` or ``[tracking]`` added since (genhexkins, 2026-12-25;
+    tests/data/baselines/README.md) is left out and the problem is the baseline's."""
+    robot = problem.robot
+    if robot.tolerance is None and robot.tracking is None:
+        return problem
+    return dataclasses.replace(problem, robot=dataclasses.replace(robot, tolerance=None,
+                                                                  tracking=None))
+
+
 def solved(name: str):
-    """``(problem, result, document)``: the case solved by the current code, once."""
+    """``(problem, result, document)``: the case solved by the current code, once (the
+    nominal problem: :func:`nominal`)."""
     if name not in _SOLVED:
         case = CASES[name]
-        problem = load_problem(REPO / case["problem"])
+        problem = nominal(load_problem(REPO / case["problem"]))
         result = solve(problem, accuracy=case["accuracy"])
         problem = problem.with_overrides(accuracy=case["accuracy"])
         _SOLVED[name] = (problem, result, json.loads(json.dumps(result.to_json())))
