@@ -1,10 +1,11 @@
 """det M, det J_n, σ, τ and the criterion over the tolerance box of the joints and the
 tracking box of the pose (critera.kinematics.tolerance_box): their enclosures contain the
 values of every robot drawn in the tolerance box (corners included) at every pose drawn in
-the tracking box, computed by point kinematics and statics written here
-(R = Rz(ψ)·Rx(θ)·Rz(φ), AB_i = C + R·b_i − A_i, M's row i = [AB_i, CB_i × AB_i], Mᵀσ = W,
-τ_i = ρ_i σ_i), independently of critera's kinematics; the singularity constraint is
-refused where the tolerances break it; zero tolerances change nothing.
+the tracking box, computed by point kinematics and statics written for the tests
+(tests/tolerance_kin.py: R = Rz(ψ)·Rx(θ)·Rz(φ), AB_i = C + R·b_i − A_i, M's row i =
+[AB_i, CB_i × AB_i], Mᵀσ = W, τ_i = ρ_i σ_i), independently of critera's kinematics; the
+singularity constraint is refused where the tolerances break it; zero tolerances change
+nothing.
 """
 
 import dataclasses
@@ -18,36 +19,10 @@ import pytest
 from critera import api
 from critera.evaluation import ProblemFunctions
 from critera.model.tolerance import Tolerance, Tracking, geometry_box
+from tolerance_kin import draws as _draws
+from tolerance_kin import statics
 
 EX = Path(__file__).resolve().parent.parent / "examples"
-
-
-def _rz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rx(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def statics(A, b, C, psi, theta, phi, W):
-    """``(ρ, det M, σ, τ)`` of the robot with base joints ``A`` and platform joints ``b``
-    ((6, 3)) at the pose, under the wrench ``W`` (6,)."""
-    R = _rz(psi) @ _rx(theta) @ _rz(phi)
-    CB = b @ R.T
-    AB = np.asarray(C) + CB - A
-    M = np.hstack([AB, np.cross(CB, AB)])
-    sigma = np.linalg.solve(M.T, W)
-    rho = np.linalg.norm(AB, axis=1)
-    return rho, np.linalg.det(M), sigma, rho * sigma
-
-
-def _draws(rng, n, half):
-    half = np.asarray(half, float)
-    return [half * (rng.choice([-1.0, 1.0], size=half.shape) if k < n // 2
-                    else rng.uniform(-1.0, 1.0, size=half.shape)) for k in range(n)]
 
 
 def _problem(tol, trk):
