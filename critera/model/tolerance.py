@@ -40,8 +40,11 @@ enclosing det M, det J_n, σ and τ over the box of joints and the tracking box
 ``solve`` bounds the criterion over them on each certified range
 (:mod:`critera.postsolve.tolerance_bounds`); the criterion's bracket and the plugins'
 constraints are the nominal robot's at the commanded poses (:data:`COVERS`).
-``verify`` certifies the legs, the interference and the keep-outs over the tolerances, the
-rest for the nominal robot (:data:`COVERS_VERIFY`).
+``verify`` certifies the same over the tolerances along its segments (the tracking box on
+the controller's x y z and A B C, whose rotation is a product of three rotations about
+fixed axes as well), and bounds the criterion over them from above; its lower bounds, the
+criterion's accuracy and the plugins' constraints are the nominal robot's
+(:data:`COVERS_VERIFY`).
 """
 
 from __future__ import annotations
@@ -65,12 +68,15 @@ COVERS = ("the leg-length limits, the leg interference, the keep-outs, the singu
           "(upper_bound_tolerances) of solve, of a batch of poses and of map (over each "
           "cell); the criterion's bracket [LB, UB] and the plugins' "
           "constraints are certified for the nominal robot at the commanded pose only")
-#: What a ``verify`` certificate covers under tolerances (its segments' kinematics is the
-#: nominal robot's).
-COVERS_VERIFY = ("the leg-length limits, the leg interference and the keep-outs hold for every "
-                 "robot within the tolerances and every pose within the tracking box of the "
-                 "commanded pose; the singularity measure, the criterion and the plugins' "
-                 "constraints are certified for the nominal robot at the commanded pose only")
+#: What a ``verify`` certificate covers under tolerances (its segments' kinematics is
+#: enclosed over the boxes, :mod:`critera.kinematics.tolerance_box`).
+COVERS_VERIFY = ("the leg-length limits, the leg interference, the keep-outs, the singularity "
+                 "measure, the criterion's domain and the criterion's certified upper bounds "
+                 "hold for every robot within the tolerances and every pose within the "
+                 "tracking box (x y z and the controller's A B C) of every commanded pose "
+                 "along the segments (the load as stated); the criterion's lower bounds and "
+                 "accuracy, and the plugins' constraints, are the nominal robot's at the "
+                 "commanded poses")
 #: What the reports say when none is given.
 NOMINAL_ONLY = "certified for the nominal robot only (no [tolerance], no [tracking])"
 

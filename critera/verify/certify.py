@@ -23,7 +23,12 @@ every pose ``q0 + s(q1 − q0)``, ``s ∈ [0, 1]``:
   segment by more than the accuracy (the lower bound of a box's enclosure bounds every
   value on the box from below, hence the maximum): on a segment proved ``ok``,
   ``upper`` is a certified bound of the criterion over the whole segment and ``lower``
-  a certified lower bound of its maximum.
+  a certified lower bound of its maximum;
+- where the robot has tolerances or the problem a tracking error, each constraint reads
+  the enclosures over every robot within the tolerances and every pose within the
+  tracking box of every pose of the box (``ctx.actual``,
+  :mod:`critera.kinematics.tolerance_box`), and ``upper`` bounds the criterion over them
+  too; the boxes are halved on the nominal robot's bracket (``lower`` is that robot's).
 
 Nothing is claimed from a point value: every verdict and bound comes from the interval
 enclosures (outward rounded), so ``ok`` is a proof, ``violated`` is a proof, and
@@ -98,12 +103,17 @@ def _classify_tiered(funcs, q0, q1, seg, lo, hi, known, arcs):
 
 
 def _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion, tol=(0.0, 0.0), arcs=None):
-    """States (k, nc), and the criterion's certified upper and lower bounds on the boxes
-    (k,) (−inf without a criterion or off the boxes proved feasible)."""
+    """States (k, nc), the criterion's certified upper and lower bounds on the boxes for
+    the nominal robot at the commanded poses, and its upper bound for every robot within
+    the tolerances at every pose within the tracking box (``ctx.actual``; the nominal one
+    itself, the same array, where neither is given), (k,) each (−inf without a criterion
+    or off the boxes proved feasible).  The lower bound is the nominal robot's: a value
+    that robot reaches, so a lower bound of the maximum over the boxes as well."""
     k = seg.size
     states = np.empty((k, known.shape[1]), np.int8)
     upper = np.full(k, -np.inf)
     lower = np.full(k, -np.inf)
+    robust = upper if funcs.geometry_box is None else np.full(k, -np.inf)
     for a in range(0, k, BATCH):
         b = min(k, a + BATCH)
         sl = slice(a, b)
@@ -124,6 +134,8 @@ def _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion, tol=(0.0, 0.0), arcs
                 c_lo, c_hi = np.where(bad, -np.inf, c_lo), np.where(bad, np.inf, c_hi)
                 upper[sl] = np.where(feasible, c_hi, -np.inf)
                 lower[sl] = np.where(feasible, c_lo, -np.inf)
+                if robust is not upper:  # over the tolerance and tracking boxes
+                    robust[sl] = np.where(feasible, _upper_over_boxes(funcs, ctx), -np.inf)
                 # where the box's own bracket is too wide, the midpoint (a pose of the
                 # segment) gives a better lower bound of the maximum
                 wide = feasible & ~(c_hi - c_lo <= tol[0] + tol[1] * np.abs(c_lo))
@@ -135,7 +147,14 @@ def _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion, tol=(0.0, 0.0), arcs
                         arcs=None if arcs is None else arcs[seg[idx]]))
                     m_lo = np.asarray(cm.lo, float)
                     lower[idx] = np.maximum(lower[idx], np.where(np.isnan(m_lo), -np.inf, m_lo))
-    return states, upper, lower
+    return states, upper, lower, robust
+
+
+def _upper_over_boxes(funcs, ctx):
+    """The criterion's upper bound on each box of ``ctx`` for every robot within the
+    tolerances at every pose within the tracking box (+inf where undefined)."""
+    hi = np.asarray(funcs.criterion_interval(ctx, actual=True).hi, float)
+    return np.where(np.isnan(hi), np.inf, hi)
 
 
 def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
@@ -177,27 +196,29 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
                              TIMED_OUT)
             break
         evaluated += seg.size
-        states, up, low = _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion,
-                                    (accuracy, relative), arcs)
+        states, up, low, up_box = _evaluate(funcs, q0, q1, seg, lo, hi, known, criterion,
+                                            (accuracy, relative), arcs)
         np.maximum.at(lower, seg, low)
         bad = _record_violations(states, seg, lo, hi, v_lo, v_hi, v_c)
         proved = np.all(states == compare.TRUE, axis=1)
         known = known | (states == compare.TRUE)
-        # a feasible box is done unless its criterion bound is still too far above
+        # a feasible box is done unless its criterion bound is still too far above (the
+        # nominal robot's: the spread over the tolerance box does not shrink with the box);
+        # the bound kept is the one over the tolerance and tracking boxes
         if criterion:
             low_seg = lower[seg]
             tol = accuracy + (relative * np.abs(low_seg) if relative else 0.0)
             settle = proved & (up <= low_seg + tol)
         else:
             settle = proved
-        np.maximum.at(upper, seg[settle], up[settle])
+        np.maximum.at(upper, seg[settle], up_box[settle])
         split = (~bad) & (~settle)
         width = hi - lo
         too_thin = split & ((width <= MIN_WIDTH) | (lo == hi))
         # a feasible box too thin to halve keeps its bound; an undecided one leaves the
         # segment undecided there
         stuck_feasible = too_thin & proved
-        np.maximum.at(upper, seg[stuck_feasible], up[stuck_feasible])
+        np.maximum.at(upper, seg[stuck_feasible], up_box[stuck_feasible])
         stuck = too_thin & ~proved
         _mark_undecided(stuck, seg, lo, hi, states, u_lo, u_hi, u_c)
         split &= ~too_thin

@@ -68,13 +68,25 @@ def verify_document(result, problem=None, per_move: bool = True) -> dict:
             "worst_upper_bound": None if w is None else _finite(w["upper_bound"]),
             "worst_line": None if w is None else w["line"],
             "lower_bound_of_max": None if w is None else _finite(w["lower_bound"]),
-            "meaning": "certified: the criterion <= worst_upper_bound at every pose of the "
-                       "program; its maximum >= lower_bound_of_max",
+            "meaning": _criterion_meaning(problem),
         }
     if per_move:
         doc["per_move"] = _PerMove(result)
         doc["per_move_columns"] = ["line", "status", "criterion_upper", "criterion_lower"]
     return doc
+
+
+def _criterion_meaning(problem) -> str:
+    """What the criterion's bounds say: under tolerances, the upper ones hold for every robot
+    and pose of the boxes (the lower ones are the nominal robot's, so bound the maximum
+    over the boxes too)."""
+    if problem is None or not problem.robot.has_tolerances:
+        return ("certified: the criterion <= worst_upper_bound at every pose of the program; "
+                "its maximum >= lower_bound_of_max")
+    return ("certified: the criterion <= worst_upper_bound at every pose of the program for "
+            "every robot within the tolerances and every pose within the tracking box; the "
+            "nominal robot's maximum >= lower_bound_of_max (the accuracy is that robot's "
+            "bracket: the spread over the boxes comes on top)")
 
 
 class _PerMove(LazyList):

@@ -369,14 +369,21 @@ def _why(funcs, ctx, name, verdict) -> str:
         return f"workspace ({proved}): " + ("; ".join(parts) or "legs near their limits")
     if name == "singularity":
         th_name, th = funcs.problem.singularity_threshold
-        iv = ctx.det_n if th_name == "det_rel_min" else ctx.det
         measure = "det J_n" if th_name == "det_rel_min" else "det M"
-        return (f"singularity ({proved}): {measure} in [{_num(float(np.asarray(iv.lo)[0]))}, "
-                f"{_num(float(np.asarray(iv.hi)[0]))}], threshold |{measure}| >= {th:g}")
+        text = f"singularity ({proved}): {measure} in {_range(ctx, th_name)}"
+        if ctx.actual is not ctx:  # the robots and poses of the tolerance and tracking boxes
+            text += f" (nominal), in {_range(ctx.actual, th_name)} over the tolerance box"
+        return text + f", threshold |{measure}| >= {th:g}"
     for c in funcs.constraints:
         if c.name == name and c.explain_box is not None:
             return c.explain_box(ctx, 0)
     return f"{name} ({proved})"
+
+
+def _range(ctx, th_name) -> str:
+    """``[lo, hi]`` of the measure in force (det J_n or det M) on the context's box."""
+    iv = ctx.det_n if th_name == "det_rel_min" else ctx.det
+    return f"[{_num(float(np.asarray(iv.lo)[0]))}, {_num(float(np.asarray(iv.hi)[0]))}]"
 
 
 def _num(v: float) -> str:

@@ -388,4 +388,4 @@ def segment_context(funcs, q0, q1, s_lo, s_hi, T=None, arcs=None,
                           det_rel_min=problem.det_rel_min, forms=(zero, zero, gamma),
                           boxes=(np.asarray(q0, float), np.asarray(q1, float),
                                  np.asarray(s_lo, float), np.asarray(s_hi, float), arcs),
-                          **extra)
+                          tolerance_box=funcs.geometry_box, **extra)
