@@ -35,6 +35,14 @@ each rounded up):
   (entire elsewhere); det J_n from it and ``ρ_act``;
 - the pose: x … φ widened by the tracking box.
 
+Nothing above reads how the context's boxes of commanded poses are made: only its
+enclosures of the nominal quantities over them and of x, y, z (for ``|D_⊥k|``), and that
+``R`` is a product of three rotations about fixed axes whose angles the tracking box moves
+by at most δ each.  So the same view serves ``verify``'s segment contexts
+(:mod:`critera.verify.segments`: boxes of the segment parameter, the tracking box on x y z
+and the controller's A B C, ``R = Rz(C)·Ry(B)·Rx(A)``), whose ψ, θ, φ are already enclosed
+by their whole ranges.
+
 Guarantee: each enclosure contains the quantity of every robot of the tolerance box at
 every pose of the tracking box of every commanded pose of the context's boxes (outward
 rounding throughout).  Where a solve is not verified the enclosure is the entire line.
