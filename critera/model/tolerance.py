@@ -43,8 +43,8 @@ constraints are the nominal robot's at the commanded poses (:data:`COVERS`).
 ``verify`` certifies the same over the tolerances along its segments (the tracking box on
 the controller's x y z and A B C, whose rotation is a product of three rotations about
 fixed axes as well), and bounds the criterion over them from above; its lower bounds, the
-criterion's accuracy and the plugins' constraints are the nominal robot's
-(:data:`COVERS_VERIFY`).
+criterion's accuracy and the constraints of plugins that do not read ``ictx.actual`` are
+the nominal robot's (:data:`COVERS_VERIFY`).
 """
 
 from __future__ import annotations
@@ -74,9 +74,10 @@ COVERS_VERIFY = ("the leg-length limits, the leg interference, the keep-outs, th
                  "measure, the criterion's domain and the criterion's certified upper bounds "
                  "hold for every robot within the tolerances and every pose within the "
                  "tracking box (x y z and the controller's A B C) of every commanded pose "
-                 "along the segments (the load as stated); the criterion's lower bounds and "
-                 "accuracy, and the plugins' constraints, are the nominal robot's at the "
-                 "commanded poses")
+                 "along the segments (the load as stated), and so do the constraints of the "
+                 "plugins that read the enclosures over the boxes (ictx.actual; the shipped "
+                 "ones do); the criterion's lower bounds and accuracy, and the other plugins' "
+                 "constraints, are the nominal robot's at the commanded poses")
 #: What the reports say when none is given.
 NOMINAL_ONLY = "certified for the nominal robot only (no [tolerance], no [tracking])"
 
