@@ -2,13 +2,15 @@
 the elementary rotations, the legs, det M and the leg forces of ``Mᵀσ = W``, ``τ_i = ρ_i σ_i``
 (M's row i = ``[AB_i, CB_i × AB_i]``, ``AB_i = C + R·b_i − A_i``) for the z-x-z angles of a
 problem (``R = Rz(ψ)·Rx(θ)·Rz(φ)``) or a program's x y z A B C (``R = Rz(C)·Ry(B)·Rx(A)``),
-and the draws of robots and poses in the tolerance and tracking boxes."""
+and (from tests/pointkin.py) the draws of robots and poses in the tolerance and tracking
+boxes."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from pointkin import box_draws as draws  # noqa: F401  (the draws in the boxes, shared)
 
 
 def rz(a):
@@ -46,11 +48,3 @@ def statics_xyzabc(A, b, q, W):
     """:func:`statics_R` at a program's pose ``q`` = x y z A B C (degrees)."""
     R = rz(math.radians(q[5])) @ ry(math.radians(q[4])) @ rx(math.radians(q[3]))
     return statics_R(A, b, q[:3], R, W)
-
-
-def draws(rng, n, half):
-    """``n`` draws in ``[−half, half]`` (the shape of ``half``): the first half at random
-    corners, the rest uniform."""
-    half = np.asarray(half, float)
-    return [half * (rng.choice([-1.0, 1.0], size=half.shape) if k < n // 2
-                    else rng.uniform(-1.0, 1.0, size=half.shape)) for k in range(n)]
