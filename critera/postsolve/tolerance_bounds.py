@@ -32,7 +32,9 @@ T_PIECES = 16
 ROUNDS = 8
 BATCH = 16_384
 #: a map's cells (boxes of poses, often far wider than a pose's φ-range): rounds of
-#: refinement, and boxes cut per cell and round (the widest enclosures too)
+#: refinement, and boxes cut per cell and round (the infinite enclosures too), along the
+#: pose only (the φ-range keeps its first pieces: cutting it too doubled the boxes and
+#: left the bound where it was)
 CELL_ROUNDS = 8
 CELL_TOP = 4
 
@@ -61,11 +63,11 @@ def _upper(funcs, phi_lo, phi_hi, T_lo, T_hi) -> np.ndarray:
     return out
 
 
-def _split(boxes):
+def _split(boxes, first: int = 0):
     """Each box ``(lo_0, hi_0, lo_1, hi_1, …, owner)`` (φ and T, or φ and the partial
-    pose) cut in two along each of its coordinates that is wide: the pieces cover the
-    box."""
-    for j in range(0, len(boxes) - 1, 2):
+    pose) cut in two along each of its coordinates from number ``first`` on that is
+    wide: the pieces cover the box."""
+    for j in range(2 * first, len(boxes) - 1, 2):
         lo, hi = boxes[j], boxes[j + 1]
         w = np.flatnonzero(hi > lo)
         if not w.size:
@@ -79,11 +81,12 @@ def _split(boxes):
 
 
 def _bounds(funcs, boxes, nominal, m: int, upper=None, rounds: int = ROUNDS, top: int = 1,
-            cut_infinite: bool = False) -> list:
+            cut_infinite: bool = False, first: int = 0) -> list:
     """The largest upper bound over each owner's boxes (``m`` owners), refined for
     ``rounds`` rounds: each owner's ``top`` boxes with the largest bounds, where those are
     above ``nominal`` (its nominal upper bound) and finite (or, with ``cut_infinite``,
-    infinite too), are cut and bounded again.  The boxes always cover what they covered.
+    infinite too), are cut (along the coordinates from number ``first`` on) and bounded
+    again.  The boxes always cover what they covered.
     ``upper(funcs, *bounds)``: the bound over each box (:func:`_upper`, boxes φ × T, by
     default)."""
     upper = _upper if upper is None else upper
@@ -94,17 +97,17 @@ def _bounds(funcs, boxes, nominal, m: int, upper=None, rounds: int = ROUNDS, top
         order = np.lexsort((-U, own))  # per owner, its largest bounds first
         starts = np.r_[True, own[order][1:] != own[order][:-1]]
         rank = np.arange(order.size) - np.maximum.accumulate(np.where(starts, np.arange(order.size), 0))
-        first = order[rank < top]
-        wide = np.zeros(first.size, bool)
-        for j in range(0, own_at, 2):
-            wide |= boxes[j + 1][first] > boxes[j][first]
-        finite = ~np.isnan(U[first]) if cut_infinite else np.isfinite(U[first])
-        cut_idx = first[wide & (U[first] > nominal[own[first]]) & finite]
+        top_idx = order[rank < top]
+        wide = np.zeros(top_idx.size, bool)
+        for j in range(2 * first, own_at, 2):
+            wide |= boxes[j + 1][top_idx] > boxes[j][top_idx]
+        finite = ~np.isnan(U[top_idx]) if cut_infinite else np.isfinite(U[top_idx])
+        cut_idx = top_idx[wide & (U[top_idx] > nominal[own[top_idx]]) & finite]
         if not cut_idx.size:
             break
         keep = np.ones(U.size, bool)
         keep[cut_idx] = False
-        new = _split([a[cut_idx] for a in boxes])
+        new = _split([a[cut_idx] for a in boxes], first)
         U = np.concatenate([U[keep], upper(funcs, *new[:own_at])])
         boxes = [np.concatenate([a[keep], b]) for a, b in zip(boxes, new)]
     best = np.full(m, -np.inf)
@@ -234,6 +237,7 @@ def cell_bounds(funcs, lo: np.ndarray, hi: np.ndarray, answers) -> list:
     for j in range(5):
         boxes += [lo[:, j].copy(), hi[:, j].copy()]
     for i, u in zip(idx, _bounds(funcs, boxes + [own], nominal, len(idx), _upper_cells,
-                                 rounds=CELL_ROUNDS, top=CELL_TOP, cut_infinite=True)):
+                                 rounds=CELL_ROUNDS, top=CELL_TOP, cut_infinite=True,
+                                 first=1)):
         out[i] = u
     return out
