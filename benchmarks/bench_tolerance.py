@@ -2,11 +2,13 @@
 
     python benchmarks/bench_tolerance.py [--repeat 3] [--only circle50 ...] [--clock cpu]
         [--joint 0.05] [--leg-length 0.02] [--position 0.01] [--orientation-deg 0.005]
+        [--shipped]
 
 The tolerances (robot units and degrees, the sizes of issue 26's example by default) are set
 on the problem's robot in code (``Robot.tolerance`` / ``Robot.tracking``: what the robot
 file's ``[tolerance]`` and the problem file's ``[tracking]`` give), replacing any the files
-have; "nominal" clears them.  Per problem and variant: the median wall time (``--clock cpu``:
+have (``--shipped``: the files' own, as shipped; genhexkins and nategh2009 state theirs);
+"nominal" clears them.  Per problem and variant: the median wall time (``--clock cpu``:
 the process's CPU time) of ``critera.api.solve`` over ``--repeat`` runs after one warm-up run, the two variants
 interleaved (the machine is shared: both see the same load), the garbage collector paused
 while timing; the steps certified / failed, the boxes evaluated (the sum over the steps, or
@@ -33,6 +35,7 @@ PROBLEMS = {
     "circle50": EX / "paper" / "circle_eps50.toml",
     "cone50": EX / "paper" / "cone.toml",
     "genhexkins_pocket": EX / "genhexkins" / "pocket.toml",
+    "genhexkins_pose": EX / "genhexkins" / "pose.toml",
     "nategh2009_pocket": EX / "nategh2009" / "pocket.toml",
     "mm_hexapod_pocket": EX / "mm_hexapod" / "pocket.toml",
 }
@@ -74,12 +77,17 @@ def main(argv=None):
     ap.add_argument("--position", type=float, default=0.01)
     ap.add_argument("--orientation-deg", type=float, default=0.005)
     ap.add_argument("--clock", choices=list(CLOCKS), default="wall")
+    ap.add_argument("--shipped", action="store_true",
+                    help="the tolerance variant with the files' own [tolerance] / [tracking]")
     a = ap.parse_args(argv)
     clock = CLOCKS[a.clock]
     tol = Tolerance((a.joint,) * 6, (a.joint,) * 6, a.leg_length)
     trk = Tracking(a.position, a.orientation_deg)
-    print(f"tolerance: joint ±{a.joint:g}, leg_length ±{a.leg_length:g}; tracking: position "
-          f"±{a.position:g}, orientation ±{a.orientation_deg:g}° (robot units)")
+    if a.shipped:
+        print("tolerance: the files' own [tolerance] and [tracking] (robot units)")
+    else:
+        print(f"tolerance: joint ±{a.joint:g}, leg_length ±{a.leg_length:g}; tracking: position "
+              f"±{a.position:g}, orientation ±{a.orientation_deg:g}° (robot units)")
     print(f"| problem | variant | steps ok/failed | boxes | leg margin | median {a.clock} time "
           "| answers |")
     print("|---|---|---|---|---|---|---|")
@@ -90,7 +98,7 @@ def main(argv=None):
         p = dataclasses.replace(p, compare=[])
         variants = {"nominal": dataclasses.replace(
                         p, robot=dataclasses.replace(p.robot, tolerance=None, tracking=None)),
-                    "tolerance": dataclasses.replace(
+                    "tolerance": p if a.shipped else dataclasses.replace(
                         p, robot=dataclasses.replace(p.robot, tolerance=tol, tracking=trk))}
         times = {k: [] for k in variants}
         results = {}
