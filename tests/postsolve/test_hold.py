@@ -75,6 +75,11 @@ def test_the_smooth_program_of_the_genhexkins_pocket_is_verified_and_written(tmp
                                   "--law", "smooth", "--smooth-law", "taut", "--gcode", str(out)])
     assert r.exit_code == 0, r.output
     assert "verified as executed" in out.read_text()
+    # the header states the tolerances of the shipped robot and problem files
+    head = out.read_text().split("\nG")[0]
+    assert ("(tolerances: base joints +-0.001, platform joints +-0.001, leg length +-0.002; "
+            "tracking: position +-0.0005, angles +-0.0025 deg; leg margin up to 0.007841.") in head
+    assert "nominal robot only" not in head
     r = CliRunner().invoke(main, ["solve", str(EXAMPLES / "genhexkins" / "pocket.toml"), "-q",
                                   "--law", "optimal", "--gcode", str(tmp_path / "o.ngc")])
     assert r.exit_code == 1 and "--law smooth holds" in r.output
