@@ -64,16 +64,18 @@ def _cell(v) -> str:
     return str(v)
 
 
-def _print_tolerance_bounds(console, pts, axes) -> None:
+def _print_tolerance_bounds(console, pts, axes, cells_note=None) -> None:
     """With tolerances: the smallest and the largest ``upper_bound_tolerances`` over the
-    points (each over its whole cell), and how many points have none."""
+    points (each over its whole cell), and how many points have none (``cells_note``: why
+    no box of poses could be bounded, where none could)."""
     if not pts or "upper_bound_tolerances" not in pts[0]:
         return
     has = [p for p in pts if p["upper_bound_tolerances"] is not None]
     ranged = sum(1 for p in pts if p["phi_lo_deg"] is not None)
     if not has:
-        console.print(f"UB over the tolerance box and the cell: none found ({ranged} points "
-                      "with a φ-range)", markup=False)
+        why = (cells_note.split(": ", 1)[-1] if cells_note
+               else f"no finite bound at the {ranged} points with a φ-range")
+        console.print(f"UB over the tolerance box and the cell: none ({why})", markup=False)
         return
     lo = min(has, key=lambda p: p["upper_bound_tolerances"])
     hi = max(has, key=lambda p: p["upper_bound_tolerances"])
@@ -118,7 +120,8 @@ def print_map_summary(console, doc: dict, unit: str | None = None) -> None:
                       f"{best['upper_bound']:.6g}] at φ = {best['phi_deg']:.4f}°"
                       + ("" if tb is None else f" (UB over the tolerance box and the cell "
                                                f"{tb:.10g})"), markup=False)
-    _print_tolerance_bounds(console, pts, axes)
+    _print_tolerance_bounds(console, pts, axes,
+                            doc.get("cells") if s.get("cells_certified") is None else None)
     wide = [p for p in pts if p["feasible_inner_deg"] is not None]
     if wide:
         w = max(wide, key=lambda p: p["feasible_inner_deg"])

@@ -210,3 +210,29 @@ def test_singularity_hint_samples_the_corners_of_the_boxes():
     v0 = float(re.search(pat, nominal.reason).group(1))
     v1 = float(re.search(pat, tol.reason).group(1))
     assert v1 < v0
+
+
+def test_map_bound_left_empty_where_the_load_depends_on_the_pose():
+    """The cone's load depends on ψ and θ: no box of poses is bounded, every point's
+    ``upper_bound_tolerances`` is None (not a bound of the grid pose alone) and the
+    summary says why."""
+    import io
+
+    from rich.console import Console
+
+    from critera.mapping.run import pose_problem_at
+    from critera.report.map_report import print_map_summary
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = api.load_problem(EX / "paper" / "cone.toml")
+    p = dataclasses.replace(p, robot=dataclasses.replace(p.robot, tracking=Tracking(0.01, 0.005)))
+    q = pose_problem_at(p, 0.3)
+    res = solve_map(q, make_grid(q.pose, {"x": "-1:1:3"}))
+    assert any(pt.phi_range is not None for pt in res.points)
+    assert res.upper_bound_tolerances == [None] * 3
+    assert all(r["upper_bound_tolerances"] is None for r in res.rows())
+    out = io.StringIO()
+    print_map_summary(Console(file=out, width=200), res.to_json())
+    assert ("UB over the tolerance box and the cell: none (boxes of poses need a load that "
+            "does not depend on the pose)") in out.getvalue()
