@@ -49,9 +49,12 @@ def print_verify(con, result) -> None:
                      if first["from"] else "only its end pose"))
     if result.worst is not None:
         w = result.worst
-        t.add_row("criterion (certified)", f"<= {_f(w['upper_bound'])} on the whole program "
-                                           f"(worst segment: line {w['line']}); its maximum "
-                                           f">= {_f(w['lower_bound'])}")
+        over, whose = ((", every robot within the tolerances at every pose within the "
+                        "tracking box", "the nominal robot's maximum")
+                       if getattr(result, "tolerances", False) else ("", "its maximum"))
+        t.add_row("criterion (certified)", f"<= {_f(w['upper_bound'])} on the whole program"
+                                           f"{over} (worst segment: line {w['line']}); "
+                                           f"{whose} >= {_f(w['lower_bound'])}")
     elif result.criterion is not None:
         t.add_row("criterion", "no bound: not every segment is proved")
     t.add_row("time", f"{result.seconds:.3g} s, {result.boxes} boxes")
@@ -86,7 +89,9 @@ def plot_verify(path, result) -> None:
 
     fig, ax = plt.subplots(figsize=(9, 4))
     k = np.arange(result.moves)
-    ax.step(k, result.upper, where="mid", color="C0", label="certified upper bound")
+    over = " (every robot and pose of the tolerance box)" if getattr(result, "tolerances", False) \
+        else ""
+    ax.step(k, result.upper, where="mid", color="C0", label="certified upper bound" + over)
     ax.step(k, result.lower, where="mid", color="C2", lw=0.8,
             label="certified lower bound of the maximum")
     bad = np.flatnonzero(result.seg_status != 1)

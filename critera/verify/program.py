@@ -65,7 +65,10 @@ class VerifyResult:
     ``worst``: the largest certified upper bound of the criterion over the program and
     the line of its segment (None without a criterion or where a segment is not ok).
     ``path_mode``: the path mode (:func:`path_mode_report`); ``first_move``: whether the
-    move from the machine's start pose is certified (:func:`first_move_report`)."""
+    move from the machine's start pose is certified (:func:`first_move_report`);
+    ``tolerances``: whether the robot has tolerances or the problem a tracking error (the
+    upper bounds then hold for every robot and pose of their boxes, the lower ones are the
+    nominal robot's)."""
 
     program: str
     post: str
@@ -86,6 +89,7 @@ class VerifyResult:
     accuracy: float = 0.0
     path_mode: dict = field(default_factory=dict)
     first_move: dict = field(default_factory=dict)
+    tolerances: bool = False
 
     @property
     def exit_code(self) -> int:
@@ -195,6 +199,7 @@ def verify_program(path, problem, post_name: str = "linuxcnc-genhexkins",
     out = acc_state.result(str(path), post_name, time.perf_counter() - t_start, extra,
                            problem, with_criterion, acc if accuracy is not None else None)
     out.path_mode = mode
+    out.tolerances = bool(problem.robot.has_tolerances)
     if out.status == "ok" and not mode["exact"]:
         out.status = "blending"
     if start is not None:

@@ -181,18 +181,35 @@ def test_zero_tolerances_give_the_nominal_verdicts_and_bounds(tmp_path):
     assert np.array_equal(a.upper, b.upper) and np.array_equal(a.lower, b.lower)
 
 
-def test_verify_json_says_what_the_tolerances_cover(tmp_path):
+def _summary(result) -> str:
+    import io
+
+    from rich.console import Console
+
+    from critera.report.verify_summary import print_verify
+
+    con = Console(width=400, record=True, file=io.StringIO())
+    print_verify(con, result)
+    return " ".join(con.export_text().split())
+
+
+def test_verify_json_and_summary_say_what_the_tolerances_cover(tmp_path):
     """verify's JSON: ``tolerance.covers`` says that the singularity measure and the
-    criterion's bound hold over the boxes, and the criterion's meaning says so too."""
+    criterion's bound hold over the boxes, and the criterion's meaning says so too; so does
+    the summary's criterion row; neither says it without tolerances."""
     from critera.verify.document import verify_document
 
     path = _program(tmp_path)
     p = _problem(TOL, TRK)
-    doc = verify_document(verify_program(path, p, with_criterion=True), p, per_move=False)
+    res = verify_program(path, p, with_criterion=True)
+    doc = verify_document(res, p, per_move=False)
     covers = doc["tolerance"]["covers"]
     held = covers.split(" hold for every robot")[0]
     assert "singularity measure" in held and "criterion" in held
     assert "every robot within the tolerances" in doc["criterion"]["meaning"]
+    assert "on the whole program, every robot within the tolerances" in _summary(res)
     p0 = _problem(None, None)
-    doc0 = verify_document(verify_program(path, p0, with_criterion=True), p0, per_move=False)
+    res0 = verify_program(path, p0, with_criterion=True)
+    doc0 = verify_document(res0, p0, per_move=False)
     assert "every robot" not in doc0["criterion"]["meaning"]
+    assert "every robot" not in _summary(res0)
