@@ -52,7 +52,7 @@ class PointContext:
         sub = PointContext(self.robot, {k: v[idx] for k, v in self.pose.items()},
                            self.wrench[idx], self.T[idx], self.det_min, self.problem,
                            self.det_rel_min)
-        for name in ("R", "C", "CB", "AB"):
+        for name in _PER_POSE:
             if name in self.__dict__:
                 sub.__dict__[name] = self.__dict__[name][idx]
         return sub
@@ -116,7 +116,10 @@ class PointContext:
         ok = np.abs(self.det) > 0
         if ok.any():
             try:
-                out[ok] = np.linalg.solve(Mt[ok], self.wrench[ok][..., None])[..., 0]
+                if ok.all():  # the same matrices: LAPACK sees each one as with the copy
+                    out = np.linalg.solve(Mt, self.wrench[..., None])[..., 0]
+                else:
+                    out[ok] = np.linalg.solve(Mt[ok], self.wrench[ok][..., None])[..., 0]
             except np.linalg.LinAlgError:  # a (numerically) singular matrix in the batch
                 for i in np.flatnonzero(ok):
                     try:
@@ -129,6 +132,12 @@ class PointContext:
     def tau(self) -> np.ndarray:
         """Leg forces ``τ_i = ρ_i σ_i`` balancing the wrench, shape ``(n, 6)``."""
         return self.rho * self.sigma
+
+
+#: the cached arrays of a context, per pose (the first axis): :meth:`PointContext.rows`
+#: slices those already computed (each pose's values are computed from its own pose
+#: alone, so a slice holds the floats a context of those poses computes)
+_PER_POSE = ("R", "C", "CB", "AB", "rho")
 
 
 def context_rel_min(det_rel_min, problem) -> float:
