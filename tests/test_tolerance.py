@@ -21,6 +21,7 @@ import pytest
 from critera import api
 from critera.errors import InputError
 from critera.model.tolerance import NOMINAL_ONLY, Tolerance, Tracking
+from tolerance_kin import rx, ry, rz
 
 REPO = Path(__file__).resolve().parent.parent
 EX = REPO / "examples"
@@ -28,18 +29,8 @@ EX = REPO / "examples"
 
 # -- independent point kinematics ---------------------------------------------------------
 
-def _rz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rx(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
 def legs(base, platform, C, psi, theta, phi):
-    R = _rz(psi) @ _rx(theta) @ _rz(phi)
+    R = rz(psi) @ rx(theta) @ rz(phi)
     return np.linalg.norm(np.asarray(C) + platform @ R.T - base, axis=1)
 
 
@@ -448,14 +439,9 @@ def test_map_points_hold_in_the_tolerance_box():
     assert worst_violation(p.robot, TOL, TRK, poses0, rng, n=16) > 0.0
 
 
-def _ry(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 def legs_xyzabc(base, platform, q):
     """The legs at a program's pose x y z A B C (degrees): R = Rz(C)·Ry(B)·Rx(A)."""
-    R = _rz(math.radians(q[5])) @ _ry(math.radians(q[4])) @ _rx(math.radians(q[3]))
+    R = rz(math.radians(q[5])) @ ry(math.radians(q[4])) @ rx(math.radians(q[3]))
     return np.linalg.norm(np.asarray(q[:3]) + platform @ R.T - base, axis=1)
 
 

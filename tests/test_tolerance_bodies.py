@@ -23,6 +23,7 @@ from critera import api
 from critera.model.body_margins import body_needs
 from critera.model.leg_bodies import Keepout
 from critera.model.tolerance import Tolerance, Tracking
+from tolerance_kin import rx, ry, rz
 
 DATA = Path(__file__).parent / "data" / "interference"
 PAIRS = [(i, j) for i in range(6) for j in range(i + 1, 6)]
@@ -32,19 +33,9 @@ TRK = Tracking(0.005, 0.01)
 
 # -- independent geometry -----------------------------------------------------------------
 
-def _rz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rx(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
 def joints(base, platform, C, psi, theta, phi):
     """(A, B, C, R): the base and platform joints (6, 3), C and R."""
-    R = _rz(psi) @ _rx(theta) @ _rz(phi)
+    R = rz(psi) @ rx(theta) @ rz(phi)
     C = np.asarray(C, float)
     return np.asarray(base, float), C + platform @ R.T, C, R
 
@@ -337,8 +328,7 @@ def test_a_checkpoint_is_not_resumed_with_other_bodies_or_margins():
 def _rpy_pose(q):
     """(C, R) of a program pose ``q`` = X Y Z A B C: R = Rz(C)·Ry(B)·Rx(A) (degrees)."""
     a, b, c = np.radians(q[3:])
-    ry = np.array([[math.cos(b), 0.0, math.sin(b)], [0.0, 1.0, 0.0], [-math.sin(b), 0.0, math.cos(b)]])
-    return np.asarray(q[:3], float), _rz(c) @ ry @ _rx(a)
+    return np.asarray(q[:3], float), rz(c) @ ry(b) @ rx(a)
 
 
 def _housing_distances(robot, q):
