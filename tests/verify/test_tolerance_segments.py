@@ -111,6 +111,42 @@ def test_segment_enclosures_contain_every_robot_and_pose_of_the_boxes(monkeypatc
 
 
 @pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+def test_arc_segment_enclosures_contain_every_robot_and_pose_of_the_boxes(monkeypatch, kernel):
+    """A G3 arc of radius 25 mm about (75, 35) through 36° (the pocket's corner), the yaw
+    turning along it, in boxes of s: det M, det J_n and the criterion of the drawn robots at
+    poses drawn in the tracking box of the arc's poses lie in the enclosures."""
+    import math
+
+    monkeypatch.setenv("CRITERA_KERNEL", kernel)
+    rng = np.random.default_rng(29)
+    p = _problem(TOL, TRK)
+    funcs = ProblemFunctions(p)
+    cx, cy, r, delta = 75.0, 35.0, 25.0, math.radians(36.0)
+    q0 = np.array([100.0, 35.0, 820.0, *_AB, -66.3242473009])
+    q1 = np.array([cx + r * math.cos(delta), cy + r * math.sin(delta), 820.0, *_AB, -43.824])
+    s_lo, s_hi = np.array([0.0, 0.5, 0.7]), np.array([1.0, 0.5625, 0.7])
+    arcs = np.tile([cx, cy, r, r, 0.0, delta], (3, 1))
+    ctx = segment_context(funcs, np.tile(q0, (3, 1)), np.tile(q1, (3, 1)), s_lo, s_hi,
+                          arcs=arcs)
+    act, crit = ctx.actual, funcs.criterion_interval(ctx, actual=True)
+    A0, b0 = np.asarray(p.robot.base, float), np.asarray(p.robot.platform, float)
+    L = float(p.robot.length_scale)
+    half = np.array([TRK.position] * 3 + [TRK.orientation_deg] * 3)
+    for k in range(3):
+        for dA, db in zip(draws(rng, 8, np.full((6, 3), TOL.base_joint[0])),
+                          draws(rng, 8, np.full((6, 3), TOL.platform_joint[0]))):
+            for s in np.unique([s_lo[k], s_hi[k], rng.uniform(s_lo[k], s_hi[k])]):
+                q = q0 + s * (q1 - q0)  # z and the rotary axes linear in s
+                q[:2] = cx + r * math.cos(s * delta), cy + r * math.sin(s * delta)
+                for dq in draws(rng, 2, half):
+                    rho, det, _, tau = statics_xyzabc(A0 + dA, b0 + db, q + dq, W)
+                    det_n, c = det / (np.prod(rho) * L ** 3), float(np.max(np.abs(tau)))
+                    for iv, v in ((act.det, det), (act.det_n, det_n), (crit, c)):
+                        e = 1e-9 * abs(v)
+                        assert np.asarray(iv.lo)[k] - e <= v <= np.asarray(iv.hi)[k] + e
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
 def test_verify_criterion_bound_holds_over_the_boxes(tmp_path, monkeypatch, kernel):
     """The per-move certified bound of the criterion (to 0.5 N) under the tolerances is above
     max |τ_i| of every robot and pose drawn along each segment; the nominal run's bound is
