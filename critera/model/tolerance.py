@@ -66,8 +66,10 @@ COVERS = ("the leg-length limits, the leg interference, the keep-outs, the singu
           "tolerances and every pose within the tracking box of the commanded pose (the load "
           "as stated), and so does the bound 'UB over the tolerance box' "
           "(upper_bound_tolerances) of solve, of a batch of poses and of map (over each "
-          "cell); the criterion's bracket [LB, UB] and the plugins' "
-          "constraints are certified for the nominal robot at the commanded pose only")
+          "cell), and so do the constraints of the plugins that read the enclosures over "
+          "the boxes (ictx.actual; the shipped ones do); the criterion's bracket [LB, UB] "
+          "and the other plugins' constraints are certified for the nominal robot at the "
+          "commanded pose only")
 #: What a ``verify`` certificate covers under tolerances (its segments' kinematics is
 #: enclosed over the boxes, :mod:`critera.kinematics.tolerance_box`).
 COVERS_VERIFY = ("the leg-length limits, the leg interference, the keep-outs, the singularity "
