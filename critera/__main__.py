@@ -1,3 +1,5 @@
-from critera.cli import main
+"""``python -m critera``: the command line."""
 
-main()
+from critera.cli import run
+
+run()

@@ -12,23 +12,37 @@ The CLI prints ``str(error)`` to stderr and exits with code 2; no traceback.
 
 from __future__ import annotations
 
-import difflib
-from dataclasses import dataclass
-from typing import Iterable
+from collections.abc import Iterable
 
 
 class CriteraError(Exception):
     """Base class of critera's own errors."""
 
 
-@dataclass
 class SourceLocation:
-    """A place in a user file: 1-based line and column, with the file's text."""
+    """A place in a user file: 1-based line and column, with the file's text.  (A plain
+    class, not a dataclass: this module is imported by ``critera --version``, and
+    dataclasses costs a cold start about 10 ms.)"""
 
-    filename: str
-    line: int | None = None
-    column: int | None = None
-    text: str | None = None  # the whole file text, to show the offending line
+    __slots__ = ("filename", "line", "column", "text")
+
+    def __init__(self, filename: str, line: int | None = None, column: int | None = None,
+                 text: str | None = None):  # text: the whole file, to show the offending line
+        self.filename, self.line, self.column, self.text = filename, line, column, text
+
+    def _fields(self):
+        return (self.filename, self.line, self.column, self.text)
+
+    def __eq__(self, other):
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    __hash__ = None  # as a dataclass with eq and not frozen
+
+    def __repr__(self) -> str:
+        return (f"SourceLocation(filename={self.filename!r}, line={self.line!r}, "
+                f"column={self.column!r}, text={self.text!r})")
 
     def source_line(self) -> str | None:
         if self.text is None or self.line is None:
@@ -95,6 +109,8 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     for c in candidates:  # a difference of case only comes first
         if c.lower() == name.lower():
             return c
+    import difflib  # only for a hint: not on every start-up
+
     matches = difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
     return matches[0] if matches else None
 

@@ -1,5 +1,5 @@
 """``python -m critera.cli``: the command line."""
 
-from critera.cli import main
+from critera.cli import run
 
-main()
+run()

@@ -14,19 +14,9 @@ import sys
 import click
 
 from critera import __version__
+from critera.cli.version import bounding_line
 from critera.errors import CriteraError, InputWarning
 from critera.tasks.options import EXIT_BAD_INPUT
-
-
-def _bounding_line() -> str:
-    """``bounding: compiled kernel`` or ``bounding: numpy`` (:mod:`critera.kernel`, which
-    imports no numpy), for ``critera --version``."""
-    from critera import kernel
-
-    try:
-        return f"bounding: {kernel.path()}"
-    except RuntimeError as exc:  # a CRITERA_KERNEL the kernel does not know
-        return f"bounding: {exc}"
 
 
 #: The width of the tables when the output is not a terminal (a file, a pipe): wide
@@ -125,7 +115,7 @@ class LazyGroup(click.Group):
                     "Shell completion (bash): eval \"$(_CRITERA_COMPLETE=bash_source critera)\" "
                     "(zsh_source, fish_source for zsh and fish; README).")
 @click.version_option(__version__, "-V", "--version", prog_name="critera",
-                      message="%(prog)s, version %(version)s\n" + _bounding_line())
+                      message="%(prog)s, version %(version)s\n" + bounding_line())
 def main():
     """Certified planning of the free rotation φ of a hexapod machine tool.
 

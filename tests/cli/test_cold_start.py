@@ -118,3 +118,31 @@ def test_every_command_is_in_its_module():
     assert sorted(main.commands) == sorted(COMMAND_MODULES)
     for name, module in COMMAND_MODULES.items():
         assert main.commands[name].callback.__module__ == f"critera.cli.{module}", name
+
+
+
+@pytest.mark.parametrize("kernel_env", [None, "numpy", "nonsense"])
+def test_version_without_click_prints_what_click_prints(kernel_env):
+    """``python -m critera --version`` answers without click (critera.cli.run), with the
+    very text of the click group's ``--version``, the bounding line included."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env.pop("CRITERA_KERNEL", None)
+    if kernel_env is not None:
+        env["CRITERA_KERNEL"] = kernel_env
+    fast = ("import runpy, sys; sys.argv = ['critera', '--version']\n"
+            "try:\n    runpy.run_module('critera', run_name='__main__', alter_sys=True)\n"
+            "except SystemExit as exc:\n    assert not exc.code\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'click'), file=sys.stderr)")
+    group = ("import sys; from critera.cli.common import main\n"
+             "main(['--version'], prog_name='critera')")
+    outs = []
+    for code in (fast, group):
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           cwd=ROOT, env=env, timeout=120)
+        assert r.returncode == 0, r.stderr
+        outs.append(r)
+    assert outs[0].stderr.strip() == "[]"  # no click
+    assert outs[0].stdout == outs[1].stdout
+    assert outs[0].stdout.startswith("critera, version ")
+    assert "\nbounding: " + ("numpy" if kernel_env == "numpy" else "") in outs[0].stdout
