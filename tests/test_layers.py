@@ -32,10 +32,11 @@ PACKAGE = Path(__file__).resolve().parents[1] / "critera"
 #: (its version) and ``critera.errors`` sit at the bottom with the interval arithmetic.
 LAYERS: list[tuple[str, ...]] = [
     # critera.output_files: where an output goes and writing it never half-written (stdlib only)
+    # critera.diskcache: the cache on disk of what a cold start would rebuild (stdlib only)
     # critera.kernel: the compiled bounding kernel (the prepared forms' hot pass) and the
     # choice of path; critera.intervals imports nothing of it (the kernel installs itself)
     ("critera", "critera.errors", "critera.intervals", "critera.output_files",
-     "critera.kernel"),
+     "critera.kernel", "critera.diskcache"),
     # rigorous kinematics, and the compiler from sympy to point / interval evaluators
     ("critera.kinematics", "critera.compiler"),
     # the plugin registry and its record types: the DSL's functions and the robot's

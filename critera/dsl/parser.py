@@ -22,6 +22,7 @@ them, and an unknown one is called "another symbol".
 from __future__ import annotations
 
 import functools
+import io
 import re
 from importlib import resources
 from pathlib import Path
@@ -36,6 +37,7 @@ from lark.exceptions import (
     UnexpectedToken,
 )
 
+from critera import diskcache
 from critera.errors import InputError, offset_to_linecol
 
 #: Largest source accepted (characters); larger input is refused up front.
@@ -108,11 +110,63 @@ def _open_grammar(grammar: str, start: str) -> Lark:
         return Lark.open(str(_GRAMMAR_DIR / grammar), **options)
 
 
+def _grammar_texts() -> list[bytes]:
+    """The bytes of every grammar file (a grammar imports the others), by name."""
+    try:
+        files = resources.files(GRAMMAR_PACKAGE)
+        items = [(f.name, f.read_bytes()) for f in files.iterdir() if f.name.endswith(".lark")]
+    except (ImportError, OSError):
+        items = [(f.name, f.read_bytes()) for f in _GRAMMAR_DIR.glob("*.lark")]
+    return [b"%s\0%s" % (name.encode(), text) for name, text in sorted(items)]
+
+
+def _cache_name(kind: str) -> str:
+    """The name of parser ``kind``'s entry in the cache on disk: a hash of the grammars'
+    bytes, the start symbol, lark's and critera's versions and this module's source (where
+    the options are), so that any change to them makes another entry."""
+    import lark
+
+    from critera import __version__
+
+    grammar, start = PARSERS[kind]
+    parts = [kind, grammar, start, f"lark {lark.__version__}", f"critera {__version__}",
+             Path(__file__).read_bytes(), *_grammar_texts()]
+    return f"lark-{kind}-{diskcache.key(*parts)}.pickle"
+
+
+def _build_cached(kind: str) -> Lark:
+    """Parser ``kind`` from the cache on disk where an entry loads, else built from the
+    grammar (and stored there).  A loaded parser is lark's own serialisation of the built
+    one (``Lark.save`` / ``Lark.load``: the same terminals, rules and LALR tables), so it
+    parses and fails exactly as the built one does; an entry that does not load is ignored."""
+    grammar, start = PARSERS[kind]
+    if diskcache.directory() is None:
+        return _open_grammar(grammar, start)
+    try:
+        name = _cache_name(kind)
+    except OSError:  # a grammar file that cannot be read: build, and let lark say why
+        return _open_grammar(grammar, start)
+    data = diskcache.read(name)
+    if data is not None:
+        try:
+            parser = Lark.load(io.BytesIO(data))
+            if parser.options.propagate_positions is True and parser.options.start == [start]:
+                return parser
+        except Exception:  # noqa: BLE001 - a corrupt or foreign entry: rebuilt below
+            pass
+    parser = _open_grammar(grammar, start)
+    buf = io.BytesIO()
+    parser.save(buf)
+    diskcache.write(name, buf.getvalue())
+    return parser
+
+
 @functools.lru_cache(maxsize=None)
 def get_parser(kind: str) -> Lark:
-    """The cached lark parser ``kind`` (``"criteria"``, ``"maple"`` or ``"expression"``)."""
-    grammar, start = PARSERS[kind]
-    return _open_grammar(grammar, start)
+    """The cached lark parser ``kind`` (``"criteria"``, ``"maple"`` or ``"expression"``):
+    read from the cache on disk (:mod:`critera.diskcache`) where it is there, built from
+    the grammar otherwise."""
+    return _build_cached(kind)
 
 
 # --------------------------------------------------------------------------- words
