@@ -467,7 +467,8 @@ class _ThinTimeCache:
 
     def lookup(self, B, times: np.ndarray, cell_pose, cells) -> dict:
         """The cached forms, prepared forms (one row per box: ``cells`` gives each box's
-        cell) and det polynomials of the cells at the thin ``times`` (computed here for
+        cell; :class:`~critera.intervals.trigforms.IndexedForms` of the tables, not copied)
+        and det polynomials of the cells at the thin ``times`` (computed here for
         the new ones), as the keyword arguments of :class:`IntervalContext`."""
         missing = np.array([t not in self.row for t in times.tolist()], bool)
         if missing.any():
@@ -475,15 +476,15 @@ class _ThinTimeCache:
                 self.row, self.table = {}, {}
                 missing[:] = True
             self._add(times[missing], {k: v[np.flatnonzero(missing)] for k, v in cell_pose.items()})
-        rows = np.array([self.row[t] for t in times.tolist()])
-        t = {k: v[rows] for k, v in self.table.items()}
-        prep = PreparedForms(*(t[f"p{i}"] for i in range(6)))
-        dprep = PreparedForms(*(t[f"d{i}"] for i in range(6)))
-        harm = PreparedForms(*(t[f"h{i}"] for i in range(6)))
-        return {"forms": tuple(B.wrap(t[f"f{i}_lo"], t[f"f{i}_hi"]) for i in range(3)),
-                "prepared_forms": prep.take(cells), "prepared_derivatives": dprep.take(cells),
-                "det_polynomials": TrigPolynomial(t["c0_lo"][cells], t["c0_hi"][cells],
-                                                  harm.take(cells), 6)}
+        rows = np.array([self.row[t] for t in times.tolist()], dtype=np.intp)
+        box_rows = rows[cells]  # each box's row of the tables: the prepared forms are not copied
+        t = self.table
+        prep, dprep, harm = (PreparedForms(*(t[f"{key}{i}"] for i in range(6))).take(box_rows)
+                             for key in ("p", "d", "h"))
+        return {"forms": tuple(B.wrap(t[f"f{i}_lo"][rows], t[f"f{i}_hi"][rows]) for i in range(3)),
+                "prepared_forms": prep, "prepared_derivatives": dprep,
+                "det_polynomials": TrigPolynomial(t["c0_lo"][box_rows], t["c0_hi"][box_rows],
+                                                  harm, 6)}
 
     def _add(self, times, pose) -> None:
         B = self.funcs.backend

@@ -35,6 +35,10 @@ from .rounding import widen_hi, widen_lo
 #: installs itself (:func:`critera.kernel.hooks.install`, called by
 #: :mod:`critera.kinematics.interval`), and then follows ``CRITERA_KERNEL`` at each call.
 compiled_over = None
+#: The compiled pass of :meth:`IndexedForms.over`: ``f(base, rows, phi_lo, phi_hi)`` returns
+#: the floats of ``compiled_over(base.take_copy(rows), phi_lo, phi_hi)`` without the copy, or
+#: None for arrays it does not take; installed as :data:`compiled_over` is.
+compiled_over_rows = None
 
 #: what :func:`prepare` and :meth:`PreparedForms.over` compute for a zero coefficient: the
 #: bound ``rad α + rad β`` of α = β = [0, 0], and the nudged product ``r·c`` of r = 0
@@ -52,8 +56,19 @@ class PreparedForms:
     g_lo: np.ndarray
     g_hi: np.ndarray
 
-    def take(self, rows) -> "PreparedForms":
-        """The forms of the rows ``rows`` (axis 0), e.g. one row per box from one per cell."""
+    @property
+    def shape(self) -> tuple:
+        """The forms' shape (that of ``r_lo``)."""
+        return np.shape(self.r_lo)
+
+    def take(self, rows) -> "IndexedForms":
+        """The forms of the rows ``rows`` (axis 0), e.g. one row per box from one per cell,
+        as a view that copies nothing where the compiled kernel bounds them
+        (:class:`IndexedForms`: the bounds of :meth:`take_copy`'s forms, the same floats)."""
+        return IndexedForms(self, rows)
+
+    def take_copy(self, rows) -> "PreparedForms":
+        """The forms of the rows ``rows`` (axis 0), copied."""
         return PreparedForms(*(np.asarray(a)[rows] for a in (self.r_lo, self.r_hi, self.s_lo,
                                                                self.s_hi, self.g_lo, self.g_hi)))
 
@@ -81,6 +96,66 @@ class PreparedForms:
             lo = add_down(nudge_down(p_lo), self.g_lo)
             hi = add_up(nudge_up(p_hi), self.g_hi)
         return lo, hi
+
+
+class IndexedForms:
+    """The prepared forms of the rows ``rows`` (axis 0) of ``base``, without the copy.
+
+    :meth:`over` gives the floats of ``base.take_copy(rows).over``: the compiled kernel
+    (:data:`compiled_over_rows`) reads each box's row of ``base`` in place; otherwise the
+    rows are copied once, at the first use, and kept (the numpy path's floats are those
+    of the copy's).  Reading ``r_lo`` … ``g_hi`` gives the copy's arrays."""
+
+    __slots__ = ("base", "rows", "_copy")
+
+    def __init__(self, base: PreparedForms, rows):
+        self.base = base
+        self.rows = _row_index(rows, base.shape[0])
+        self._copy = None
+
+    def copy_rows(self) -> PreparedForms:
+        """The forms of the rows, copied (once)."""
+        if self._copy is None:
+            self._copy = self.base.take_copy(self.rows)
+        return self._copy
+
+    @property
+    def shape(self) -> tuple:
+        return np.shape(self.rows) + self.base.shape[1:]
+
+    def take(self, rows) -> "IndexedForms":
+        """The forms of the rows ``rows`` of these, still without a copy."""
+        return IndexedForms(self.base, self.rows[rows])
+
+    def take_copy(self, rows) -> PreparedForms:
+        return self.base.take_copy(self.rows[rows])
+
+    def over(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`PreparedForms.over` of the forms of the rows (the same floats)."""
+        if compiled_over_rows is not None and self._copy is None:
+            out = compiled_over_rows(self.base, self.rows, phi_lo, phi_hi)
+            if out is not None:
+                return out
+        return self.copy_rows().over(phi_lo, phi_hi)
+
+    def over_numpy(self, phi_lo: np.ndarray, phi_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.copy_rows().over_numpy(phi_lo, phi_hi)
+
+    r_lo = property(lambda self: self.copy_rows().r_lo)
+    r_hi = property(lambda self: self.copy_rows().r_hi)
+    s_lo = property(lambda self: self.copy_rows().s_lo)
+    s_hi = property(lambda self: self.copy_rows().s_hi)
+    g_lo = property(lambda self: self.copy_rows().g_lo)
+    g_hi = property(lambda self: self.copy_rows().g_hi)
+
+
+def _row_index(rows, m: int) -> np.ndarray:
+    """``rows`` as an integer index array of rows in ``[0, m)`` (numpy's indexing rules:
+    boolean masks, negative indices; IndexError beyond ``m``)."""
+    r = np.asarray(rows)
+    if r.dtype.kind in "iu" and r.ndim == 1 and (r.size == 0 or (r.min() >= 0 and r.max() < m)):
+        return r.astype(np.intp, copy=False)
+    return np.arange(m)[rows]
 
 
 def prepare(a_lo, a_hi, b_lo, b_hi, g_lo, g_hi) -> PreparedForms:

@@ -39,6 +39,23 @@ static void forms_over_batch(Py_ssize_t n, Py_ssize_t F, int per_box_forms, int 
     }
 }
 
+/* forms_over_batch with the forms of box i at row rows[i] of forms (M, F): the same
+ * floats as forms_over_batch on the gathered copy forms[rows], without the copy. */
+static void forms_over_rows_batch(Py_ssize_t n, Py_ssize_t F, int per_form_phi,
+                                  const long long *rows, const double *rl, const double *rh,
+                                  const double *sl, const double *sh, const double *gl,
+                                  const double *gh, const double *pl, const double *ph,
+                                  double *lo, double *hi) {
+    for (Py_ssize_t i = 0; i < n; i++) {
+        Py_ssize_t fo = (Py_ssize_t)rows[i] * F;
+        for (Py_ssize_t f = 0; f < F; f++) {
+            Py_ssize_t p = per_form_phi ? i * F + f : i;
+            form_over(rl[fo + f], rh[fo + f], sl[fo + f], sh[fo + f], gl[fo + f], gh[fo + f],
+                      pl[p], ph[p], &lo[i * F + f], &hi[i * F + f]);
+        }
+    }
+}
+
 /* ---------------------------------------------------------------- Python glue */
 typedef struct { Py_buffer b[10]; int got; } Buffers;
 
@@ -106,6 +123,55 @@ static PyObject *py_forms_over(PyObject *self, PyObject *args) {
                      (double *)B.b[8].buf, (double *)B.b[9].buf);
     Py_END_ALLOW_THREADS
     release(&B);
+    Py_RETURN_NONE;
+}
+
+/* forms_over_rows(n, F, rows, r_lo, ..., g_hi, phi_lo, phi_hi, out_lo, out_hi): rows int64
+ * (n,), each in [0, M) for forms (M, F); phi (n, 1 or F); out (n, F). */
+static PyObject *py_forms_over_rows(PyObject *self, PyObject *args) {
+    PyObject *o[10], *ro;
+    Py_ssize_t n, F;
+    if (!PyArg_ParseTuple(args, "nnOOOOOOOOOOO", &n, &F, &ro, &o[0], &o[1], &o[2], &o[3],
+                          &o[4], &o[5], &o[6], &o[7], &o[8], &o[9]))
+        return NULL;
+    Py_buffer rb;
+    if (PyObject_GetBuffer(ro, &rb, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) return NULL;
+    if (rb.itemsize != 8 || rb.format == NULL
+        || (strcmp(rb.format, "l") != 0 && strcmp(rb.format, "q") != 0)) {
+        PyBuffer_Release(&rb);
+        PyErr_SetString(PyExc_TypeError, "critera kernel: forms_over_rows: rows must be "
+                        "C-contiguous int64");
+        return NULL;
+    }
+    Buffers B = {.got = 0};
+    if (get_all(o, 10, 8, &B) < 0) {
+        PyBuffer_Release(&rb);
+        return NULL;
+    }
+    Py_ssize_t nf = B.b[0].len / 8, np_ = B.b[6].len / 8;
+    int ok = n >= 0 && F > 0 && rb.len / 8 == n && nf % F == 0 && B.b[8].len / 8 == n * F
+             && B.b[9].len / 8 == n * F && (np_ == n || np_ == n * F)
+             && B.b[7].len == B.b[6].len;
+    for (int j = 1; j < 6; j++) ok = ok && B.b[j].len == B.b[0].len;
+    const long long *rows = (const long long *)rb.buf;
+    Py_ssize_t M = F > 0 ? nf / F : 0;
+    for (Py_ssize_t i = 0; ok && i < n; i++) ok = rows[i] >= 0 && rows[i] < M;
+    if (!ok) {
+        release(&B);
+        PyBuffer_Release(&rb);
+        PyErr_SetString(PyExc_ValueError, "critera kernel: forms_over_rows: array sizes or "
+                        "rows do not fit");
+        return NULL;
+    }
+    const double *d[8];
+    for (int j = 0; j < 8; j++) d[j] = (const double *)B.b[j].buf;
+    int per_form = np_ == n * F;
+    Py_BEGIN_ALLOW_THREADS
+    forms_over_rows_batch(n, F, per_form, rows, d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7],
+                          (double *)B.b[8].buf, (double *)B.b[9].buf);
+    Py_END_ALLOW_THREADS
+    release(&B);
+    PyBuffer_Release(&rb);
     Py_RETURN_NONE;
 }
 
@@ -357,6 +423,10 @@ static PyMethodDef methods[] = {
      "forms_over(n, F, r_lo, r_hi, s_lo, s_hi, g_lo, g_hi, phi_lo, phi_hi, out_lo, out_hi):\n"
      "bounds of the prepared forms r cos(phi + s) + g over each phi-box, written into out\n"
      "(n, F); forms (1 or n, F), phi (n, 1 or F), all C-contiguous float64."},
+    {"forms_over_rows", py_forms_over_rows, METH_VARARGS,
+     "forms_over_rows(n, F, rows, r_lo, r_hi, s_lo, s_hi, g_lo, g_hi, phi_lo, phi_hi, out_lo,\n"
+     "out_hi): forms_over with the forms of box i at row rows[i] (int64) of forms (M, F), the\n"
+     "same floats as forms_over on forms[rows] without the copy; phi (n, 1 or F)."},
     {"interval_add", py_interval_add, METH_VARARGS,
      "interval_add(n, x_lo, x_hi, y_lo, y_hi, out_lo, out_hi): [x] + [y], tightest, for n\n"
      "intervals (each operand n or 1 of them), written into out."},

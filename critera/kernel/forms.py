@@ -1,5 +1,7 @@
 """The prepared forms over φ-boxes through the compiled kernel (numpy arrays in and out).
 
+:func:`forms_over_rows` is :meth:`critera.intervals.trigforms.IndexedForms.over` on the
+compiled path (each box's row of the shared forms read in place, no copy of the rows).
 :func:`forms_over` is :meth:`critera.intervals.trigforms.PreparedForms.over` on the
 compiled path, for the layouts the hot pass uses: forms of shape ``(..., F)`` with one row
 shared by every box or one row per box, and φ with one interval per box (broadcast over the
@@ -57,6 +59,37 @@ def forms_over(prep, phi_lo, phi_hi):
     lo = np.empty(shape)
     hi = np.empty(shape)
     k.forms_over(n, F, *(_c(p) for p in parts), _c(phi_lo), _c(phi_hi), lo, hi)
+    return lo, hi
+
+
+def forms_over_rows(base, rows, phi_lo, phi_hi):
+    """``(lo, hi)`` as ``base.take_copy(rows).over(phi_lo, phi_hi)`` from the kernel, the same
+    floats, reading each box's row of ``base`` in place (``rows``: integers in
+    ``[0, len(base))``, one per box); None where the compiled path is off, the build has no
+    such function, or the layout is not one box per row of ``rows`` with φ one interval per
+    box (broadcast over the forms) or one per box and form."""
+    k = kernel()
+    fn = None if k is None else getattr(k, "forms_over_rows", None)
+    if fn is None:
+        return None
+    rows = np.asarray(rows)
+    phi_lo, phi_hi = np.asarray(phi_lo), np.asarray(phi_hi)
+    parts = [np.asarray(getattr(base, a)) for a in ("r_lo", "r_hi", "s_lo", "s_hi", "g_lo", "g_hi")]
+    bshape = parts[0].shape
+    if (rows.ndim != 1 or rows.dtype.kind not in "iu" or len(bshape) == 0
+            or any(p.shape != bshape for p in parts) or phi_lo.shape != phi_hi.shape):
+        return None
+    shape = rows.shape + bshape[1:]
+    if 0 in shape or phi_lo.ndim > len(shape):
+        return None
+    ppad = (1,) * (len(shape) - phi_lo.ndim) + phi_lo.shape
+    if ppad != shape and not (ppad[0] == shape[0] and all(d == 1 for d in ppad[1:])):
+        return None
+    F = _prod(shape[1:])
+    lo = np.empty(shape)
+    hi = np.empty(shape)
+    fn(shape[0], F, np.ascontiguousarray(rows, dtype=np.int64), *(_c(p) for p in parts),
+       _c(phi_lo), _c(phi_hi), lo, hi)
     return lo, hi
 
 

@@ -1,8 +1,8 @@
 """Installing the compiled kernel's passes into the numpy code that has a hook for them.
 
 critera.intervals imports nothing above numpy, so its modules hold a hook (a module
-attribute, None by default) that :func:`install` fills: the prepared forms' pass
-(:data:`critera.intervals.trigforms.compiled_over`), interval addition and
+attribute, None by default) that :func:`install` fills: the prepared forms' passes
+(:data:`critera.intervals.trigforms.compiled_over`, ``compiled_over_rows``), interval addition and
 multiplication (:data:`critera.intervals.arithmetic.compiled`) and the float steps on
 arrays (:data:`critera.intervals.rounding.compiled_steps`, ``compiled_nudges``) and the
 determinant kernels' interval product (:data:`critera.intervals.determinant.compiled_imul`)
@@ -19,9 +19,10 @@ def install() -> None:
     from critera.intervals import arithmetic, determinant, matrix_products, rounding, trigforms
 
     from .arith import det_mul, interval_op, mid_rad, nudges, steps
-    from .forms import forms_over
+    from .forms import forms_over, forms_over_rows
 
     trigforms.compiled_over = forms_over
+    trigforms.compiled_over_rows = forms_over_rows
     arithmetic.compiled = interval_op
     rounding.compiled_steps = steps
     rounding.compiled_nudges = nudges

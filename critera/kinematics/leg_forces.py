@@ -110,7 +110,7 @@ def box_smear(ctx):
         dprep = ctx.prepared_derivatives
         f_phi = np.zeros(todo.size)
         if dprep is not None:
-            if np.ndim(dprep.r_lo) and np.shape(dprep.r_lo)[0] == n:
+            if len(dprep.shape) and dprep.shape[0] == n:
                 dprep = dprep.take(todo)
             lo, hi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
             mag = np.maximum(np.abs(lo), np.abs(hi))[:, :6, :]

@@ -13,8 +13,8 @@ import pytest
 from critera import kernel
 from critera.intervals import rounding
 from critera.intervals.backend import NUMPY_BACKEND as B
-from critera.intervals.trigforms import prepare
-from critera.kernel.forms import forms_over
+from critera.intervals.trigforms import IndexedForms, prepare
+from critera.kernel.forms import forms_over, forms_over_rows
 from critera.kinematics import IntervalContext, PointContext
 from critera.model.robot import Robot
 
@@ -172,6 +172,86 @@ def test_forms_with_special_values(compiled):
         assert np.array_equal(np.isnan(x), np.isnan(y))
     ok = ~np.isnan(lo) & ~np.isnan(nlo)
     assert np.all(lo[ok] >= nlo[ok]) and np.all(hi[ok] <= nhi[ok])
+
+
+def _special_forms(rng, m, tail):
+    """Prepared forms (m, *tail) with zeros of both signs, subnormals, huge values,
+    infinities and NaNs among their coefficients."""
+    prep, _ = _random_forms(rng, (m, *tail), 1e-3)
+    special = np.array(SPECIAL)
+    for j, name in enumerate(("r_lo", "r_hi", "s_lo", "s_hi", "g_lo", "g_hi")):
+        a = getattr(prep, name).reshape(-1)
+        a[j::5] = special[(np.arange(a.size)[j::5] + j) % special.size]
+    return prep
+
+
+def _same_floats(x, y):
+    return (x.shape == y.shape and np.array_equal(x, y, equal_nan=True)
+            and np.array_equal(np.signbit(x), np.signbit(y)))
+
+
+@pytest.mark.parametrize("tail, per_form", [((7, 6), False), ((6,), True), ((6,), False),
+                                            ((), True), ((3, 2), True)])
+def test_forms_over_rows_are_the_copied_rows_bit_for_bit(compiled, tail, per_form):
+    """The forms of each box read at its row of the shared forms give the floats of the
+    copied rows' bounds (forms_over on ``take_copy(rows)``, and the numpy reference's where
+    that one is the numpy path), special values among the coefficients and the φ-boxes."""
+    rng = np.random.default_rng(7 + len(tail))
+    base = _special_forms(rng, 40, tail)
+    rows = rng.integers(0, 40, 300)
+    pshape = (300, *tail) if per_form else (300,) + (1,) * len(tail)
+    plo = rng.uniform(-4, 4, size=pshape)
+    phi = plo + rng.choice([0.0, 1e-9, 1e-3, 0.5, 7.0], size=pshape)
+    flat_lo, flat_hi = plo.reshape(-1), phi.reshape(-1)  # thin boxes at special values,
+    flat_lo[::11] = flat_hi[::11] = np.array(SPECIAL)[np.arange(flat_lo[::11].size) % len(SPECIAL)]
+    flat_hi[1::13] = math.inf  # and boxes without an upper end
+    got = forms_over_rows(base, rows, plo, phi)
+    assert got is not None
+    want = forms_over(base.take_copy(rows), plo, phi)
+    view = base.take(rows)
+    assert isinstance(view, IndexedForms) and view.shape == (300, *tail)
+    for g, w, v in zip(got, want, view.over(plo, phi)):
+        assert _same_floats(g, w) and _same_floats(v, w)
+    # composed views, and the numpy path's view: the copied rows' numpy floats
+    sub = rng.integers(0, 300, 50)
+    for g, w in zip(view.take(sub).over(plo[sub], phi[sub]),
+                    forms_over(base.take_copy(rows[sub]), plo[sub], phi[sub])):
+        assert _same_floats(g, w)
+    ref = base.take_copy(rows).over_numpy(plo, phi)  # the numpy reference
+    for g, w in zip(view.over_numpy(plo, phi), ref):
+        assert _same_floats(g, w)
+    # prepared forms as prepare() gives them (no special coefficients), special φ among the
+    # boxes: inside the numpy reference's bounds, NaN where it is NaN
+    valid, _ = _random_forms(rng, (40, *tail), 1e-3)
+    lo, hi = forms_over_rows(valid, rows, plo, phi)
+    ref = valid.take_copy(rows).over_numpy(plo, phi)
+    assert np.array_equal(np.isnan(lo), np.isnan(ref[0]))
+    assert np.array_equal(np.isnan(hi), np.isnan(ref[1]))
+    ok = ~np.isnan(lo) & ~np.isnan(hi)
+    assert np.all(lo[ok] >= ref[0][ok]) and np.all(hi[ok] <= ref[1][ok])
+
+
+def test_forms_over_rows_refuses_what_it_does_not_take(compiled):
+    base = _special_forms(np.random.default_rng(3), 10, (7, 6))
+    rows = np.arange(10)
+    p = np.zeros((10, 1, 1))
+    assert forms_over_rows(base, rows, np.zeros((1, 1, 1)), np.zeros((1, 1, 1))) is None
+    assert forms_over_rows(base, rows[:, None], p, p) is None
+    assert forms_over_rows(base, rows.astype(float), p, p) is None
+    assert forms_over_rows(base, rows, np.zeros((10, 7, 1)), np.zeros((10, 7, 1))) is None
+    with pytest.raises(ValueError):  # a row beyond the forms: the kernel checks
+        _bounds.forms_over_rows(10, 42, np.full(10, 10, np.int64),
+                                *(np.asarray(getattr(base, a)) for a in
+                                  ("r_lo", "r_hi", "s_lo", "s_hi", "g_lo", "g_hi")),
+                                p, p, np.empty((10, 42)), np.empty((10, 42)))
+    # numpy's indexing rules for the view: masks and negative rows, IndexError beyond
+    mask = np.arange(10) % 3 == 0
+    for r in (mask, np.array([-1, 0, -10]), [2, 2, 5]):
+        k = base.take_copy(r).shape[0]
+        for g, w in zip(base.take(r).over(p[:k], p[:k]), base.take_copy(r).over(p[:k], p[:k])):
+            assert _same_floats(g, w)
+    with pytest.raises(IndexError):
+        base.take(np.array([10]))
 
 
 ROBOT = Robot(name="spec", base=BASE, platform=PLATFORM, leg_min=np.full(6, 55.0),
