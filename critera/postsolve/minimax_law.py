@@ -23,6 +23,7 @@ no grid φ is certified on a step, the run is cut there and that step has no φ.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -110,25 +111,50 @@ def boundary_cells(bounder, T, grid) -> np.ndarray:
 def grid_moves(cells, limit_cells):
     """``(m, m)`` arrays for one boundary: ``d[a, b]`` the number of grid steps of the
     shortest move from node ``a`` to node ``b`` through proved-feasible cells (inf if
-    none, or beyond ``limit_cells``), ``s[a, b]`` its direction (+1 up, −1 down, 0)."""
+    none, or beyond ``limit_cells``), ``s[a, b]`` its direction (+1 up, −1 down, 0).
+
+    Read-only arrays; the last boundary's are kept and given again for the same ``cells``
+    and ``limit_cells`` (neighbouring boundaries often have the same feasible cells)."""
+    key = (cells.shape, cells.dtype.str, cells.tobytes(), limit_cells)
+    last = _last_moves[0]  # one read: (key, arrays), or None
+    if last is not None and last[0] == key:
+        return last[1]
     m = cells.size
+    a, b, up, down, a_up, b_down, still = _move_geometry(m)
     bad = np.concatenate([~cells, ~cells]).astype(np.int64)
     P = np.concatenate([[0], np.cumsum(bad)])  # infeasible cells among 0..i−1 (doubled)
-    a = np.arange(m)[:, None]
-    b = np.arange(m)[None, :]
-    up = (b - a) % m  # cells a, a+1, …, a+up−1
-    down = (a - b) % m  # cells b, …, b+down−1 (from a downwards to b)
-    up_ok = (P[a + up] - P[a]) == 0
-    down_ok = (P[b + down] - P[b]) == 0
+    up_ok = (P[a_up] - P[a]) == 0  # cells a, a+1, …, a+up−1
+    down_ok = (P[b_down] - P[b]) == 0  # cells b, …, b+down−1 (from a downwards to b)
     d_up = np.where(up_ok, up, np.inf)
     d_down = np.where(down_ok, down, np.inf)
     d = np.minimum(d_up, d_down)
     s = np.where(d_up <= d_down, 1, -1)
-    s[up == 0] = 0
-    d[up == 0] = 0
+    s[still] = 0
+    d[still] = 0
     if limit_cells is not None:
         d = np.where(d <= limit_cells, d, np.inf)
+    d.flags.writeable = False
+    s.flags.writeable = False
+    _last_moves[0] = (key, (d, s))
     return d, s
+
+
+_last_moves: list = [None]  # grid_moves' last (key, arrays), replaced in one assignment
+
+
+@functools.lru_cache(maxsize=4)
+def _move_geometry(m: int):
+    """What :func:`grid_moves` needs of an ``m``-cell grid whatever the cells: the nodes
+    ``a`` (column) and ``b`` (row), the steps ``up = (b − a) mod m`` and ``down = (a − b)
+    mod m``, the indices ``a + up`` and ``b + down``, and where ``up`` is 0 (read-only)."""
+    a = np.arange(m)[:, None]
+    b = np.arange(m)[None, :]
+    up = (b - a) % m
+    down = (a - b) % m
+    out = (a, b, up, down, a + up, b + down, up == 0)
+    for x in out:
+        x.flags.writeable = False
+    return out
 
 
 def _plan_run(bounds, move):
