@@ -199,3 +199,33 @@ def test_a_pose_solve_is_the_same_with_the_cache_off_cold_and_warm(problem, tmp_
     warm = _solve_json(problem, out, str(cache))
     assert cold == off
     assert warm == off
+
+
+def test_the_plugins_functions_are_read_after_the_cached_parser(cache_dir):
+    """The parse tables do not depend on the plugins (functions and quantities are looked up
+    when the tree is built): with a warm cache, a function the registry lacks is refused
+    and a quantity it lacks is unknown, as without the cache."""
+    from critera.api import default_registry
+    from critera.dsl import parse_criterion
+    from critera.errors import InputError
+    from critera.model.criteria_files import function_table, symbol_table
+
+    reg = default_registry()
+    table, symbols = dict(function_table(reg)), symbol_table(reg)
+    text = "max(abs(tau1), sqrt(abs(tau2)))"
+
+    def outcome(functions, syms):
+        try:
+            return str(parse_criterion(text, "<t>", syms, functions).expr)
+        except InputError as exc:
+            return str(exc)
+
+    cases = [(table, symbols), ({k: v for k, v in table.items() if k != "sqrt"}, symbols),
+             (table, {k: v for k, v in symbols.items() if k != "tau2"})]
+    for warm in (False, True):
+        dsl_parser.get_parser.cache_clear()
+        got = [outcome(f, s) for f, s in cases]
+        assert "unknown function 'sqrt'" in got[1] and "tau2" in got[2], got
+        if warm:
+            assert got == first
+        first = got
