@@ -1,7 +1,7 @@
 """Many partial poses: one solve at a time beside the batch API ``critera.api.solve_poses``.
 
     python benchmarks/bench_batch.py [--n 1000] [--subset 100] [--accuracy 0.1] [--seed 20261217]
-                                     [--check] [--no-single] [--no-grid]
+                                     [--check] [--no-single] [--no-grid] [--clock cpu]
 
 Poses: ``--n`` random partial poses of the example robot (examples/robots/example.toml,
 through examples/paper/pose.toml, with that file's load, criterion and det_min):
@@ -28,6 +28,9 @@ not exist, (b) says so and the script exits 0 after (a).
 batch's problem, poses at ``T = 0, 1, …``, 50 poses a call, gc paused), after an untimed
 call on the first 50; printed: its time and the batch's time over it (the ratio of the
 issue's targets; ``--no-grid`` leaves it out).
+
+``--clock cpu`` times (a), (b) and (c) by the process's CPU time (user + system) instead
+of the wall clock: the figure to compare on a shared machine (forked workers not counted).
 
 ``--check`` verifies every batch answer by dense point sampling (3,601 φ over
 [−π, π], ``ProblemFunctions.point_context`` / ``criterion_point`` / ``feasible_point``
@@ -77,13 +80,17 @@ def pose_problem(problem, row):
     return replace(problem, pose=PartialPose(x=x, y=y, z=z, psi=psi, theta=theta))
 
 
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+clock = time.perf_counter  # --clock
+
+
 def timed(fn):
     gc.collect()
     gc.disable()
     try:
-        t0 = time.perf_counter()
+        t0 = clock()
         out = fn()
-        return out, time.perf_counter() - t0
+        return out, clock() - t0
     finally:
         gc.enable()
 
@@ -100,9 +107,9 @@ def one_at_a_time(problem, poses, accuracy, collect_every=25):
             if k and k % collect_every == 0:
                 gc.collect()
             p = pose_problem(problem, row)
-            t0 = time.perf_counter()
+            t0 = clock()
             r = solve(p, accuracy=accuracy)
-            times.append(time.perf_counter() - t0)
+            times.append(clock() - t0)
             a = r.pose
             answers.append((r.status, getattr(a, "lower_bound", None),
                             getattr(a, "upper_bound", None)))
@@ -175,7 +182,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-grid", action="store_true", help="skip (c), the uncertified grid")
     ap.add_argument("--workers", type=int, default=1,
                     help="(b) on this many forked processes (default 1: in process)")
+    ap.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
+                    help="time (a), (b) and (c) by wall-clock time (default) or by this "
+                         "process's CPU time (user + system; a shared machine)")
     args = ap.parse_args(argv)
+    global clock
+    clock = CLOCKS[args.clock]
 
     problem = load_problem(POSE)
     poses = random_poses(args.n, args.seed)
@@ -184,7 +196,7 @@ def main(argv=None) -> int:
     import critera
 
     print(f"{args.n} random poses of {problem.robot.name} (seed {args.seed}), ε = {eps:g}; "
-          f"critera from {Path(critera.__file__).parent}")
+          f"critera from {Path(critera.__file__).parent}; {args.clock} time")
 
     single = None
     if not args.no_single:
