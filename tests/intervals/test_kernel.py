@@ -190,9 +190,15 @@ def _same_floats(x, y):
             and np.array_equal(np.signbit(x), np.signbit(y)))
 
 
+@pytest.fixture
+def with_rows(compiled):
+    if not hasattr(_bounds, "forms_over_rows"):  # an older build: the copies run instead
+        pytest.skip("this build of the kernel has no forms_over_rows")
+
+
 @pytest.mark.parametrize("tail, per_form", [((7, 6), False), ((6,), True), ((6,), False),
                                             ((), True), ((3, 2), True)])
-def test_forms_over_rows_are_the_copied_rows_bit_for_bit(compiled, tail, per_form):
+def test_forms_over_rows_are_the_copied_rows_bit_for_bit(with_rows, tail, per_form):
     """The forms of each box read at its row of the shared forms give the floats of the
     copied rows' bounds (forms_over on ``take_copy(rows)``, and the numpy reference's where
     that one is the numpy path), special values among the coefficients and the φ-boxes."""
@@ -231,7 +237,7 @@ def test_forms_over_rows_are_the_copied_rows_bit_for_bit(compiled, tail, per_for
     assert np.all(lo[ok] >= ref[0][ok]) and np.all(hi[ok] <= ref[1][ok])
 
 
-def test_forms_over_rows_refuses_what_it_does_not_take(compiled):
+def test_forms_over_rows_refuses_what_it_does_not_take(with_rows):
     base = _special_forms(np.random.default_rng(3), 10, (7, 6))
     rows = np.arange(10)
     p = np.zeros((10, 1, 1))

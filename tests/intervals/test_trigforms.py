@@ -92,3 +92,32 @@ def test_trig_polynomial_from_samples_recovers_a_known_polynomial():
             x = mpmath.mpf(float(a)) + (mpmath.mpf(float(b)) - mpmath.mpf(float(a))) * t
             assert l <= exact(x) <= h
         assert h - l < 0.05
+
+
+def test_rows_taken_without_a_copy_bound_as_the_copied_rows():
+    """``PreparedForms.take`` gives a view (IndexedForms) whose bounds are the copied rows'
+    floats, whatever the path; views of views, masks and negative rows as numpy indexes."""
+    import pytest
+
+    from critera.intervals.trigforms import IndexedForms
+
+    rng = np.random.default_rng(11)
+    a, b, g = (rng.normal(size=(30, 7, 6)) * s for s in (50, 50, 3000))
+    base = prepare(a - 1e-6, a + 1e-6, b - 1e-6, b + 1e-6, g - 1e-6, g + 1e-6)
+    rows = rng.integers(0, 30, 200)
+    view = base.take(rows)
+    assert isinstance(view, IndexedForms) and view.shape == (200, 7, 6)
+    lo = rng.uniform(-4, 4, (200, 1, 1))
+    hi = lo + rng.choice([0.0, 1e-9, 0.02, 0.7, 3.0], (200, 1, 1))
+    for got, want in zip(view.over(lo, hi), base.take_copy(rows).over(lo, hi)):
+        assert np.array_equal(got, want)
+    for got, want in zip(view.over_numpy(lo, hi), base.take_copy(rows).over_numpy(lo, hi)):
+        assert np.array_equal(got, want)
+    sub = np.arange(200) % 7 == 0
+    for got, want in zip(view.take(sub).over(lo[sub], hi[sub]),
+                         base.take_copy(rows[sub]).over(lo[sub], hi[sub])):
+        assert np.array_equal(got, want)
+    assert np.array_equal(view.r_lo, base.r_lo[rows]) and np.array_equal(view.g_hi, base.g_hi[rows])
+    assert np.array_equal(base.take([-1, 0]).s_lo, base.s_lo[[-1, 0]])
+    with pytest.raises(IndexError):
+        base.take([30])
