@@ -28,7 +28,10 @@ every pose ``q0 + s(q1 − q0)``, ``s ∈ [0, 1]``:
   the enclosures over every robot within the tolerances and every pose within the
   tracking box of every pose of the box (``ctx.actual``,
   :mod:`critera.kinematics.tolerance_box`), and ``upper`` bounds the criterion over them
-  too; the boxes are halved on the nominal robot's bracket (``lower`` is that robot's).
+  too; the boxes are halved on the nominal robot's bracket (``lower`` is that robot's),
+  then the bound over the boxes of each segment proved ``ok`` is refined for
+  :data:`REFINE_ROUNDS` rounds, the box that carries it cut in two each round
+  (:func:`_refined_upper`, the machinery of solve's ``upper_bound_tolerances``);
 
 Nothing is claimed from a point value: every verdict and bound comes from the interval
 enclosures (outward rounded), so ``ok`` is a proof, ``violated`` is a proof, and
@@ -52,6 +55,8 @@ MIN_WIDTH = 2.0 ** -40
 MAX_BOXES = 512
 #: boxes evaluated in one batch
 BATCH = 16384
+#: under tolerances, rounds of refinement of each segment's bound over the boxes
+REFINE_ROUNDS = 8
 
 OK, VIOLATED, UNDECIDED = 1, -1, 0
 #: the constraint index of a segment left undecided by too many open boxes / by the deadline
@@ -188,6 +193,8 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
     hi = np.ones(m)
     known = np.zeros((m, nc), bool)
     evaluated = 0
+    # under tolerances, the settled boxes, whose bound over the boxes is refined after
+    refine_boxes = [] if criterion and funcs.geometry_box is not None else None
     while seg.size:
         if deadline is not None and time.monotonic() > deadline:
             # every open segment not proved violated: undecided, for lack of time
@@ -208,10 +215,15 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
         if criterion:
             low_seg = lower[seg]
             tol = accuracy + (relative * np.abs(low_seg) if relative else 0.0)
-            settle = proved & (up <= low_seg + tol)
+            # a segment without a finite lower bound yet has an infinite relative
+            # tolerance: −inf + inf is nan, which settles no box (as it compared before)
+            with np.errstate(invalid="ignore"):
+                settle = proved & (up <= low_seg + tol)
         else:
             settle = proved
         np.maximum.at(upper, seg[settle], up_box[settle])
+        if refine_boxes is not None:
+            refine_boxes.append((seg[settle], lo[settle], hi[settle], up_box[settle]))
         split = (~bad) & (~settle)
         width = hi - lo
         too_thin = split & ((width <= MIN_WIDTH) | (lo == hi))
@@ -219,6 +231,9 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
         # segment undecided there
         stuck_feasible = too_thin & proved
         np.maximum.at(upper, seg[stuck_feasible], up_box[stuck_feasible])
+        if refine_boxes is not None:
+            refine_boxes.append((seg[stuck_feasible], lo[stuck_feasible], hi[stuck_feasible],
+                                 up_box[stuck_feasible]))
         stuck = too_thin & ~proved
         _mark_undecided(stuck, seg, lo, hi, states, u_lo, u_hi, u_c)
         split &= ~too_thin
@@ -232,6 +247,8 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
             seg, lo, hi, known = seg[~drop], lo[~drop], hi[~drop], known[~drop]
     status[np.isfinite(u_lo)] = UNDECIDED
     status[np.isfinite(v_lo)] = VIOLATED
+    if refine_boxes and (deadline is None or time.monotonic() <= deadline):
+        upper = _refined_upper(funcs, q0, q1, arcs, refine_boxes, status == OK, upper)
     s_lo = np.where(status == VIOLATED, v_lo, u_lo)
     s_hi = np.where(status == VIOLATED, v_hi, u_hi)
     which = np.where(status == VIOLATED, v_c, u_c)
@@ -239,6 +256,48 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
     lower = np.where(status == OK, lower, np.nan) if criterion else np.full(m, np.nan)
     return SegmentResults(status, s_lo, s_hi, which, upper, lower,
                           [c.name for c in funcs.constraints], evaluated)
+
+
+def _refined_upper(funcs, q0, q1, arcs, boxes, ok, upper):
+    """The criterion's bound over the tolerance and tracking boxes on each segment with
+    ``ok`` (bool (m,)), refined: its settled boxes of s (``boxes``: ``(seg, lo, hi, bound)``
+    arrays per round, covering the segment) are cut for :data:`REFINE_ROUNDS` rounds where
+    they carry the segment's largest bound
+    (:func:`critera.postsolve.tolerance_bounds._bounds`, one box per segment and round).
+    Guarantee: each segment's value is the least of ``upper`` and the largest bound over
+    boxes that cover it, each an upper bound of the criterion for every robot within the
+    tolerances at every pose within the tracking box of every pose of the segment: so
+    certified, and never above ``upper``.  The other segments keep ``upper``."""
+    from critera.intervals.fpstate import quiet
+    from critera.postsolve.tolerance_bounds import _bounds
+
+    seg, lo, hi, bound = (np.concatenate(a) for a in zip(*boxes))
+    keep = ok[seg]
+    if not keep.any():
+        return upper
+    seg, lo, hi, bound = seg[keep], lo[keep], hi[keep], bound[keep]
+    first = [bound]  # the bounds of the first boxes are known: not evaluated again
+
+    def over_boxes(funcs, lo, hi, at, _at):
+        if first:
+            return first.pop()
+        idx = at.astype(int)
+        out = np.empty(lo.size)
+        for a in range(0, lo.size, BATCH):
+            sl = slice(a, min(lo.size, a + BATCH))
+            with quiet():
+                ctx = segment_context(funcs, q0[idx[sl]], q1[idx[sl]], lo[sl], hi[sl],
+                                      arcs=None if arcs is None else arcs[idx[sl]])
+                out[sl] = _upper_over_boxes(funcs, ctx)
+        return out
+
+    # the segment's index rides along as a thin coordinate (never cut); cut while above −inf
+    at = seg.astype(float)
+    floor = np.full(ok.size, -np.inf)
+    best = _bounds(funcs, [lo.copy(), hi.copy(), at, at.copy(), seg], floor, ok.size,
+                   over_boxes, rounds=REFINE_ROUNDS)
+    refined = np.array([np.inf if b is None else b for b in best], float)
+    return np.where(ok, np.minimum(upper, refined), upper)
 
 
 def _record_violations(states, seg, lo, hi, v_lo, v_hi, v_c):

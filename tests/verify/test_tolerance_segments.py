@@ -249,3 +249,91 @@ def test_verify_json_and_summary_say_what_the_tolerances_cover(tmp_path):
     doc0 = verify_document(res0, p0, per_move=False)
     assert "every robot" not in doc0["criterion"]["meaning"]
     assert "every robot" not in _summary(res0)
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+def test_refined_bound_over_the_boxes_is_tighter_and_still_certified(tmp_path, monkeypatch,
+                                                                    kernel):
+    """Under the tolerances each segment's bound over the boxes is refined (the boxes that
+    carry it cut, a few rounds): it is at most the unrefined bound (no rounds), below it on
+    some segment, and still above max |τ_i| of every robot and pose drawn along the segment
+    (corners of the tolerance box among them); verdicts, lower bounds and boxes are those of
+    the unrefined run."""
+    from critera.verify import certify
+
+    monkeypatch.setenv("CRITERA_KERNEL", kernel)
+    rng = np.random.default_rng(30)
+    path = _program(tmp_path)
+    res = verify_program(path, _problem(TOL, TRK), with_criterion=True, accuracy=0.5)
+    monkeypatch.setattr(certify, "REFINE_ROUNDS", 0)
+    raw = verify_program(path, _problem(TOL, TRK), with_criterion=True, accuracy=0.5)
+    assert res.status == raw.status == "ok"
+    assert np.all(res.upper <= raw.upper) and np.any(res.upper < raw.upper)
+    assert np.array_equal(res.lower, raw.lower) and res.boxes == raw.boxes
+    robot = _problem(None, None).robot
+    for i in range(len(Q)):
+        q0 = Q[i - 1] if i else Q[0]
+        s_values = np.linspace(0.0, 1.0, 17) if i else [1.0]
+        worst = max(float(np.max(np.abs(tau)))
+                    for _, _, _, tau in _samples(robot, q0, Q[i], s_values, rng, 16, 3))
+        assert worst <= res.upper[i], (i, worst, res.upper[i])
+
+
+def test_no_invalid_value_warning_with_the_default_relative_accuracy(tmp_path):
+    """The default relative accuracy on a segment with no finite lower bound yet computes
+    no nan (no RuntimeWarning); the verdicts and bounds are those of the same run with the
+    warnings silenced."""
+    path = _program(tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        res = verify_program(path, _problem(TOL, TRK), with_criterion=True)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        again = verify_program(path, _problem(TOL, TRK), with_criterion=True)
+    assert res.status == again.status == "ok"
+    assert np.array_equal(res.upper, again.upper) and np.array_equal(res.lower, again.lower)
+
+
+def test_without_tolerances_nothing_is_refined(tmp_path, monkeypatch):
+    """Without tolerances or a tracking error the bound is not refined: the refinement is
+    never called (the nominal verdicts and bounds are unchanged)."""
+    from critera.verify import certify
+
+    def boom(*a, **k):
+        raise AssertionError("refined without tolerances")
+
+    monkeypatch.setattr(certify, "_refined_upper", boom)
+    res = verify_program(_program(tmp_path), _problem(None, None), with_criterion=True,
+                         accuracy=0.5)
+    assert res.status == "ok"
+
+
+@pytest.mark.slow
+def test_refined_bound_is_tighter_on_the_shipped_pocket(tmp_path, monkeypatch):
+    """``critera solve examples/nategh2009/pocket.toml --gcode`` then ``critera verify`` of
+    it with the problem: the worst certified bound over the boxes is below the unrefined one
+    and at least the nominal robot's lower bound of the maximum; every segment's bound is at
+    most its unrefined one; the verdicts are the same."""
+    import json
+    import sys
+
+    from critera.verify import certify
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from verify_sampling import cli
+
+    problem = EX / "nategh2009" / "pocket.toml"
+    ngc = tmp_path / "pocket.ngc"
+    assert cli("solve", problem, "--gcode", ngc, "-q").exit_code == 0
+    docs = []
+    for rounds in (certify.REFINE_ROUNDS, 0):
+        monkeypatch.setattr(certify, "REFINE_ROUNDS", rounds)
+        out = tmp_path / f"v{rounds}.json"
+        assert cli("verify", ngc, "--problem", problem, "--json", out).exit_code == 0
+        docs.append(json.loads(out.read_text()))
+    new, old = docs
+    assert new["status"] == old["status"] == "ok" and new["counts"] == old["counts"]
+    a, b = new["criterion"], old["criterion"]
+    assert b["lower_bound_of_max"] <= a["worst_upper_bound"] < b["worst_upper_bound"]
+    assert all(r[1] == s[1] and r[2] <= s[2] and r[3] == s[3]
+               for r, s in zip(new["per_move"], old["per_move"]))
