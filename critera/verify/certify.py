@@ -56,7 +56,7 @@ MAX_BOXES = 512
 #: boxes evaluated in one batch
 BATCH = 16384
 #: under tolerances, rounds of refinement of each segment's bound over the boxes
-REFINE_ROUNDS = 8
+REFINE_ROUNDS = 4
 
 OK, VIOLATED, UNDECIDED = 1, -1, 0
 #: the constraint index of a segment left undecided by too many open boxes / by the deadline
