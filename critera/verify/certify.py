@@ -31,7 +31,10 @@ every pose ``q0 + s(q1 − q0)``, ``s ∈ [0, 1]``:
   too; the boxes are halved on the nominal robot's bracket (``lower`` is that robot's),
   then the bound over the boxes of each segment proved ``ok`` is refined for
   :data:`REFINE_ROUNDS` rounds, the box that carries it cut in two each round
-  (:func:`_refined_upper`, the machinery of solve's ``upper_bound_tolerances``);
+  (:func:`_refined_upper`, the machinery of solve's ``upper_bound_tolerances``); a
+  segment that halving cannot decide (the nominal robot proved feasible on its undecided
+  boxes, the midpoint of one not proved over the boxes as a thin box) is left undecided
+  before its boxes crowd (:func:`_hopeless`);
 
 Nothing is claimed from a point value: every verdict and bound comes from the interval
 enclosures (outward rounded), so ``ok`` is a proof, ``violated`` is a proof, and
@@ -57,6 +60,9 @@ MAX_BOXES = 512
 BATCH = 16384
 #: under tolerances, rounds of refinement of each segment's bound over the boxes
 REFINE_ROUNDS = 4
+#: under tolerances, open boxes of a segment from which its undecided boxes are tested for
+#: a hopeless midpoint (:func:`_hopeless`)
+HOPELESS_FROM = 32
 
 OK, VIOLATED, UNDECIDED = 1, -1, 0
 #: the constraint index of a segment left undecided by too many open boxes / by the deadline
@@ -195,6 +201,7 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
     evaluated = 0
     # under tolerances, the settled boxes, whose bound over the boxes is refined after
     refine_boxes = [] if criterion and funcs.geometry_box is not None else None
+    give_up = funcs.geometry_box is not None
     while seg.size:
         if deadline is not None and time.monotonic() > deadline:
             # every open segment not proved violated: undecided, for lack of time
@@ -237,6 +244,9 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
         stuck = too_thin & ~proved
         _mark_undecided(stuck, seg, lo, hi, states, u_lo, u_hi, u_c)
         split &= ~too_thin
+        if give_up:
+            split &= ~_hopeless(funcs, q0, q1, arcs, split, proved, seg, lo, hi, known,
+                                u_lo, u_hi, u_c)
         # boxes after a proved violation are not needed (none, without first_box)
         split &= (lo < v_lo[seg]) if first_box else ~np.isfinite(v_lo[seg])
         seg, lo, hi, known = _halve(seg[split], lo[split], hi[split], known[split])
@@ -298,6 +308,57 @@ def _refined_upper(funcs, q0, q1, arcs, boxes, ok, upper):
                    over_boxes, rounds=REFINE_ROUNDS)
     refined = np.array([np.inf if b is None else b for b in best], float)
     return np.where(ok, np.minimum(upper, refined), upper)
+
+
+def _hopeless(funcs, q0, q1, arcs, split, proved, seg, lo, hi, known, u_lo, u_hi, u_c):
+    """Under tolerances, the boxes (bool (k,)) of the segments that halving cannot decide,
+    among those with more than :data:`HOPELESS_FROM` open boxes (``split``): a segment
+    whose every undecided box has the nominal robot proved feasible on the whole box (so
+    no part of the segment can be proved violated: the enclosures over the tolerance and
+    tracking boxes contain the nominal robot's values; a box ``proved`` for every robot
+    cannot be either), and one of them a midpoint that, as a thin box, is not proved for
+    every robot within the tolerances (so no box holding it, as every halving keeps one, is
+    proved either: the rule of solve's turn sweeps) is never ``ok`` nor ``violated``: it
+    is recorded undecided at that box with the constraint not proved at its midpoint, and
+    all its boxes are dropped."""
+    out = np.zeros(seg.size, bool)
+    m = u_lo.size
+    busy = np.bincount(seg[split], minlength=m) > HOPELESS_FROM
+    idx = np.flatnonzero(split & ~proved & busy[seg])
+    if not idx.size:
+        return out
+    sub = None if arcs is None else arcs[seg[idx]]
+    ctx = segment_context(funcs, q0[seg[idx]], q1[seg[idx]], lo[idx], hi[idx], arcs=sub,
+                          nominal=True)
+    nominal_ok = np.all(_classify_all(funcs, ctx, known[idx]) == compare.TRUE, axis=1)
+    # a segment with an undecided box the nominal robot does not pass may be violated
+    busy[seg[idx[~nominal_ok]]] = False
+    idx = idx[busy[seg[idx]]]
+    if not idx.size:
+        return out
+    mid = 0.5 * lo[idx] + 0.5 * hi[idx]
+    sub = None if arcs is None else arcs[seg[idx]]
+    thin = _classify_all(funcs, segment_context(funcs, q0[seg[idx]], q1[seg[idx]], mid,
+                                                mid.copy(), arcs=sub), known[idx])
+    fails = ~np.all(thin == compare.TRUE, axis=1)
+    _mark_undecided(_put(fails, idx, seg.size), seg, lo, hi,
+                    _spread(thin[fails], idx[fails], seg.size), u_lo, u_hi, u_c)
+    gone = np.zeros(m, bool)
+    gone[seg[idx[fails]]] = True
+    return split & gone[seg]
+
+
+def _put(values, at, k):
+    out = np.zeros(k, bool)
+    out[at] = values
+    return out
+
+
+def _spread(rows, at, k):
+    """(k, nc) states with ``rows`` at the indices ``at`` (TRUE elsewhere)."""
+    out = np.full((k, rows.shape[1]), compare.TRUE, np.int8)
+    out[at] = rows
+    return out
 
 
 def _record_violations(states, seg, lo, hi, v_lo, v_hi, v_c):

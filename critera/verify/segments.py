@@ -350,13 +350,14 @@ class SegmentContext(IntervalContext):
 
 
 def segment_context(funcs, q0, q1, s_lo, s_hi, T=None, arcs=None,
-                    centred: bool = True) -> IntervalContext:
+                    centred: bool = True, nominal: bool = False) -> IntervalContext:
     """An :class:`~critera.kinematics.IntervalContext` over the boxes (see
     :func:`segment_forms`), with the problem's wrench and thresholds; its cached
     quantities enclose the point kinematics at every pose of each box.  With a constant
     load, τ is also bounded by its mean-value form in s (σ' from ``Mᵀσ' = −M'ᵀσ``).
     ``centred`` False: the forms are the direct enclosures alone (cheaper, looser, as
-    rigorous), and τ has no mean-value form."""
+    rigorous), and τ has no mean-value form.  ``nominal``: without the tolerance and
+    tracking boxes (``actual`` is the context itself: the nominal robot at the poses)."""
     from critera.kinematics import TimeData
 
     B = funcs.backend
@@ -388,4 +389,4 @@ def segment_context(funcs, q0, q1, s_lo, s_hi, T=None, arcs=None,
                           det_rel_min=problem.det_rel_min, forms=(zero, zero, gamma),
                           boxes=(np.asarray(q0, float), np.asarray(q1, float),
                                  np.asarray(s_lo, float), np.asarray(s_hi, float), arcs),
-                          tolerance_box=funcs.geometry_box, **extra)
+                          tolerance_box=None if nominal else funcs.geometry_box, **extra)

@@ -337,3 +337,37 @@ def test_refined_bound_is_tighter_on_the_shipped_pocket(tmp_path, monkeypatch):
     assert b["lower_bound_of_max"] <= a["worst_upper_bound"] < b["worst_upper_bound"]
     assert all(r[1] == s[1] and r[2] <= s[2] and r[3] == s[3]
                for r, s in zip(new["per_move"], old["per_move"]))
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+def test_a_margin_the_tolerances_break_gives_up_early_with_the_same_verdicts(
+        tmp_path, monkeypatch, kernel):
+    """det_rel_min just below the nominal robot's least |det J_n| (0.1 % to 5 %): with the
+    give-up (a segment whose undecided boxes the nominal robot passes and one of whose
+    midpoints is not proved as a thin box over the tolerance box is left undecided early)
+    every segment's verdict is that of full halving (the give-up off), proved segments
+    included; where the tolerances break the margin it evaluates fewer boxes, and a
+    segment given up names the singularity (not "too many open boxes")."""
+    from critera.verify import certify
+
+    monkeypatch.setenv("CRITERA_KERNEL", kernel)
+    path = _program(tmp_path)
+    base = _det_n_min(_problem(None, None).robot)
+    fewer = given_up = 0
+    verdicts = set()
+    for f in (1e-3, 1e-2, 2e-2, 3e-2, 5e-2):
+        p = _problem(TOL, TRK, det_min=0.0, det_rel_min=base * (1 - f))
+        monkeypatch.setattr(certify, "HOPELESS_FROM", 32)
+        early = verify_program(path, p)
+        monkeypatch.setattr(certify, "HOPELESS_FROM", 10 ** 9)
+        full = verify_program(path, p)
+        assert np.array_equal(early.seg_status, full.seg_status), f
+        assert early.status == full.status
+        assert early.boxes <= full.boxes
+        fewer += early.boxes < full.boxes
+        verdicts.add(early.status)
+        named = [sum(d["constraint"] == "singularity" for d in r.details) for r in (early, full)]
+        assert all(d["constraint"] in ("singularity", "(too many open boxes)")
+                   for d in early.details)
+        given_up += named[0] > named[1]
+    assert fewer >= 2 and given_up >= 2 and verdicts == {"ok", "undecided"}
