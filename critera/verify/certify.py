@@ -317,10 +317,12 @@ def _hopeless(funcs, q0, q1, arcs, split, proved, seg, lo, hi, known, u_lo, u_hi
     no part of the segment can be proved violated: the enclosures over the tolerance and
     tracking boxes contain the nominal robot's values; a box ``proved`` for every robot
     cannot be either), and one of them a midpoint that, as a thin box, is not proved for
-    every robot within the tolerances (so no box holding it, as every halving keeps one, is
-    proved either: the rule of solve's turn sweeps) is never ``ok`` nor ``violated``: it
-    is recorded undecided at that box with the constraint not proved at its midpoint, and
-    all its boxes are dropped."""
+    every robot within the tolerances (so a box holding it, as every halving keeps one, is
+    not expected to be proved either: the rule of solve's turn sweeps) is given up: it is
+    recorded undecided at that box with the constraint not proved at its midpoint, and all
+    its boxes are dropped.  Giving up never claims anything: the segment could at worst
+    have been proved ``ok`` by halving further (the enclosures are not monotone in the box
+    for the centred forms), and the tests find no such case."""
     out = np.zeros(seg.size, bool)
     m = u_lo.size
     busy = np.bincount(seg[split], minlength=m) > HOPELESS_FROM
