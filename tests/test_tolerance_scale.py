@@ -30,12 +30,11 @@ from test_tolerance import (
     TOL,
     TRK,
     _copy_examples,
-    _rx,
-    _rz,
     _short_circle,
     circle_pose,
     worst_violation,
 )
+from tolerance_kin import rx, rz
 
 
 def _tight_circle(slack):
@@ -51,7 +50,7 @@ def _tight_circle(slack):
     worst = -math.inf
     for T in np.linspace(p.trajectory.T0, p.trajectory.T1, 21):
         C, psi, theta = circle_pose(T)
-        R0 = _rz(psi) @ _rx(theta)
+        R0 = rz(psi) @ rx(theta)
         # R·b = R0·Rz(φ)·b for every φ at once, (n, 6, 3)
         bx, by, bz = (np.asarray(r.platform, float)[:, k] for k in range(3))
         Rb = np.stack([c[:, None] * bx - s[:, None] * by, s[:, None] * bx + c[:, None] * by,
