@@ -86,7 +86,11 @@ def sweep_verdicts(bounder, lo, hi, T, feasible_only: bool = False):
     box ``[φ, φ]``) is given up, undecided: no piece holding that φ can be proved (the
     band of φ where the nominal robot is feasible and the tolerance box is not proved is
     never shrunk by halving, which only doubles its pieces).  A sweep is still called
-    feasible only when every piece of it is proved so."""
+    feasible only when every piece of it is proved so.
+
+    A constraint proved on a piece holds on its halves and at its midpoint: those are
+    bounded with the piece's states (the bounder's ``known``), so only the constraints
+    still undecided are classified again."""
     n = lo.size
     verdict = np.full(n, "undecided", dtype=object)
     viol = np.full(n, -1)
@@ -94,8 +98,9 @@ def sweep_verdicts(bounder, lo, hi, T, feasible_only: bool = False):
     broken = np.zeros(n, bool)
     left = np.zeros(n, bool)  # a piece still undecided after the last level
     give_up = feasible_only and getattr(getattr(bounder, "funcs", None), "geometry_box", None) is not None
+    known = None  # the states proved on each piece's parent
     for level in range(LEVELS + 1):
-        b = bounder(lo, hi, T[owner], T[owner], criterion=False)
+        b = bounder(lo, hi, T[owner], T[owner], known=known, criterion=False)
         bad = np.flatnonzero((b.status == compare.FALSE) & ~broken[owner])
         if bad.size:  # the first piece proved infeasible names the constraint
             o, first = np.unique(owner[bad], return_index=True)
@@ -107,7 +112,7 @@ def sweep_verdicts(bounder, lo, hi, T, feasible_only: bool = False):
             break
         mid = 0.5 * (lo[und] + hi[und])
         if give_up and level < LEVELS:
-            und, mid = _hopeful(bounder, und, mid, owner, T, left)
+            und, mid = _hopeful(bounder, und, mid, owner, T, left, b.cls)
             if und.size == 0:
                 break
         halvable = (mid > lo[und]) & (mid < hi[und])
@@ -119,15 +124,18 @@ def sweep_verdicts(bounder, lo, hi, T, feasible_only: bool = False):
                 break
         owner = np.concatenate([owner[und], owner[und]])
         lo, hi = np.concatenate([lo[und], mid]), np.concatenate([mid, hi[und]])
+        known = np.concatenate([b.cls[und], b.cls[und]])
     verdict[~broken & ~left] = "feasible"
     return verdict, viol
 
 
-def _hopeful(bounder, und, mid, owner, T, left):
+def _hopeful(bounder, und, mid, owner, T, left, cls):
     """The undecided pieces ``und`` (with midpoints ``mid``) whose midpoint is proved
     feasible as a thin box; the sweeps of the others are marked ``left`` (given up) and
-    their pieces dropped."""
-    thin = bounder(mid, mid.copy(), T[owner[und]], T[owner[und]], criterion=False)
+    their pieces dropped.  ``cls``: the states of every piece (what is proved on a piece
+    holds at its midpoint)."""
+    thin = bounder(mid, mid.copy(), T[owner[und]], T[owner[und]], known=cls[und],
+                   criterion=False)
     fails = thin.status != compare.TRUE
     left[owner[und[fails]]] = True
     keep = ~left[owner[und]]
