@@ -300,6 +300,36 @@ class PreconditionedSystem:
                      else good[:N].reshape(self.batch))
 
     @property
+    def proved(self):
+        """Where the bound ``g`` of ``‖I − YA‖∞`` over ``[A]`` is below 1 (bool, batch):
+        there every matrix of ``[A]`` is proved nonsingular; elsewhere every solve answers
+        ``ok = False`` (the entire line)."""
+        return self._ok[:self.N].reshape(self.batch)
+
+    def subset(self, idx):
+        """The systems ``idx`` (indices into the flattened batch) as a batch of their own
+        (1-d), with this system's preconditioner and bounds: a solve gives each of them
+        the enclosure and ``ok`` this system's solve gives it (the same floating-point
+        operations on the same numbers, column by column; a lone system is padded to two,
+        as in the constructor)."""
+        idx = np.asarray(idx, np.intp).ravel()
+        N = idx.size
+        cols = np.concatenate((idx, idx)) if N == 1 else idx
+        out = object.__new__(PreconditionedSystem)
+        m = out.m = self.m
+        out.batch, out.N, out._n = (N,), N, cols.size
+        out._vshape = (N, m) if cols.size == N else None
+        out._g0, out._g0u = self._g0, self._g0u
+        out.A_lo = np.reshape(self.A_lo, (-1, m, m))[idx]
+        out.A_hi = np.reshape(self.A_hi, (-1, m, m))[idx]
+        out._K = np.ascontiguousarray(self._K[..., cols])
+        out._YY = np.ascontiguousarray(self._YY[..., cols])
+        out._s = np.ascontiguousarray(self._s[:, cols])
+        out._ok, out._D = self._ok[cols], self._D[cols]
+        out.good = self.good.reshape(-1)[idx]
+        return out
+
+    @property
     def Y(self):
         """The preconditioner ``Y ≈ inv(mid A)``, batch + (m, m)."""
         Y = self._YY[0].transpose(2, 0, 1)[:self.N]

@@ -64,9 +64,19 @@ from critera.kinematics.forms import widen_pose
 def _trace_bounds(B, system, e_lo, e_hi):
     """``(lo, hi, ok)``: ``tr(A⁻¹E)`` enclosed for every matrix ``A`` of ``system`` and every
     ``E`` of ``[e_lo, e_hi]`` ((m, 6, 6), the systems' layout), (m,) arrays; ``ok`` where
-    every such ``A`` is proved nonsingular (elsewhere the bounds are not valid)."""
+    every such ``A`` is proved nonsingular (elsewhere the bounds are not valid).  The inverse
+    is computed only on the systems proved nonsingular (the same enclosures as over all of
+    them: :meth:`PreconditionedSystem.subset`)."""
     m = e_lo.shape[0]
-    X_lo, X_hi, ok = system.inverse_rows(iterations=2)
+    proved = np.asarray(system.proved, bool)
+    if proved.all():
+        X_lo, X_hi, ok = system.inverse_rows(iterations=2)
+    else:  # the inverse only where [A] is proved nonsingular (elsewhere it is entire)
+        X_lo, X_hi = np.full((m, 6, 6), -np.inf), np.full((m, 6, 6), np.inf)
+        ok = np.zeros(m, bool)
+        idx = np.flatnonzero(proved)
+        if idx.size:
+            X_lo[idx], X_hi[idx], ok[idx] = system.subset(idx).inverse_rows(iterations=2)
     with quiet():  # tr(A⁻¹E) = Σ_kj (A⁻¹)ᵀ[k, j] E[k, j]
         p = B.wrap(X_lo, X_hi) * B.wrap(e_lo, e_hi)
         lo, hi = sum_bounds(np.asarray(p.lo).reshape(m, 36), np.asarray(p.hi).reshape(m, 36))

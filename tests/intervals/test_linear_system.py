@@ -373,3 +373,26 @@ def test_inverse_rows_contain_the_exact_inverse():
                 inv = mpmath.matrix(corner.tolist()) ** -1
             exact = np.array([[float(inv[j, k]) for j in range(m)] for k in range(m)])  # inv.T
             assert np.all(X_lo[i] <= exact) and np.all(exact <= X_hi[i]), i
+
+
+def test_subset_gives_each_system_its_own_enclosure():
+    """A subset of a preconditioned batch (a lone system included, padded) solves and
+    inverts each of its systems exactly as the whole batch does, bit for bit; ``proved``
+    marks where g < 1."""
+    rng = np.random.default_rng(1)
+    for n in (1, 3, 255, 300):
+        A = rng.normal(size=(n, 6, 6)) + 3 * np.eye(6)
+        r = np.abs(rng.normal(size=(n, 6, 6))) * rng.choice([1e-6, 1e-3, 0.3], size=(n, 1, 1))
+        S = PreconditionedSystem(A - r, A + r)
+        b = rng.normal(size=(n, 6))
+        X, Z = S.inverse_rows(iterations=2), S.solve(b - 1e-3, b + 1e-3)
+        assert S.proved.shape == (n,)
+        for pick in (np.flatnonzero(S.proved), np.array([n - 1]), np.arange(n)[::3]):
+            if not pick.size:
+                continue
+            T = S.subset(pick)
+            for whole, part in zip(X + Z, T.inverse_rows(iterations=2)
+                                   + T.solve(b[pick] - 1e-3, b[pick] + 1e-3)):
+                assert np.array_equal(np.asarray(whole)[pick], np.asarray(part))
+        lo, hi, ok = S.solve(b, b)
+        assert not ok[~S.proved].any()
