@@ -143,8 +143,9 @@ def parse_legs(value, src, filename: str, base: np.ndarray, platform: np.ndarray
     zones = {}
     for i, j in PAIRS:
         need = radius[i] + radius[j] + clearance
-        ends = (bool(np.linalg.norm(base[i] - base[j]) < need),
-                bool(np.linalg.norm(platform[i] - platform[j]) < need))
+        with np.errstate(over="ignore", invalid="ignore"):  # joints ~1e308 apart: inf, not close
+            ends = (bool(np.linalg.norm(base[i] - base[j]) < need),
+                    bool(np.linalg.norm(platform[i] - platform[j]) < need))
         if any(ends):
             zones[(i, j)] = ends
     if zones and zone is None:

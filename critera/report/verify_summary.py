@@ -51,7 +51,7 @@ def print_verify(con, result) -> None:
         w = result.worst
         over, whose = ((", every robot within the tolerances at every pose within the "
                         "tracking box", "the nominal robot's maximum")
-                       if getattr(result, "tolerances", False) else ("", "its maximum"))
+                       if result.tolerances else ("", "its maximum"))
         t.add_row("criterion (certified)", f"<= {_f(w['upper_bound'])} on the whole program"
                                            f"{over} (worst segment: line {w['line']}); "
                                            f"{whose} >= {_f(w['lower_bound'])}")
@@ -89,8 +89,7 @@ def plot_verify(path, result) -> None:
 
     fig, ax = plt.subplots(figsize=(9, 4))
     k = np.arange(result.moves)
-    over = " (every robot and pose of the tolerance box)" if getattr(result, "tolerances", False) \
-        else ""
+    over = " (every robot and pose of the tolerance box)" if result.tolerances else ""
     ax.step(k, result.upper, where="mid", color="C0", label="certified upper bound" + over)
     ax.step(k, result.lower, where="mid", color="C2", lw=0.8,
             label="certified lower bound of the maximum")
