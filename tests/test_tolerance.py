@@ -370,8 +370,9 @@ def test_gcode_header_states_the_tolerances():
                     "singularity measure, the criterion's domain and criterion_max hold for "
                     "every robot within the tolerances") in words, head
             assert "UB over the tolerance box" in words, head
-            assert ("the criterion's bracket [LB, UB] and the plugins' constraints are "
-                    "certified for the nominal robot") in words, head
+            assert ("the constraints of the plugins that read the enclosures over the boxes "
+                    "[ictx.actual; the shipped ones do]; the criterion's bracket [LB, UB] and "
+                    "the other plugins' constraints are certified for the nominal robot") in words, head
 
 
 def test_shipped_nategh2009_states_its_tolerances():

@@ -543,8 +543,16 @@ def fraction_bounds(q) -> tuple[float, float]:
 
 def sqrt_fraction_up(q) -> float:
     """A float ≥ √q for the exact rational ``q ≥ 0`` (``math.sqrt`` of ``float(q)``, moved up
-    one float at a time until its square, computed exactly, is not below ``q``)."""
-    s = math.sqrt(float(q))
+    one float at a time until its square, computed exactly, is not below ``q``); beyond the
+    floats, from integer square roots, ``+inf`` where √q itself is beyond them."""
+    try:
+        s = math.sqrt(float(q))
+    except OverflowError:  # q beyond the floats: √q ≤ (isqrt(n) + 1) / isqrt(d)
+        q = Fraction(q)
+        s = fraction_bounds(Fraction(math.isqrt(q.numerator) + 1,
+                                     math.isqrt(q.denominator)))[1]
+    if s == _PINF:
+        return s
     while Fraction(s) ** 2 < q:
         s = _nextafter(s, _PINF)
     return s

@@ -84,9 +84,10 @@ def parse_from(text: str, option: str = "--from") -> tuple:
 
 def start_legs(robot, start) -> np.ndarray:
     """The six leg lengths at the start pose (point kinematics: ``|p + R b_i − A_i|``
-    with ``R = Rz(C)·Ry(B)·Rx(A)``)."""
-    return np.linalg.norm(np.asarray(start[:3], float) + platform_rotated(robot, start[3:])
-                          - np.asarray(robot.base, float), axis=1)
+    with ``R = Rz(C)·Ry(B)·Rx(A)``); ``inf`` for a leg too long for floats."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.linalg.norm(np.asarray(start[:3], float) + platform_rotated(robot, start[3:])
+                              - np.asarray(robot.base, float), axis=1)
 
 
 def rpy_matrix(a_deg: float, b_deg: float, c_deg: float) -> np.ndarray:

@@ -54,7 +54,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from critera.intervals.rounding import PI_UP, fraction_down, fraction_up, sqrt_fraction_up
+from critera.intervals.rounding import PI_UP, fraction_bounds, sqrt_fraction_up
 
 TOLERANCE_KEYS = ("joint", "base_joint", "platform_joint", "leg_length")
 TRACKING_KEYS = ("position", "orientation_deg")
@@ -133,8 +133,15 @@ def _sqrt_up(q: Fraction) -> Fraction:
     return Fraction(sqrt_fraction_up(q))
 
 
-#: The least float ≥ q and the greatest float ≤ q (critera.intervals.rounding's).
-float_up, float_down = fraction_up, fraction_down
+
+def float_up(q) -> float:
+    """The least float ≥ ``q`` (``+inf`` above the floats: a tolerance too large for them)."""
+    return fraction_bounds(q)[1]
+
+
+def float_down(q) -> float:
+    """The greatest float ≤ ``q`` (``−inf`` below the floats)."""
+    return fraction_bounds(q)[0]
 
 
 @dataclass(frozen=True)
