@@ -60,3 +60,20 @@ def same_critera_env(env=None, **extra) -> dict:
     out["PYTHONPATH"] = os.pathsep.join([first, out.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     out["PYTHONSAFEPATH"] = "1"
     return out
+
+
+def nategh_pose(tol, trk):
+    """examples/nategh2009/pose.toml's problem with its robot's tolerance and tracking
+    boxes replaced by ``tol`` and ``trk`` (None: none) and no compare laws."""
+    import dataclasses
+    import warnings
+    from pathlib import Path
+
+    from critera import api
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = api.load_problem(Path(__file__).resolve().parent.parent / "examples" / "nategh2009"
+                             / "pose.toml")
+    return dataclasses.replace(p, compare=[], robot=dataclasses.replace(
+        p.robot, tolerance=tol, tracking=trk))

@@ -19,18 +19,11 @@ import pytest
 from critera import api
 from critera.evaluation import ProblemFunctions
 from critera.model.tolerance import Tolerance, Tracking, geometry_box
+from helpers import nategh_pose as _problem
 from tolerance_kin import draws as _draws
 from tolerance_kin import statics
 
 EX = Path(__file__).resolve().parent.parent / "examples"
-
-
-def _problem(tol, trk):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        p = api.load_problem(EX / "nategh2009" / "pose.toml")
-    return dataclasses.replace(p, compare=[], robot=dataclasses.replace(
-        p.robot, tolerance=tol, tracking=trk))
 
 
 TOL = Tolerance((0.05,) * 6, (0.03,) * 6, 0.02)

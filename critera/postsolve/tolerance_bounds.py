@@ -155,7 +155,6 @@ def step_bounds(funcs, steps) -> list:
     return out
 
 
-
 def _many_pieces(lo: np.ndarray, hi: np.ndarray, k: int):
     """``k`` pieces covering each range ``[lo[i], hi[i]]`` (one for a point), as
     ``(piece_lo, piece_hi, owner)``: consecutive pieces of a range share their edge, the
@@ -180,6 +179,18 @@ def _bounded(answers):
     return idx, rng, nominal
 
 
+def _range_pieces(funcs, answers):
+    """``(idx, nominal, piece_lo, piece_hi, owner)``: the answers with a certified φ-range
+    (:func:`_bounded`) and :data:`PHI_PIECES` pieces of each range (:func:`_many_pieces`,
+    ``owner`` indexing ``idx``); None without tolerances or without any such answer."""
+    if funcs.geometry_box is None:
+        return None
+    idx, rng, nominal = _bounded(answers)
+    if not idx:
+        return None
+    return (idx, nominal) + _many_pieces(rng[:, 0], rng[:, 1], PHI_PIECES)
+
+
 def batch_bounds(funcs, answers, T) -> list:
     """``upper_bound_tolerances`` of each answer of a batch of poses (``answers``: a
     :class:`~critera.solver.result.PoseAnswer` or None per pose, pose ``i`` at the time
@@ -189,12 +200,10 @@ def batch_bounds(funcs, answers, T) -> list:
     certified φ-range; None without tolerances, without a range, or where no finite bound
     was found."""
     out = [None] * len(answers)
-    if funcs.geometry_box is None:
+    pieces = _range_pieces(funcs, answers)
+    if pieces is None:
         return out
-    idx, rng, nominal = _bounded(answers)
-    if not idx:
-        return out
-    p_lo, p_hi, own = _many_pieces(rng[:, 0], rng[:, 1], PHI_PIECES)
+    idx, nominal, p_lo, p_hi, own = pieces
     t = np.asarray(T, float)[np.asarray(idx)][own]
     for i, u in zip(idx, _bounds(funcs, [p_lo, p_hi, t, t.copy(), own], nominal, len(idx))):
         out[i] = u
@@ -225,12 +234,10 @@ def cell_bounds(funcs, lo: np.ndarray, hi: np.ndarray, answers) -> list:
     most ``out[i]`` on that answer's certified φ-range; None without tolerances, without a
     range, or where no finite bound was found."""
     out = [None] * len(answers)
-    if funcs.geometry_box is None:
+    pieces = _range_pieces(funcs, answers)
+    if pieces is None:
         return out
-    idx, rng, nominal = _bounded(answers)
-    if not idx:
-        return out
-    p_lo, p_hi, own = _many_pieces(rng[:, 0], rng[:, 1], PHI_PIECES)
+    idx, nominal, p_lo, p_hi, own = pieces
     at = np.asarray(idx)[own]
     lo, hi = np.asarray(lo, float)[at], np.asarray(hi, float)[at]
     boxes = [p_lo, p_hi]

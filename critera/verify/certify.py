@@ -168,6 +168,26 @@ def _upper_over_boxes(funcs, ctx):
     return np.where(np.isnan(hi), np.inf, hi)
 
 
+def _close_enough(criterion: bool, up, low, accuracy: float, relative: float):
+    """Per box: True where its criterion bound ``up`` is within ``accuracy +
+    relative·|low|`` of its segment's lower bound ``low`` (always, without a criterion).
+    A segment without a finite lower bound yet has an infinite relative tolerance: −inf +
+    inf is nan, which settles no box."""
+    if not criterion:
+        return True
+    tol = accuracy + (relative * np.abs(low) if relative else 0.0)
+    with np.errstate(invalid="ignore"):
+        return up <= low + tol
+
+
+def _keep_bound(mask, upper, refine_boxes, seg, lo, hi, up_box) -> None:
+    """The boxes ``mask`` are done: their bounds ``up_box`` raise their segments' ``upper``
+    (in place), and they join ``refine_boxes`` (when it is a list)."""
+    np.maximum.at(upper, seg[mask], up_box[mask])
+    if refine_boxes is not None:
+        refine_boxes.append((seg[mask], lo[mask], hi[mask], up_box[mask]))
+
+
 def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
                      accuracy: float = 0.0, relative: float = 0.0, arcs=None,
                      deadline: float | None = None, first_box: bool = True) -> SegmentResults:
@@ -219,28 +239,14 @@ def certify_segments(funcs, q0, q1, point=None, criterion: bool = False,
         # a feasible box is done unless its criterion bound is still too far above (the
         # nominal robot's: the spread over the tolerance box does not shrink with the box);
         # the bound kept is the one over the tolerance and tracking boxes
-        if criterion:
-            low_seg = lower[seg]
-            tol = accuracy + (relative * np.abs(low_seg) if relative else 0.0)
-            # a segment without a finite lower bound yet has an infinite relative
-            # tolerance: −inf + inf is nan, which settles no box (as it compared before)
-            with np.errstate(invalid="ignore"):
-                settle = proved & (up <= low_seg + tol)
-        else:
-            settle = proved
-        np.maximum.at(upper, seg[settle], up_box[settle])
-        if refine_boxes is not None:
-            refine_boxes.append((seg[settle], lo[settle], hi[settle], up_box[settle]))
+        settle = proved & _close_enough(criterion, up, lower[seg], accuracy, relative)
+        _keep_bound(settle, upper, refine_boxes, seg, lo, hi, up_box)
         split = (~bad) & (~settle)
         width = hi - lo
         too_thin = split & ((width <= MIN_WIDTH) | (lo == hi))
         # a feasible box too thin to halve keeps its bound; an undecided one leaves the
         # segment undecided there
-        stuck_feasible = too_thin & proved
-        np.maximum.at(upper, seg[stuck_feasible], up_box[stuck_feasible])
-        if refine_boxes is not None:
-            refine_boxes.append((seg[stuck_feasible], lo[stuck_feasible], hi[stuck_feasible],
-                                 up_box[stuck_feasible]))
+        _keep_bound(too_thin & proved, upper, refine_boxes, seg, lo, hi, up_box)
         stuck = too_thin & ~proved
         _mark_undecided(stuck, seg, lo, hi, states, u_lo, u_hi, u_c)
         split &= ~too_thin

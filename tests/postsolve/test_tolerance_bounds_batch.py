@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import nategh_pose as _problem
 from pointkin import box_draws, max_abs_tau_moved
 
 from critera import api
@@ -29,14 +30,6 @@ TOL = Tolerance((0.05,) * 6, (0.03,) * 6, 0.02)
 TRK = Tracking(0.02, 0.01)
 W = np.array([1500.0, -500.0, -800.0, 0.0, 0.0, 30000.0])  # examples/nategh2009/pose.toml
 COORDS = ("x", "y", "z", "psi", "theta")
-
-
-def _problem(tol, trk):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        p = api.load_problem(EX / "nategh2009" / "pose.toml")
-    return dataclasses.replace(p, compare=[], robot=dataclasses.replace(
-        p.robot, tolerance=tol, tracking=trk))
 
 
 def _worst(rng, robot, lo, hi, phi_range, n_robots=30, n=300):
