@@ -7,50 +7,24 @@ A critera plugin (entry point ``dexterity`` of the group ``critera``) that adds
 * the constraint ``cond_max``, enabled by a ``[dexterity]`` table with
   ``cond_max = value`` in the problem file.
 
-The index
----------
-``J⁻¹`` is the inverse kinematic Jacobian of docs/conventions.md: its row ``i`` is
-``M_i / ρ_i = (u_i, (CB_i × AB_i)/ρ_i)`` with ``u_i = AB_i/ρ_i`` the unit leg
-vector.  Optionally a characteristic length ``L`` (``[dexterity] length``, mm,
-default 1 = the raw ``J⁻¹``) divides the three rotational columns, so that
-translations and rotations are compared in the same unit:
-``A = J⁻¹ · diag(1, 1, 1, 1/L, 1/L, 1/L)``.  ``cond`` is the **Frobenius-norm
-condition number**
+The index and its guarantee
+---------------------------
+``cond = κ_F(A) = ‖A‖_F · ‖A⁻¹‖_F`` (+inf at a singular pose), the Frobenius-norm
+condition number of ``A = J⁻¹ · diag(1, 1, 1, 1/L, 1/L, 1/L)``: ``J⁻¹`` the inverse
+kinematic Jacobian of docs/conventions.md (row ``i`` = ``M_i / ρ_i``), ``L`` an optional
+characteristic length (``[dexterity] length``, mm, default 1).  ``κ_F ≥ 6`` for every
+nonsingular 6×6 matrix.  Point value: ``numpy.linalg.cond(A, "fro")`` in floating point.
 
-    cond = κ_F(A) = ‖A‖_F · ‖A⁻¹‖_F          (= +inf at a singular pose),
-
-with ``‖A⁻¹‖_F = ‖J‖_F`` for ``L = 1``.  For every nonsingular 6×6 matrix
-``κ_F ≥ 6`` (Cauchy–Schwarz on the singular values: ``Σσ² · Σσ⁻² ≥ 6²``) and
-``κ_F ≥ κ_2``.
-
-Point value: ``numpy.linalg.cond(A, "fro")`` in floating point.
-
-Interval value over a box (φ-range, or φ-range × T-cell): ``[lower, upper]``
-that contains ``cond`` at every pose of the box, rounding included:
-
-* ``‖A‖_F² = 6 + Σ_i |CB_i × AB_i|² / (L² ρ_i²)`` exactly (each ``u_i`` is a unit
-  vector).  Upper bound: the magnitudes of the enclosure of the moment columns
-  of ``M`` over the box (``ictx.M_arrays``) squared and summed, divided by the
-  lower bound of ``ρ_i²`` (``ictx.rho2``), each term also capped by ``|b_i|²``
-  (``|CB_i × AB_i| ≤ |CB_i|·ρ_i`` and ``|CB_i| = |b_i|``); lower bound: the
-  same with mignitudes and the upper bound of ``ρ_i²``.
-* ``A⁻¹ = diag(1, 1, 1, L, L, L) · M⁻¹ · diag(ρ)``, so
-  ``‖A⁻¹‖_F² = Σ_kj s_k² (M⁻¹)_kj² ρ_j²`` (``s_k = 1`` or ``L``).  ``M⁻¹`` is
-  enclosed over the whole box by six verified solves ``Mᵀ x = e_k`` through the
-  box's preconditioned system (``ictx.system``, a Krawczyk enclosure that also
-  proves every matrix of the box nonsingular); ``x_k`` is row ``k`` of
-  ``M⁻¹``.  Upper bound from the magnitudes of that enclosure and the upper
-  bounds of ``ρ_j²``; lower bound from its mignitudes and the lower bounds.
-* ``upper = sqrt(up(‖A‖_F²) · up(‖A⁻¹‖_F²))``, ``lower = max(6,
-  sqrt(low(‖A‖_F²) · low(‖A⁻¹‖_F²)))``; every product, quotient, sum and square
-  root is rounded outward (``critera.intervals.rounding.nudge_up/down``: one
-  ulp beyond each correctly rounded operation).  Where the inverse is not
-  verified on a box, ``upper = +inf`` and ``lower = 6``.
-* On verified boxes this direct bound is intersected with the mean-value form
-  ``κ(c) + [∂_φκ](φ − φ_c) + [∂_Tκ](T − T_c)`` (see :func:`_mean_value`), which
-  is asymptotically exact for narrow boxes (the direct bound overestimates by a
-  term proportional to the width).  Backends without prepared trigonometric
-  forms get the direct bound only.
+Interval value over a box (φ-range, or φ-range × T-cell): ``[lower, upper]`` containing
+``cond`` at every pose of the box, rounding included — from ``‖A‖_F² = 6 + Σ_i |CB_i ×
+AB_i|² / (L² ρ_i²)`` bounded by the box's M and ρ² (each term capped by ``|b_i|²``), and
+``‖A⁻¹‖_F² = Σ_kj s_k² (M⁻¹)_kj² ρ_j²`` bounded by a verified enclosure of ``M⁻¹`` (six
+Krawczyk solves through the box's preconditioned system, which also prove every matrix of
+the box nonsingular); every operation rounded outward
+(``critera.intervals.rounding``).  Where the inverse is not verified, ``upper = +inf``
+and ``lower = 6``.  On verified boxes the direct bound is intersected with the mean-value
+form ``κ(c) + [∂_φκ](φ − φ_c) + [∂_Tκ](T − T_c)`` (:func:`_mean_value`).  The package's
+README.md derives each bound.
 
 Under tolerances (``[tolerance]`` on the joints, ``[tracking]``), the constraint reads the
 context's view over every robot within the tolerances at every pose within the tracking
@@ -59,9 +33,8 @@ as ``|b_i| + c_i`` (``c_i`` the most ``CB_i`` moves), and only the direct bound 
 The quantity ``cond`` is the nominal robot's in the criterion's bracket and the view's in
 the criterion over the tolerance box.
 
-Both bounds hold over the whole box, so the constraint can answer
-``FALSE`` (violated on the whole box) where ``lower > cond_max``, ``TRUE`` where
-``upper ≤ cond_max``.
+Both bounds hold over the whole box, so the constraint can answer ``FALSE`` (violated on
+the whole box) where ``lower > cond_max``, ``TRUE`` where ``upper ≤ cond_max``.
 """
 
 from __future__ import annotations
@@ -173,21 +146,13 @@ def cond_point(ctx) -> np.ndarray:
 # Rigorous bounds over boxes
 # ---------------------------------------------------------------------------
 
-def _sum_up(x, axis=-1, start=None):
-    """Upper bound of the exact sum of ``x`` along ``axis`` (each addition rounded up)."""
+def _sum(x, nudge, axis=-1, start=None):
+    """A bound of the exact sum of ``x`` along ``axis`` (plus ``start``): upper with
+    ``nudge = nudge_up`` (each addition rounded up), lower with ``nudge_down``."""
     x = np.moveaxis(np.asarray(x, float), axis, -1)
-    acc = x[..., 0].copy() if start is None else nudge_up(start + x[..., 0])
+    acc = x[..., 0].copy() if start is None else nudge(start + x[..., 0])
     for j in range(1, x.shape[-1]):
-        acc = nudge_up(acc + x[..., j])
-    return acc
-
-
-def _sum_down(x, axis=-1, start=None):
-    """Lower bound of the exact sum of ``x`` along ``axis`` (each addition rounded down)."""
-    x = np.moveaxis(np.asarray(x, float), axis, -1)
-    acc = x[..., 0].copy() if start is None else nudge_down(start + x[..., 0])
-    for j in range(1, x.shape[-1]):
-        acc = nudge_down(acc + x[..., j])
+        acc = nudge(acc + x[..., j])
     return acc
 
 
@@ -205,7 +170,7 @@ def _squares(lo, hi):
 def _platform_norms_up(robot) -> np.ndarray:
     """Upper bounds of ``|b_i|²`` (6,)."""
     P = np.asarray(robot.platform, float)
-    return _sum_up(nudge_up(P * P), axis=1)
+    return _sum(nudge_up(P * P), nudge_up, axis=1)
 
 
 def _rho2_arrays(ictx):
@@ -239,8 +204,8 @@ def _norm_bounds(M_lo, M_hi, r2_lo, r2_hi, X_lo, X_hi, ok, L, b2_hi):
     L2_lo, L2_hi = (1.0, 1.0) if L == 1.0 else (nudge_down(L * L), nudge_up(L * L))
     # ‖A‖_F² = 6 + Σ_i |CB_i × AB_i|² / (L² ρ_i²)
     sq_lo, sq_hi = _squares(M_lo[:, :, 3:], M_hi[:, :, 3:])
-    m2_lo = np.maximum(_sum_down(sq_lo, axis=2), 0.0)   # |CB_i × AB_i|², (n, 6)
-    m2_hi = _sum_up(sq_hi, axis=2)
+    m2_lo = np.maximum(_sum(sq_lo, nudge_down, axis=2), 0.0)   # |CB_i × AB_i|², (n, 6)
+    m2_hi = _sum(sq_hi, nudge_up, axis=2)
     q_hi = np.where(r2_lo > 0.0, nudge_up(m2_hi / r2_lo), np.inf)
     q_hi = np.minimum(q_hi, b2_hi[None, :])             # ≤ |b_i|²
     q_lo = np.where(np.isfinite(r2_hi) & (r2_hi > 0.0),
@@ -248,19 +213,19 @@ def _norm_bounds(M_lo, M_hi, r2_lo, r2_hi, X_lo, X_hi, ok, L, b2_hi):
     if L != 1.0:
         q_hi = nudge_up(q_hi / L2_lo)
         q_lo = np.maximum(nudge_down(q_lo / L2_hi), 0.0)
-    FA_hi = _sum_up(q_hi, axis=1, start=6.0)
-    FA_lo = np.maximum(_sum_down(q_lo, axis=1, start=6.0), 6.0)
+    FA_hi = _sum(q_hi, nudge_up, axis=1, start=6.0)
+    FA_lo = np.maximum(_sum(q_lo, nudge_down, axis=1, start=6.0), 6.0)
     # ‖A⁻¹‖_F² = Σ_kj s_k² (M⁻¹)_kj² ρ_j²
     x2_lo, x2_hi = _squares(X_lo, X_hi)                 # (n, 6, 6)
-    t_hi = _sum_up(nudge_up(x2_hi * r2_hi[:, None, :]), axis=2)   # per row k, (n, 6)
-    t_lo = np.maximum(_sum_down(np.maximum(nudge_down(x2_lo * r2_lo[:, None, :]), 0.0),
-                                axis=2), 0.0)
-    rot_hi, rot_lo = _sum_up(t_hi[:, 3:], axis=1), _sum_down(t_lo[:, 3:], axis=1)
+    t_hi = _sum(nudge_up(x2_hi * r2_hi[:, None, :]), nudge_up, axis=2)   # per row k, (n, 6)
+    t_lo = np.maximum(_sum(np.maximum(nudge_down(x2_lo * r2_lo[:, None, :]), 0.0),
+                           nudge_down, axis=2), 0.0)
+    rot_hi, rot_lo = _sum(t_hi[:, 3:], nudge_up, axis=1), _sum(t_lo[:, 3:], nudge_down, axis=1)
     if L != 1.0:
         rot_hi = nudge_up(rot_hi * L2_hi)
         rot_lo = np.maximum(nudge_down(rot_lo * L2_lo), 0.0)
-    FI_hi = nudge_up(_sum_up(t_hi[:, :3], axis=1) + rot_hi)
-    FI_lo = np.maximum(nudge_down(_sum_down(t_lo[:, :3], axis=1) + rot_lo), 0.0)
+    FI_hi = nudge_up(_sum(t_hi[:, :3], nudge_up, axis=1) + rot_hi)
+    FI_lo = np.maximum(nudge_down(_sum(t_lo[:, :3], nudge_down, axis=1) + rot_lo), 0.0)
     FI_hi = np.where(ok & ~np.isnan(FI_hi), FI_hi, np.inf)
     FI_lo = np.where(ok & ~np.isnan(FI_lo), FI_lo, 0.0)
     # F_A F_I = κ_F² ≥ 36
