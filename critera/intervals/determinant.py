@@ -5,7 +5,9 @@ This module holds :func:`hadamard_bound` (an upper bound of ``|det A|``),
 matrices) and ``_ige_det`` (interval Gaussian elimination), with their private
 helpers: the outward-rounded scalar interval operations ``_imul``, ``_idiv``,
 ``_isub`` and the approximate LU and triangular inverses of the midpoint
-(``_lu_batched``, ``_inv_upper``; any approximation is fine there).
+(``_lu_batched``, ``_inv_upper``; any approximation is fine there), and ``_tail``, the
+interval part of :func:`det_enclosure` after its preconditioners and products, which the
+compiled kernel runs where it is in use (:mod:`critera.kernel.det`: the same floats).
 
 Inputs and outputs are pairs of numpy arrays ``(lo, hi)`` (no interval class),
 with arbitrary leading batch dimensions, vectorised over the batch.
@@ -266,6 +268,56 @@ def _triangular_preconditioners(A_lo, A_hi):
     return perm, sign, XL, XU, dg, xu_ok
 
 
+#: The compiled :func:`_tail`: ``f(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok)`` returns its
+#: ``(lo, hi)`` bit for bit, or None for operands it does not take.  None here; the
+#: compiled kernel installs itself (:func:`critera.kernel.hooks.install`,
+#: :func:`critera.kernel.det.enclosure_tail`) and then follows ``CRITERA_KERNEL`` at each call.
+compiled_tail = None
+
+
+def _tail(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok):
+    """The interval part of :func:`det_enclosure` for (N, m, m) boxes ``[A]``, after its
+    preconditioners (``sign``, ``dg``, ``xu_ok``) and its products (``[B]`` encloses
+    ``XL (P A) XU``): ``(lo, hi)`` (N,) enclosing ``det A`` for every ``A`` in the box
+    (the argument of :func:`det_enclosure`); run by the compiled kernel where it is in use
+    (the same floats), by numpy otherwise."""
+    if compiled_tail is not None:
+        out = compiled_tail(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok)
+        if out is not None:
+            return out
+    m = A_lo.shape[-1]
+    with quiet():
+        dB_lo, dB_hi, early = _ige_det(B_lo, B_hi, pivot=False)
+        # prod(diag XU), enclosed
+        p_lo = dg[:, 0].copy()
+        p_hi = dg[:, 0].copy()
+        for i in range(1, m):
+            p_lo, p_hi = _imul(p_lo, p_hi, dg[:, i], dg[:, i])
+        ok = xu_ok & ((p_lo > 0.0) | (p_hi < 0.0))
+        p_lo = np.where(ok, p_lo, 1.0)
+        p_hi = np.where(ok, p_hi, 1.0)
+        q_lo, q_hi = _idiv(dB_lo, dB_hi, p_lo, p_hi)
+        neg = sign < 0
+        det_lo = np.where(neg, -q_hi, q_lo)
+        det_hi = np.where(neg, -q_lo, q_hi)
+        det_lo = np.where(ok, det_lo, -_INF)
+        det_hi = np.where(ok, det_hi, _INF)
+
+        # where the preconditioned elimination stopped early (wide boxes),
+        # also run direct interval elimination with pivoting and intersect
+        # (both are rigorous, so is their intersection)
+        redo = np.nonzero(early | ~ok)[0]
+        if redo.size:
+            f_lo, f_hi, _ = _ige_det(A_lo[redo], A_hi[redo], pivot=True)
+            det_lo[redo] = np.maximum(det_lo[redo], f_lo)
+            det_hi[redo] = np.minimum(det_hi[redo], f_hi)
+
+        H = hadamard_bound(A_lo, A_hi)
+        det_lo = np.maximum(det_lo, -H)
+        det_hi = np.minimum(det_hi, H)
+    return det_lo, det_hi
+
+
 def det_enclosure(A_lo, A_hi):
     """Rigorous enclosure ``(lo, hi)`` of ``{det A : A in [A_lo, A_hi]}``,
     batched over (..., m, m).
@@ -314,32 +366,5 @@ def det_enclosure(A_lo, A_hi):
         PA_hi = A_hi[rows[:, None], perm]
         T_lo, T_hi = matmul_point_interval(XL, PA_lo, PA_hi)
         B_lo, B_hi = matmul_interval_point(T_lo, T_hi, XU)
-        dB_lo, dB_hi, early = _ige_det(B_lo, B_hi, pivot=False)
-        # prod(diag XU), enclosed
-        p_lo = dg[:, 0].copy()
-        p_hi = dg[:, 0].copy()
-        for i in range(1, m):
-            p_lo, p_hi = _imul(p_lo, p_hi, dg[:, i], dg[:, i])
-        ok = xu_ok & ((p_lo > 0.0) | (p_hi < 0.0))
-        p_lo = np.where(ok, p_lo, 1.0)
-        p_hi = np.where(ok, p_hi, 1.0)
-        q_lo, q_hi = _idiv(dB_lo, dB_hi, p_lo, p_hi)
-        neg = sign < 0
-        det_lo = np.where(neg, -q_hi, q_lo)
-        det_hi = np.where(neg, -q_lo, q_hi)
-        det_lo = np.where(ok, det_lo, -_INF)
-        det_hi = np.where(ok, det_hi, _INF)
-
-        # where the preconditioned elimination stopped early (wide boxes),
-        # also run direct interval elimination with pivoting and intersect
-        # (both are rigorous, so is their intersection)
-        redo = np.nonzero(early | ~ok)[0]
-        if redo.size:
-            f_lo, f_hi, _ = _ige_det(A_lo[redo], A_hi[redo], pivot=True)
-            det_lo[redo] = np.maximum(det_lo[redo], f_lo)
-            det_hi[redo] = np.minimum(det_hi[redo], f_hi)
-
-        H = hadamard_bound(A_lo, A_hi)
-        det_lo = np.maximum(det_lo, -H)
-        det_hi = np.minimum(det_hi, H)
+        det_lo, det_hi = _tail(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok)
     return det_lo.reshape(shape[:-2]), det_hi.reshape(shape[:-2])

@@ -366,6 +366,7 @@ static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
 
 #include "leg_checks.h"
 #include "segment_gaps.h"
+#include "det.h"
 
 #include "point_legs.h"
 
@@ -471,6 +472,7 @@ static PyMethodDef methods[] = {
     {"mid_rad", py_mid_rad, METH_VARARGS,
      "mid_rad(lo, hi, c, r): the midpoint-radius form of each interval (critera.intervals.\n"
      "matrix_products._mid_rad), written into c and r (float64, as many elements)."},
+    CKD_METHODS
     {"step", py_step_m, METH_VARARGS, "step(x, up): the next float above (up) or below x."},
     {"steps", py_steps, METH_VARARGS,
      "steps(x, out, up): the next float above (up) or below each element of x, written into\n"

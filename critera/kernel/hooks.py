@@ -6,7 +6,8 @@ attribute, None by default) that :func:`install` fills: the prepared forms' pass
 multiplication (:data:`critera.intervals.arithmetic.compiled`) and the float steps on
 arrays (:data:`critera.intervals.rounding.compiled_steps`, ``compiled_nudges``) and the
 determinant kernels' interval product (:data:`critera.intervals.determinant.compiled_imul`)
-and the midpoint-radius form (:data:`critera.intervals.matrix_products.compiled_mid_rad`).  Each installed function
+and the midpoint-radius form (:data:`critera.intervals.matrix_products.compiled_mid_rad`)
+and the interval part of the determinant enclosure (:data:`critera.intervals.determinant.compiled_tail`).  Each installed function
 follows ``CRITERA_KERNEL`` at every call (None on the numpy path: the numpy code runs).
 :mod:`critera.kinematics.interval` calls :func:`install` when it is imported.
 """
@@ -19,6 +20,7 @@ def install() -> None:
     from critera.intervals import arithmetic, determinant, matrix_products, rounding, trigforms
 
     from .arith import det_mul, interval_op, mid_rad, nudges, steps
+    from .det import enclosure_tail
     from .forms import forms_over, forms_over_rows
 
     trigforms.compiled_over = forms_over
@@ -28,3 +30,4 @@ def install() -> None:
     rounding.compiled_nudges = nudges
     determinant.compiled_imul = det_mul
     matrix_products.compiled_mid_rad = mid_rad
+    determinant.compiled_tail = enclosure_tail

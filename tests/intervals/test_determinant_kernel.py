@@ -1,0 +1,159 @@
+"""The determinant enclosures through the compiled kernel (critera.kernel.det, det.h)
+against the numpy code of critera.intervals.determinant (the reference): the same floats
+on random, thin, wide, singular, zero-width boxes and boxes with infinities, nan,
+subnormals and huge entries; the determinants of sampled matrices inside; the shapes the
+kernel does not take left to numpy.  Skipped where the kernel is not built."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from interval_matrices import boxes, inside, mp_det, random_matrices, sample_in_box
+
+from critera import kernel
+from critera.intervals import determinant
+
+_bounds = pytest.importorskip("critera.kernel._bounds", reason="the compiled kernel is not built")
+
+MAX = np.finfo(float).max
+SPECIAL = np.array([0.0, -0.0, 5e-324, -5e-324, 2.0**-1022, 1e-310, 1.0, -1.0, 1e300, -1e300,
+                    MAX, -MAX, np.inf, -np.inf, np.nan, 1e154, 3.0])
+
+
+@pytest.fixture
+def compiled(monkeypatch):
+    import critera.kinematics  # noqa: F401  (installs the hooks)
+
+    if not hasattr(_bounds, "det_tail"):  # an older in-place build: numpy runs instead
+        pytest.skip("this build of the kernel has no det_tail")
+    monkeypatch.setenv(kernel.ENV, "compiled")
+    kernel.reset()
+    yield monkeypatch
+    kernel.reset()
+
+
+def _numpy(monkeypatch, fn, *args):
+    """``fn(*args)`` on the numpy path (every hook of critera.intervals off)."""
+    with monkeypatch.context() as m:
+        m.setenv(kernel.ENV, "numpy")
+        kernel.reset()
+        with np.errstate(all="ignore"):
+            out = fn(*args)
+    kernel.reset()
+    return out
+
+
+def _same_floats(x, y):
+    x, y = np.asarray(x), np.asarray(y)
+    return (x.shape == y.shape and np.array_equal(x, y, equal_nan=True)
+            and np.array_equal(np.signbit(x), np.signbit(y)))
+
+
+def _boxes(rng, n, m=6):
+    """Interval matrices (n, m, m) of every kind: thin and wide boxes around regular and
+    ill-conditioned matrices, singular centres, point matrices, zero rows, and entries
+    among SPECIAL (infinities, nan, subnormals, huge)."""
+    A = random_matrices(rng, n, m, cond=10.0 ** rng.integers(0, 13), scale=10.0)
+    rel = 10.0 ** rng.integers(-16, 0, (n, 1, 1)) * (rng.random((n, 1, 1)) < 0.9)
+    lo, hi = boxes(A, rel)
+    k = n // 8
+    if m > 1:
+        lo[:k, :, -1] = lo[:k, :, -2]  # singular centres (two equal columns)
+        hi[:k, :, -1] = hi[:k, :, -2]
+    lo[k:2 * k, m // 2], hi[k:2 * k, m // 2] = 0.0, 0.0  # a zero row
+    lo[2 * k:3 * k], hi[2 * k:3 * k] = A[2 * k:3 * k], A[2 * k:3 * k]  # point matrices
+    pick = rng.random((n, m, m)) < np.where(np.arange(n) >= n - k, 0.15, 0.0)[:, None, None]
+    a = np.where(pick, rng.choice(SPECIAL, (n, m, m)), lo)
+    b = np.where(pick, rng.choice(SPECIAL, (n, m, m)), hi)
+    with np.errstate(invalid="ignore"):
+        lo, hi = np.fmin(a, b), np.fmax(a, b)
+    lo[-1, 0, 0] = np.nan  # nan in one bound only
+    return lo, hi
+
+
+@pytest.mark.parametrize("seed, m", [(1, 6), (2, 6), (3, 6), (4, 3), (5, 1), (6, 8)])
+def test_det_enclosure_is_the_numpy_codes(compiled, seed, m):
+    rng = np.random.default_rng(seed)
+    lo, hi = _boxes(rng, 400, m)
+    got = determinant.det_enclosure(lo, hi)
+    want = _numpy(compiled, determinant.det_enclosure, lo, hi)
+    assert _same_floats(got[0], want[0]) and _same_floats(got[1], want[1])
+    assert not np.any(np.isnan(got[0]) | np.isnan(got[1]))
+
+
+@pytest.mark.parametrize("pivot", [False, True])
+def test_elimination_and_hadamard_are_the_numpy_codes(compiled, pivot):
+    from critera.kernel.det import hadamard, ige_det
+
+    rng = np.random.default_rng(7 + pivot)
+    lo, hi = _boxes(rng, 300)
+    got = ige_det(lo, hi, pivot)
+    want = _numpy(compiled, determinant._ige_det, lo, hi, pivot)
+    assert all(_same_floats(g, w) for g, w in zip(got, want))
+    assert 0 < np.count_nonzero(want[2]) < 300  # both kinds of stop met
+    assert _same_floats(hadamard(lo, hi), _numpy(compiled, determinant.hadamard_bound, lo, hi))
+
+
+def test_the_hook_is_installed_and_follows_the_path(compiled):
+    from critera.kernel.det import enclosure_tail
+
+    assert determinant.compiled_tail is enclosure_tail
+    A = np.eye(6)[None]
+    assert enclosure_tail(A, A, A, A, np.ones(1), np.ones((1, 6)), np.ones(1, bool)) is not None
+    compiled.setenv(kernel.ENV, "numpy")
+    kernel.reset()
+    assert enclosure_tail(A, A, A, A, np.ones(1), np.ones((1, 6)), np.ones(1, bool)) is None
+
+
+def test_what_the_kernel_does_not_take_runs_on_numpy(compiled):
+    from critera.kernel.det import MAXM, hadamard, ige_det
+
+    rng = np.random.default_rng(9)
+    A = random_matrices(rng, 5, MAXM + 1)
+    lo, hi = A - 1e-9, A + 1e-9
+    assert ige_det(lo, hi, True) is None and hadamard(lo, hi) is None
+    assert hadamard(lo[:, :, :MAXM], hi[:, :, :MAXM]) is None  # not square
+    got = determinant.det_enclosure(lo, hi)
+    d = np.linalg.det(A)
+    assert np.all((got[0] <= d) & (d <= got[1]))
+    # batches of any leading shape, and an empty one
+    lo4, hi4 = _boxes(rng, 24)
+    got = determinant.det_enclosure(lo4.reshape(2, 3, 4, 6, 6), hi4.reshape(2, 3, 4, 6, 6))
+    want = _numpy(compiled, determinant.det_enclosure, lo4, hi4)
+    assert got[0].shape == (2, 3, 4)
+    assert _same_floats(got[0].reshape(-1), want[0]) and _same_floats(got[1].reshape(-1), want[1])
+    empty = determinant.det_enclosure(np.zeros((0, 6, 6)), np.zeros((0, 6, 6)))
+    assert empty[0].shape == (0,)
+
+
+@pytest.mark.parametrize("cond, rel", [(10.0, 1e-10), (1e6, 1e-6), (10.0, 0.05), (1e12, 0.0)])
+def test_sampled_determinants_are_inside(compiled, cond, rel):
+    rng = np.random.default_rng(int(np.log10(cond)) + 31)
+    A = random_matrices(rng, 60, cond=cond, scale=7.0)
+    A[:6, :, 5] = A[:6, :, 4]  # exactly singular centres
+    A_lo, A_hi = boxes(A, rel)
+    lo, hi = determinant.det_enclosure(A_lo, A_hi)
+    As = sample_in_box(rng, A_lo, A_hi, 2)
+    for j in range(0, 60, 5):
+        assert inside(lo[j], mp_det(As[0, j]), hi[j])
+    As = sample_in_box(rng, A_lo, A_hi, 20)
+    d = np.linalg.det(As)
+    tol = 64 * 2.0**-53 * cond * np.abs(d) + 1e-300
+    assert np.all((d >= lo - tol) & (d <= hi + tol))
+
+
+def test_special_boxes(compiled):
+    """Non-finite and nan entries give the whole line (no nan), zero-width singular
+    matrices an enclosure of 0, the identity a thin one of 1."""
+    A = np.tile(np.eye(6), (5, 1, 1))
+    lo, hi = A.copy(), A.copy()
+    lo[0, 1, 1] = -np.inf
+    hi[1, 0, 0] = np.nan
+    lo[2], hi[2] = 1.0, 1.0  # rank one
+    lo[3, 4], hi[3, 4] = 0.0, 0.0  # a zero row
+    got = determinant.det_enclosure(lo, hi)
+    want = _numpy(compiled, determinant.det_enclosure, lo, hi)
+    assert _same_floats(got[0], want[0]) and _same_floats(got[1], want[1])
+    assert np.all(got[0][:2] == -np.inf) and np.all(got[1][:2] == np.inf)
+    assert np.all((got[0][2:4] <= 0.0) & (got[1][2:4] >= 0.0))
+    assert got[0][4] <= 1.0 <= got[1][4] and got[1][4] - got[0][4] < 1e-13
