@@ -18,5 +18,6 @@ else:
 setup(ext_modules=[Extension("critera.kernel._bounds", ["critera/kernel/_bounds.c"],
                              depends=["critera/kernel/rounding.h", "critera/kernel/leg_checks.h",
                                       "critera/kernel/segment_gaps.h",
-                                      "critera/kernel/point_legs.h", "critera/kernel/det.h"], extra_compile_args=FLAGS,
+                                      "critera/kernel/point_legs.h", "critera/kernel/det.h",
+                                      "critera/kernel/krawczyk.h"], extra_compile_args=FLAGS,
                              optional=True)])

@@ -4,6 +4,10 @@ of :mod:`.linear_system`.
 ``_approx_inverse`` (LAPACK, with the identity for matrices that are not finite or
 have an exactly singular LU), ``_lapack_inv`` (LAPACK, falling back to
 ``_approx_inverse``) and ``_inv_gj_t`` (batched Gauss-Jordan on batch-last arrays).
+With them the floating-point helpers of :class:`.linear_system.PreconditionedSystem`:
+``_m0`` / ``_m0_t`` (``M0 = fl(|fl(I - fl(Y Ac))| + GTOL)``, which the system's lemma
+makes a bound of ``|I - Y Ac|``), ``_mv`` / ``_mv2`` (batch-last matrix-vector products,
+any summation order) and ``_gamma_float`` (a float ``>= gamma_k``).
 
 Rounding guarantee: none is needed.  These are approximations in plain
 round-to-nearest floating point; any approximation is fine: the rigour of what
@@ -16,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from critera.intervals.fpstate import quiet
+from critera.intervals.rounding import gamma
 
 
 def _approx_inverse(M):
@@ -95,3 +100,53 @@ def _lapack_inv(Ac1):
     except np.linalg.LinAlgError:
         return _approx_inverse(Ac1)
 
+
+# ---------------------------------------------------------------------------
+# Batch-last products and the bound M0 of |I - Y Ac| (used by linear_system)
+# ---------------------------------------------------------------------------
+
+_GTOL = 2.0 ** -600   # linear_system's ATOL in the dimensionless bound M0 of |I - YA|
+
+
+_GAMMAS = {}
+
+
+def _gamma_float(k):
+    """A float ``>= gamma_k`` (cached)."""
+    g = _GAMMAS.get(k)
+    if g is None:
+        g = _GAMMAS[k] = gamma(k)[0]
+    return g
+
+
+def _mv(M, x, out=None):
+    """``M x`` for batch-last ``M`` (m, p, N) and contiguous ``x`` (p, N),
+    in floating point (any summation order)."""
+    return np.einsum("ijn,jn->in", M, x, out=out)
+
+
+def _mv2(M, x, out=None):
+    """Two products at once: ``M[k] x[k]`` for (2, m, p, N) and (2, p, N)."""
+    return np.einsum("kijn,kjn->kin", M, x, out=out)
+
+
+def _m0(Y1, Ac1):
+    """Batch-first ``M0 = fl(|fl(I - fl(Y Ac))| + GTOL)`` (see the class)."""
+    m = Ac1.shape[-1]
+    C = np.matmul(Y1, Ac1)
+    np.negative(C, out=C)
+    C.reshape((-1, m * m))[:, ::m + 1] += 1.0
+    np.abs(C, out=C)
+    C += _GTOL
+    return C
+
+
+def _m0_t(Y, Ac, out):
+    """:func:`_m0` for batch-last ``Y, Ac`` (m, m, N), into ``out``."""
+    m = Ac.shape[0]
+    C = np.einsum("ijn,jkn->ikn", Y, Ac, out=out)
+    np.negative(C, out=C)
+    C.reshape((m * m, -1))[::m + 1] += 1.0
+    np.abs(C, out=C)
+    C += _GTOL
+    return C

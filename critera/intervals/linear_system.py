@@ -2,9 +2,9 @@
 
 This module holds :func:`solve_interval_system` and :class:`PreconditionedSystem`
 (one preconditioner ``Y ≈ inv(mid A)`` for several right-hand sides and nearby
-matrices: the hot path of the pose solver), with their private helpers (the
-rounding of non-negative bound expressions, ``_bound``, and the bound ``M0`` of
-``|I - Y Ac|``); the approximate inverses ``Y`` come from :mod:`.approx_inverse`.
+matrices: the hot path of the pose solver), with the rounding of non-negative bound
+expressions, ``_bound``; the approximate inverses ``Y``, the bound ``M0`` of
+``|I - Y Ac|`` and the batch-last products come from :mod:`.approx_inverse`.
 Inputs and outputs are pairs of numpy arrays ``(lo, hi)`` with arbitrary leading
 batch dimensions, vectorised over the batch.
 
@@ -32,10 +32,10 @@ import math
 
 import numpy as np
 
-from .approx_inverse import _inv_gj_t, _lapack_inv
+from .approx_inverse import _gamma_float, _inv_gj_t, _lapack_inv, _m0, _m0_t, _mv, _mv2
 from .fpstate import quiet
 from .matrix_products import _as_pair
-from .rounding import ULP, U, gamma
+from .rounding import ULP, U
 from .rounding import nudge_up_normal as _rup
 
 __all__ = ["solve_interval_system"]
@@ -132,7 +132,10 @@ def solve_interval_system(A_lo, A_hi, b_lo, b_hi, iterations=3):
 # fl(c - lo))`` is a 1-unit leaf for the exact radius ``max(hi - c, c - lo)``.
 
 _ATOL = 2.0 ** -900   # absolute allowance (data units), see the lemma above
-_GTOL = 2.0 ** -600   # the same in the dimensionless bound M0 of |I - YA|
+#: The compiled solve: ``f(system, b_lo, b_hi, iterations, A_lo, A_hi)`` returns
+#: :meth:`PreconditionedSystem.solve`'s result bit for bit, or None (then the numpy code
+#: runs).  None here; the compiled kernel installs it (:func:`critera.kernel.hooks.install`).
+compiled_solve = None
 _CHUNK = 256          # systems per chunk of batch-first work (arrays <= 74 KB)
 _GJ_MIN = 256         # from this batch size on, Gauss-Jordan beats LAPACK's inv
 _GJ_TOL = 2.0 ** -30  # ... if it leaves max |I - Y Ac| below this; else LAPACK
@@ -145,50 +148,6 @@ def _bound(V, k):
     V *= 1.0 + (k + 2) * _ULP_FACTOR
     V += _ATOL
     return V
-
-
-_GAMMAS = {}
-
-
-def _gamma_float(k):
-    """A float ``>= gamma_k`` (cached)."""
-    g = _GAMMAS.get(k)
-    if g is None:
-        g = _GAMMAS[k] = gamma(k)[0]
-    return g
-
-
-def _mv(M, x, out=None):
-    """``M x`` for batch-last ``M`` (m, p, N) and contiguous ``x`` (p, N),
-    in floating point (any summation order)."""
-    return np.einsum("ijn,jn->in", M, x, out=out)
-
-
-def _mv2(M, x, out=None):
-    """Two products at once: ``M[k] x[k]`` for (2, m, p, N) and (2, p, N)."""
-    return np.einsum("kijn,kjn->kin", M, x, out=out)
-
-
-def _m0(Y1, Ac1):
-    """Batch-first ``M0 = fl(|fl(I - fl(Y Ac))| + GTOL)`` (see the class)."""
-    m = Ac1.shape[-1]
-    C = np.matmul(Y1, Ac1)
-    np.negative(C, out=C)
-    C.reshape((-1, m * m))[:, ::m + 1] += 1.0
-    np.abs(C, out=C)
-    C += _GTOL
-    return C
-
-
-def _m0_t(Y, Ac, out):
-    """:func:`_m0` for batch-last ``Y, Ac`` (m, m, N), into ``out``."""
-    m = Ac.shape[0]
-    C = np.einsum("ijn,jkn->ikn", Y, Ac, out=out)
-    np.negative(C, out=C)
-    C.reshape((m * m, -1))[::m + 1] += 1.0
-    np.abs(C, out=C)
-    C += _GTOL
-    return C
 
 
 class PreconditionedSystem:
@@ -400,6 +359,10 @@ class PreconditionedSystem:
         ``x_lo = fl(c − R)``, ``x_hi = fl(c + R)`` with ``R = bound(rho +
         2u|c|) >= (rho + 2u|c|) / (1 − u)``, which covers their own rounding.
         """
+        if compiled_solve is not None:
+            out = compiled_solve(self, b_lo, b_hi, iterations, A_lo, A_hi)
+            if out is not None:
+                return out
         m, n = self.m, self._n
         with quiet():
             xt, rc, rr = self._residual(b_lo, b_hi, A_lo, A_hi)

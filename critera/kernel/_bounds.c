@@ -369,6 +369,7 @@ static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
 #include "det.h"
 
 #include "point_legs.h"
+#include "krawczyk.h"
 
 /* point_legs(n, R, C, b, A, CB, AB), point_rho(n, AB, rho), point_m(n, CB, AB, M): the
  * point kinematics' leg vectors, lengths and rows of M (point_legs.h). */
@@ -486,6 +487,8 @@ static PyMethodDef methods[] = {
     {"cos_enclosure", py_cos_enclosure, METH_VARARGS, "(lo, hi) enclosing cos over [a, b]."},
     {"environment_ok", py_environment_ok, METH_NOARGS,
      "True when the floating-point environment is round-to-nearest with gradual underflow."},
+    {"ps_solve", py_ps_solve, METH_VARARGS,
+     "PreconditionedSystem.solve over a batch, bit for bit (krawczyk.h)."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_bounds",

@@ -6,8 +6,10 @@ attribute, None by default) that :func:`install` fills: the prepared forms' pass
 multiplication (:data:`critera.intervals.arithmetic.compiled`) and the float steps on
 arrays (:data:`critera.intervals.rounding.compiled_steps`, ``compiled_nudges``) and the
 determinant kernels' interval product (:data:`critera.intervals.determinant.compiled_imul`)
-and the midpoint-radius form (:data:`critera.intervals.matrix_products.compiled_mid_rad`)
-and the interval part of the determinant enclosure (:data:`critera.intervals.determinant.compiled_tail`).  Each installed function
+and the midpoint-radius form (:data:`critera.intervals.matrix_products.compiled_mid_rad`),
+the interval part of the determinant enclosure
+(:data:`critera.intervals.determinant.compiled_tail`) and the preconditioned Krawczyk solve
+(:data:`critera.intervals.linear_system.compiled_solve`).  Each installed function
 follows ``CRITERA_KERNEL`` at every call (None on the numpy path: the numpy code runs).
 :mod:`critera.kinematics.interval` calls :func:`install` when it is imported.
 """
@@ -17,11 +19,13 @@ from __future__ import annotations
 
 def install() -> None:
     """Fill the hooks of critera.intervals with the kernel's passes (idempotent)."""
-    from critera.intervals import arithmetic, determinant, matrix_products, rounding, trigforms
+    from critera.intervals import (arithmetic, determinant, linear_system, matrix_products,
+                                   rounding, trigforms)
 
     from .arith import det_mul, interval_op, mid_rad, nudges, steps
     from .det import enclosure_tail
     from .forms import forms_over, forms_over_rows
+    from .systems import solve
 
     trigforms.compiled_over = forms_over
     trigforms.compiled_over_rows = forms_over_rows
@@ -31,3 +35,4 @@ def install() -> None:
     determinant.compiled_imul = det_mul
     matrix_products.compiled_mid_rad = mid_rad
     determinant.compiled_tail = enclosure_tail
+    linear_system.compiled_solve = solve

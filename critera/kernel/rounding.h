@@ -230,6 +230,22 @@ static inline void ck_cos_enclosure(double xl, double xh, double *lo, double *hi
     *hi = h;
 }
 
+/* linear_system._bound, bit for bit: an upper bound of the exact value of a non-negative
+ * expression whose float value v was computed in round-to-nearest with at most k units
+ * (the lemma above critera.intervals.linear_system._bound: every +, * and dot product of
+ * non-negative floats counted along each path, any summation order), fl(fl(v F_k) + ATOL)
+ * with F_k = 1 + (k + 2) 2^-52 (exact for k < 2^50) >= (1 - u)^-(k + 2), which also covers
+ * the two roundings of the bound itself, and ATOL = 2^-900 far above every underflow
+ * allowance of the expressions bounded.  nan stays nan, overflow gives +inf.  CK_TWO_U
+ * (2u = 2^-52) is the relative allowance 2u|c| of a rounded centre c in those bounds. */
+#define CK_ATOL 0x1p-900
+#define CK_TWO_U CK_NUDGE
+static inline double ck_bound(double v, int k) {
+    double f = 1.0 + (k + 2) * CK_NUDGE;
+    v = v * f;
+    return v + CK_ATOL;
+}
+
 /* fegetround() == FE_TONEAREST and gradual underflow, as the argument above assumes */
 static inline int kernel_environment_ok(void) {
     volatile double sub = 0x1p-1022, four = 4.0, one = 1.0, half_ulp = 0x1p-53;
