@@ -237,6 +237,13 @@ def _ige_det(lo, hi, pivot):
     return dlo, dhi, ~active
 
 
+#: The compiled preconditioners of :func:`det_enclosure`: ``f(A_lo, A_hi)`` returns
+#: ``(A_lo[perm], A_hi[perm], sign, XL, XU, dg, xu_ok)`` with the values of
+#: :func:`_triangular_preconditioners`, or None.  None here; the compiled kernel installs
+#: itself (:func:`critera.kernel.det.preconditioners`).
+compiled_preconditioners = None
+
+
 def _triangular_preconditioners(A_lo, A_hi):
     """The point preconditioners of :func:`det_enclosure` for (N, m, m) boxes:
     ``(perm, sign, XL, XU, dg, xu_ok)`` with ``P Ac ~ L U`` (``perm``, its parity
@@ -360,10 +367,13 @@ def det_enclosure(A_lo, A_hi):
     rows = np.arange(N)
 
     with quiet():
-        perm, sign, XL, XU, dg, xu_ok = _triangular_preconditioners(A_lo, A_hi)
-
-        PA_lo = A_lo[rows[:, None], perm]
-        PA_hi = A_hi[rows[:, None], perm]
+        pre = None if compiled_preconditioners is None else compiled_preconditioners(A_lo, A_hi)
+        if pre is None:
+            perm, sign, XL, XU, dg, xu_ok = _triangular_preconditioners(A_lo, A_hi)
+            PA_lo = A_lo[rows[:, None], perm]
+            PA_hi = A_hi[rows[:, None], perm]
+        else:
+            PA_lo, PA_hi, sign, XL, XU, dg, xu_ok = pre
         T_lo, T_hi = matmul_point_interval(XL, PA_lo, PA_hi)
         B_lo, B_hi = matmul_interval_point(T_lo, T_hi, XU)
         det_lo, det_hi = _tail(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok)

@@ -186,6 +186,127 @@ static void ckd_enclosure_tail(int m, const double *B_lo, const double *B_hi, co
     *out_hi = ck_min(hi, H);
 }
 
+/* The approximate inverse X of the upper triangular m x m matrix U (determinant.py's
+ * _inv_upper): back substitution, each entry (-1/U_ii) times the sum over k of U_ik X_kj
+ * taken in the order of k from 0 (as numpy's einsum sums it: critera.kernel.det checks
+ * that it does before using this), the zeros below X's diagonal included. */
+static void ckd_inv_upper(int m, const double *U, double *X) {
+    for (int j = 0; j < m * m; j++) X[j] = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        double xi = 1.0 / U[i * m + i];
+        X[i * m + i] = xi;
+        for (int j = i + 1; j < m; j++) {
+            double acc = 0.0;
+            for (int k = i + 1; k < m; k++) acc = acc + U[i * m + k] * X[k * m + j];
+            X[i * m + j] = (-xi) * acc;
+        }
+    }
+}
+
+/* The LU factorisation with partial pivoting of the m x m matrix A, in place (determinant.py's
+ * _lu_batched): perm, the parity *sign, L below the diagonal and U on and above it.  The
+ * pivot is numpy's argmax of the magnitudes (the first of the largest; the first nan if
+ * there is one); a zero or non-finite pivot divides by 1; the update subtracts 0 + l u, as
+ * numpy's matmul of a column by a row computes it. */
+static void ckd_lu(int m, double *A, int *perm, double *sign) {
+    *sign = 1.0;
+    for (int i = 0; i < m; i++) perm[i] = i;
+    for (int k = 0; k < m; k++) {
+        int piv = k;
+        double best = 0.0;
+        for (int i = k; i < m; i++) {
+            double v = fabs(A[i * m + k]);
+            if (v != v) {
+                piv = i;
+                break;
+            }
+            if (i == k || v > best) {
+                piv = i;
+                best = v;
+            }
+        }
+        if (piv != k) {
+            *sign = -*sign;
+            for (int j = 0; j < m; j++) {
+                double t = A[k * m + j];
+                A[k * m + j] = A[piv * m + j];
+                A[piv * m + j] = t;
+            }
+            int t = perm[k];
+            perm[k] = perm[piv];
+            perm[piv] = t;
+        }
+        if (k == m - 1) break;
+        double pk = A[k * m + k];
+        if (pk == 0.0 || !isfinite(pk)) pk = 1.0;
+        for (int i = k + 1; i < m; i++) A[i * m + k] /= pk;
+        for (int i = k + 1; i < m; i++)
+            for (int j = k + 1; j < m; j++)
+                A[i * m + j] = A[i * m + j] - (0.0 + A[i * m + k] * A[k * m + j]);
+    }
+}
+
+/* determinant.py's _triangular_preconditioners of one box, with [A]'s rows permuted
+ * (PA = A[perm]): the parity *sign, XL (exactly unit lower), XU (exactly upper), its
+ * diagonal dg and *xu_ok (the identity and 1 where it is 0).  Approximations only: the
+ * enclosure's guarantee does not depend on them; they are the numpy code's values (the
+ * signs of zero entries aside, which reach no bound: see critera.kernel.det). */
+static void ckd_preconditioners(int m, const double *A_lo, const double *A_hi, double *PA_lo,
+                                double *PA_hi, double *sign, double *XL, double *XU, double *dg,
+                                double *xu_ok) {
+    double A[CKD_MAXM * CKD_MAXM], W[CKD_MAXM * CKD_MAXM], X[CKD_MAXM * CKD_MAXM];
+    double dn[CKD_MAXM], scale = 0.0;
+    int perm[CKD_MAXM], finite = 1, ok = 1;
+    for (int j = 0; j < m * m; j++) {
+        A[j] = 0.5 * A_lo[j] + 0.5 * A_hi[j];
+        finite = finite && isfinite(A[j]);
+    }
+    if (!finite)
+        for (int j = 0; j < m * m; j++) A[j] = j / m == j % m ? 1.0 : 0.0;
+    ckd_lu(m, A, perm, sign);
+    for (int i = 0; i < m; i++)
+        for (int j = i; j < m; j++) {
+            double v = isfinite(A[i * m + j]) ? fabs(A[i * m + j]) : 0.0;
+            scale = v > scale ? v : scale;
+        }
+    scale = scale > 0.0 ? scale : 1.0;
+    for (int i = 0; i < m; i++) { /* tiny, zero or non-finite pivots regularised */
+        double d = A[i * m + i];
+        int small = !(fabs(d) > scale * 0x1p-40) || !isfinite(d);
+        dn[i] = small ? ((d < 0 ? -1.0 : 1.0) * scale) * 0x1p-40 : d;
+    }
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < m; j++) {
+            double u = i < j && isfinite(A[i * m + j]) ? A[i * m + j] : 0.0;
+            W[i * m + j] = u + dn[i] * (i == j ? 1.0 : 0.0);
+        }
+    ckd_inv_upper(m, W, X);
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < m; j++) {
+            double x = i <= j ? X[i * m + j] : 0.0;
+            XU[i * m + j] = x;
+            ok = ok && isfinite(x);
+        }
+    for (int i = 0; i < m; i++) ok = ok && XU[i * m + i] != 0.0;
+    for (int i = 0; i < m; i++) /* L transposed: unit upper */
+        for (int j = 0; j < m; j++)
+            W[i * m + j] = (i < j ? A[j * m + i] : 0.0) + (i == j ? 1.0 : 0.0);
+    ckd_inv_upper(m, W, X);
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < m; j++) {
+            double e = i == j ? 1.0 : 0.0;
+            XL[i * m + j] = ok ? (i > j ? X[j * m + i] : 0.0) + e : e;
+            if (!ok) XU[i * m + j] = e;
+        }
+    for (int i = 0; i < m; i++) dg[i] = ok ? XU[i * m + i] : 1.0;
+    *xu_ok = ok ? 1.0 : 0.0;
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < m; j++) {
+            PA_lo[i * m + j] = A_lo[perm[i] * m + j];
+            PA_hi[i * m + j] = A_hi[perm[i] * m + j];
+        }
+}
+
 /* ---- the Python entry points (they use _bounds.c's buffer helpers: included after them) */
 
 /* det_tail(n, m, B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok, out_lo, out_hi): ckd_enclosure_tail
@@ -269,6 +390,34 @@ static PyObject *py_det_hadamard(PyObject *s, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* det_preconditioners(n, m, A_lo, A_hi, PA_lo, PA_hi, sign, XL, XU, dg, xu_ok):
+ * ckd_preconditioners of each of n boxes (n, m, m); sign, xu_ok (n,), dg (n, m). */
+static PyObject *py_det_preconditioners(PyObject *s, PyObject *args) {
+    PyObject *o[9];
+    Py_ssize_t n, m;
+    if (!PyArg_ParseTuple(args, "nnOOOOOOOOO", &n, &m, &o[0], &o[1], &o[2], &o[3], &o[4], &o[5],
+                          &o[6], &o[7], &o[8]))
+        return NULL;
+    Buffers B = {.got = 0};
+    if (get_all(o, 9, 2, &B) < 0) return NULL;
+    Py_ssize_t q = n * m * m;
+    const Py_ssize_t want[9] = {q, q, q, q, n, q, q, n * m, n};
+    if (sizes_fit(&B, want, 9, (m >= 1 && m <= CKD_MAXM) ? n : -1,
+                  "critera kernel: det_preconditioners: sizes do not fit") < 0)
+        return NULL;
+    double *d[9];
+    for (int j = 0; j < 9; j++) d[j] = B.b[j].buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n; i++) {
+        Py_ssize_t o2 = i * m * m;
+        ckd_preconditioners((int)m, d[0] + o2, d[1] + o2, d[2] + o2, d[3] + o2, d[4] + i,
+                            d[5] + o2, d[6] + o2, d[7] + i * m, d[8] + i);
+    }
+    Py_END_ALLOW_THREADS
+    release(&B);
+    Py_RETURN_NONE;
+}
+
 #define CKD_METHODS                                                                          \
     {"det_tail", py_det_tail, METH_VARARGS,                                                  \
      "det_tail(n, m, B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok, out_lo, out_hi): the interval\n" \
@@ -278,6 +427,9 @@ static PyObject *py_det_hadamard(PyObject *s, PyObject *args) {
      "determinant (determinant._ige_det) of n interval matrices (det.h)."},                  \
     {"det_hadamard", py_det_hadamard, METH_VARARGS,                                          \
      "det_hadamard(n, m, lo, hi, out): Hadamard's bound (determinant.hadamard_bound) of n\n"  \
-     "interval matrices (det.h)."},
+     "interval matrices (det.h)."},                                                      \
+    {"det_preconditioners", py_det_preconditioners, METH_VARARGS,                            \
+     "det_preconditioners(n, m, A_lo, A_hi, PA_lo, PA_hi, sign, XL, XU, dg, xu_ok): the point\n"\
+     "preconditioners of det_enclosure and the permuted boxes, for n boxes (det.h)."},
 
 #endif

@@ -1,15 +1,28 @@
 """The determinant enclosures of :mod:`critera.intervals.determinant` through the compiled
-kernel (``det.h``): :func:`enclosure_tail` (the interval part of ``det_enclosure`` after
-its point preconditioners and its two rigorous products: the elimination of ``[B]``, the
-division by the preconditioner's diagonal, the elimination of ``[A]`` with pivoting where
-that one stopped early, Hadamard's bound), :func:`ige_det` (``_ige_det``) and
-:func:`hadamard` (``hadamard_bound``).
+kernel (``det.h``): :func:`preconditioners` (the point preconditioners of ``det_enclosure``,
+``_triangular_preconditioners``, and the boxes' rows permuted), :func:`enclosure_tail` (the
+interval part of ``det_enclosure`` after its two rigorous products: the elimination of
+``[B]``, the division by the preconditioner's diagonal, the elimination of ``[A]`` with
+pivoting where that one stopped early, Hadamard's bound), :func:`ige_det` (``_ige_det``)
+and :func:`hadamard` (``hadamard_bound``).  The two products stay numpy's (BLAS sums in
+an order of its own; their error bound holds for any).
 
 Each gives the numpy code's floats (its operations one by one in its order, every bound
 moved outward by ``rounding.h``), so the enclosures are the numpy path's, bit for bit, and
 their guarantee is its: every determinant of a matrix of the box lies inside.  Each returns
 None where the compiled path is off, the build has no such function, or the matrices are
 larger than :data:`MAXM` (the numpy code then runs).
+
+The preconditioners are approximations (the guarantee does not depend on them), but the
+enclosures do: to be the numpy path's bit for bit they must be its values.  The kernel
+sums ``_inv_upper``'s einsum in order and takes numpy's matmul of a column by a row as
+``0 + l·u``; :func:`preconditioners` checks once, on boxes with special values, that this
+numpy computes the same values, and leaves the preconditioners to numpy where it does not.
+The signs of zero entries may differ (a BLAS dot of one term may give ``-0`` where
+``0 + l·u`` gives ``+0``): they reach no bound, since ``XL`` and ``XU`` enter the
+products only through ``fl(Y·Ac)``, whose sign of zero is lost in ``fl(Y·Ac) ∓ rad``
+(``rad`` at least a normal number, or inf or nan), and through ``|Y|``; and ``dg`` is never
+zero.
 """
 
 from __future__ import annotations
@@ -40,6 +53,62 @@ def _batch(lo):
     if lo.ndim != 3 or lo.shape[1] != lo.shape[2] or not 1 <= lo.shape[-1] <= MAXM:
         return None
     return lo.shape[0], lo.shape[-1]
+
+
+_agrees = None  # whether the kernel's preconditioners are this numpy's (checked once)
+
+
+def _check(fn) -> bool:
+    """Whether ``fn`` (``det_preconditioners``) gives the values of the numpy code of
+    ``_triangular_preconditioners`` here, on boxes of every kind (thin, wide, singular,
+    overflowing, with infinities, nan and subnormals among the bounds)."""
+    from critera.intervals.determinant import _triangular_preconditioners
+
+    rng = np.random.default_rng(20261225)
+    n, m = 96, 6
+    A = rng.standard_normal((n, m, m)) * 10.0 ** rng.integers(-4, 5, (n, 1, 1))
+    A[:8, :, 5] = A[:8, :, 4]
+    A[8:16, 3] = 0.0
+    A[16:24] *= 1e300
+    A[24:32] *= 1e-310
+    special = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308, -1e-320])
+    A.reshape(-1)[::29] = special[np.arange(A.size)[::29] % special.size]
+    r = 10.0 ** rng.integers(-16, 0, (n, 1, 1)) * rng.random((n, m, m))
+    with np.errstate(all="ignore"):
+        lo, hi = A - r, A + r
+        got = _call(fn, lo, hi)
+        perm, *want = _triangular_preconditioners(lo, hi)
+    rows = np.arange(n)[:, None]
+    want = [lo[rows, perm], hi[rows, perm]] + want
+    return all(np.array_equal(g, np.asarray(w, dtype=_F64), equal_nan=True)
+               for g, w in zip(got, want))
+
+
+def _call(fn, lo, hi):
+    n, m = lo.shape[0], lo.shape[-1]
+    out = [np.empty((n, m, m)), np.empty((n, m, m)), np.empty(n), np.empty((n, m, m)),
+           np.empty((n, m, m)), np.empty((n, m)), np.empty(n)]
+    fn(n, m, _c(lo), _c(hi), *out)
+    return out
+
+
+def preconditioners(A_lo, A_hi):
+    """``(PA_lo, PA_hi, sign, XL, XU, dg, xu_ok)`` for the boxes (N, m, m): the rows of each
+    box permuted by ``critera.intervals.determinant._triangular_preconditioners``'s
+    ``perm`` and its other results, the same values (see the module); or None (also where
+    this numpy computes them otherwise than the kernel)."""
+    global _agrees
+    fn = _fn("det_preconditioners")
+    nm = None if fn is None else _batch(A_lo)
+    if nm is None or A_hi.shape != A_lo.shape:
+        return None
+    if _agrees is None:
+        _agrees = _check(fn)
+    if not _agrees:
+        return None
+    out = _call(fn, A_lo, A_hi)
+    out[-1] = out[-1] != 0.0
+    return tuple(out)
 
 
 def enclosure_tail(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok):

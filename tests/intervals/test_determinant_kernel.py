@@ -157,3 +157,44 @@ def test_special_boxes(compiled):
     assert np.all(got[0][:2] == -np.inf) and np.all(got[1][:2] == np.inf)
     assert np.all((got[0][2:4] <= 0.0) & (got[1][2:4] >= 0.0))
     assert got[0][4] <= 1.0 <= got[1][4] and got[1][4] - got[0][4] < 1e-13
+
+
+def _reference_preconditioners(lo, hi):
+    perm, *rest = determinant._triangular_preconditioners(lo, hi)
+    rows = np.arange(lo.shape[0])[:, None]
+    return [lo[rows, perm], hi[rows, perm]] + rest
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_the_preconditioners_are_the_numpy_codes(compiled, seed):
+    """The point preconditioners and the permuted boxes: the numpy code's values (the
+    signs of zero entries aside, which reach no bound), also on overflowing, singular and
+    special-valued boxes; the check the kernel makes once agrees here."""
+    from critera.kernel import det
+
+    rng = np.random.default_rng(seed)
+    lo, hi = _boxes(rng, 400)
+    lo[:20] *= 1e300  # elimination overflowing
+    hi[:20] *= 1e300
+    lo[20:40] *= 1e-310  # subnormal pivots: XU not finite
+    hi[20:40] *= 1e-310
+    got = det.preconditioners(lo, hi)
+    assert got is not None and det._agrees is True
+    want = _numpy(compiled, _reference_preconditioners, lo, hi)
+    for g, w in zip(got, want):
+        assert g.shape == np.shape(w) and np.array_equal(g, w, equal_nan=True)
+    assert 0 < np.count_nonzero(~got[-1]) < 400  # both kinds of preconditioner met
+
+
+def test_without_the_agreement_numpy_preconditions(compiled):
+    """Where the check finds this numpy computing otherwise, the numpy code runs (the
+    same enclosures: the check decides nothing else)."""
+    from critera.kernel import det
+
+    rng = np.random.default_rng(13)
+    lo, hi = _boxes(rng, 50)
+    with_kernel = determinant.det_enclosure(lo, hi)
+    compiled.setattr(det, "_agrees", False)
+    assert det.preconditioners(lo, hi) is None
+    got = determinant.det_enclosure(lo, hi)
+    assert all(_same_floats(g, w) for g, w in zip(got, with_kernel))
