@@ -237,6 +237,11 @@ def _ige_det(lo, hi, pivot):
     return dlo, dhi, ~active
 
 
+#: The compiled :func:`det_enclosure` of (N, m, m) boxes, all of it in one pass:
+#: ``f(A_lo, A_hi)`` returns its ``(lo, hi)`` bit for bit, or None.  None here; the compiled
+#: kernel installs itself (:func:`critera.kernel.det.enclosure`).
+compiled_enclosure = None
+
 #: The compiled preconditioners of :func:`det_enclosure`: ``f(A_lo, A_hi)`` returns
 #: ``(A_lo[perm], A_hi[perm], sign, XL, XU, dg, xu_ok)`` with the values of
 #: :func:`_triangular_preconditioners`, or None.  None here; the compiled kernel installs
@@ -365,6 +370,9 @@ def det_enclosure(A_lo, A_hi):
     A_hi = A_hi.reshape((-1, m, m))
     N = A_lo.shape[0]
     rows = np.arange(N)
+    out = None if compiled_enclosure is None else compiled_enclosure(A_lo, A_hi)
+    if out is not None:
+        return out[0].reshape(shape[:-2]), out[1].reshape(shape[:-2])
 
     with quiet():
         pre = None if compiled_preconditioners is None else compiled_preconditioners(A_lo, A_hi)

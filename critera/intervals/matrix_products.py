@@ -118,13 +118,19 @@ def _radius_bound(terms, F0, m):
     (rounded up) and adding ``(k + 3) eta``; the final addition of the
     absolute term is rounded up.  The absolute terms use ``tiny >> eta``.
     """
-    k = len(terms)
-    g, f = gamma(m)
-    f2 = float(scale_up(f, k + 3))    # >= f (1 + (k+3) 2**-52) >= f (1+u)**(k+2)
+    g, f2, tiny = radius_constants(len(terms), m)
     acc = g * F0
     for F in terms:
         acc = acc + F
-    return _rup(acc * f2 + 2 * (k + 3) * (m + 1) * _TINY)
+    return _rup(acc * f2 + tiny)
+
+
+def radius_constants(k, m):
+    """The floats ``(g, f2, t)`` of :func:`_radius_bound` for ``k`` terms of inner dimension
+    ``m``: ``g >= gamma_m``, ``f2 >= f (1+u)**(k+2)`` and the absolute term ``t``."""
+    g, f = gamma(m)
+    f2 = float(scale_up(f, k + 3))    # >= f (1 + (k+3) 2**-52) >= f (1+u)**(k+2)
+    return g, f2, 2 * (k + 3) * (m + 1) * _TINY
 
 
 def _center_interval(C, rad):

@@ -1,9 +1,11 @@
 /* The determinant enclosures of critera.intervals.determinant in C, per matrix of a batch:
  * interval Gaussian elimination (_ige_det), Hadamard's bound (hadamard_bound) and the
  * interval part of det_enclosure after its point preconditioners and its two rigorous
- * products (det_enclosure_tail).  The numpy code stays the reference; these functions
- * repeat its floating-point operations one by one, in its order, so they give its bounds
- * bit for bit (tests/intervals/test_determinant_kernel.py):
+ * products (ckd_enclosure_tail) and the preconditioners (ckd_preconditioners);
+ * det_products.h adds the products and the whole enclosure in one pass.  The numpy code
+ * stays the reference; these functions repeat its floating-point operations one by one,
+ * in its order, so they give its bounds bit for bit (tests/intervals/
+ * test_determinant_kernel.py):
  *
  * - every bound is moved outward by rounding.h's ck_nudge_down_normal / ck_nudge_up_normal
  *   (determinant.py's _rdown / _rup), and by no code of this file;
@@ -15,9 +17,10 @@
  *   results the numpy code throws away (the elimination after a stop) are not run.
  *
  * The guarantee is the numpy code's (determinant.py): for every real matrix in the box its
- * exact determinant lies in the bounds returned.  The preconditioners' floats (their
- * accuracy plays no part in it) and the products' (whose error bound holds in any order of
- * summation) come from numpy and BLAS, as on the numpy path.
+ * exact determinant lies in the bounds returned.  The preconditioners' accuracy plays no
+ * part in it, nor the order of the products' sums; the kernel's are numpy's and BLAS's
+ * values nevertheless (critera.kernel.det checks it once), so that the bounds are the
+ * numpy path's bit for bit.
  */
 #ifndef CRITERA_KERNEL_DET_H
 #define CRITERA_KERNEL_DET_H
@@ -254,7 +257,7 @@ static void ckd_lu(int m, double *A, int *perm, double *sign) {
 static void ckd_preconditioners(int m, const double *A_lo, const double *A_hi, double *PA_lo,
                                 double *PA_hi, double *sign, double *XL, double *XU, double *dg,
                                 double *xu_ok) {
-    double A[CKD_MAXM * CKD_MAXM], W[CKD_MAXM * CKD_MAXM], X[CKD_MAXM * CKD_MAXM];
+    double A[CKD_MAXM * CKD_MAXM], W[CKD_MAXM * CKD_MAXM] = {0.0}, X[CKD_MAXM * CKD_MAXM];
     double dn[CKD_MAXM], scale = 0.0;
     int perm[CKD_MAXM], finite = 1, ok = 1;
     for (int j = 0; j < m * m; j++) {
@@ -418,18 +421,6 @@ static PyObject *py_det_preconditioners(PyObject *s, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-#define CKD_METHODS                                                                          \
-    {"det_tail", py_det_tail, METH_VARARGS,                                                  \
-     "det_tail(n, m, B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok, out_lo, out_hi): the interval\n" \
-     "part of det_enclosure after its preconditioners and products, for n boxes (det.h)."},  \
-    {"det_ige", py_det_ige, METH_VARARGS,                                                    \
-     "det_ige(n, m, lo, hi, pivot, out_lo, out_hi, early): interval Gaussian elimination's\n" \
-     "determinant (determinant._ige_det) of n interval matrices (det.h)."},                  \
-    {"det_hadamard", py_det_hadamard, METH_VARARGS,                                          \
-     "det_hadamard(n, m, lo, hi, out): Hadamard's bound (determinant.hadamard_bound) of n\n"  \
-     "interval matrices (det.h)."},                                                      \
-    {"det_preconditioners", py_det_preconditioners, METH_VARARGS,                            \
-     "det_preconditioners(n, m, A_lo, A_hi, PA_lo, PA_hi, sign, XL, XU, dg, xu_ok): the point\n"\
-     "preconditioners of det_enclosure and the permuted boxes, for n boxes (det.h)."},
+#include "det_products.h"
 
 #endif

@@ -4,8 +4,8 @@ kernel (``det.h``): :func:`preconditioners` (the point preconditioners of ``det_
 interval part of ``det_enclosure`` after its two rigorous products: the elimination of
 ``[B]``, the division by the preconditioner's diagonal, the elimination of ``[A]`` with
 pivoting where that one stopped early, Hadamard's bound), :func:`ige_det` (``_ige_det``)
-and :func:`hadamard` (``hadamard_bound``).  The two products stay numpy's (BLAS sums in
-an order of its own; their error bound holds for any).
+and :func:`hadamard` (``hadamard_bound``); :func:`enclosure` runs the three of them and
+the two rigorous products in one pass.
 
 Each gives the numpy code's floats (its operations one by one in its order, every bound
 moved outward by ``rounding.h``), so the enclosures are the numpy path's, bit for bit, and
@@ -23,6 +23,14 @@ The signs of zero entries may differ (a BLAS dot of one term may give ``-0`` whe
 products only through ``fl(Y·Ac)``, whose sign of zero is lost in ``fl(Y·Ac) ∓ rad``
 (``rad`` at least a normal number, or inf or nan), and through ``|Y|``; and ``dg`` is never
 zero.
+
+The same for the products (``fl(Y·Ac)``, ``|Y|·Ar``, ``|Y|·|Ac|``): numpy's matmul calls
+BLAS, whose dgemm here sums each entry by fused multiply-adds in the order of the inner
+index (OpenBLAS's kernels for 6 x 6); the kernel does the same (C99 ``fma``, exact then
+rounded once), and :func:`enclosure` checks once that the two give the same floats,
+leaving the products to numpy otherwise.  Their error bound (``gamma_m``,
+:mod:`critera.intervals.matrix_products`) holds for any order, with or without FMA, so the
+guarantee does not depend on the check; the "same floats" does.
 """
 
 from __future__ import annotations
@@ -109,6 +117,60 @@ def preconditioners(A_lo, A_hi):
     out = _call(fn, A_lo, A_hi)
     out[-1] = out[-1] != 0.0
     return tuple(out)
+
+
+_products_agree = None  # whether the kernel's products are this numpy's (checked once)
+
+
+def _constants(m):
+    from critera.intervals.matrix_products import radius_constants
+
+    return np.array(radius_constants(1, m), dtype=_F64)
+
+
+def _check_products(fn) -> bool:
+    """Whether ``fn`` (``det_products``) gives the floats of det_enclosure's two products
+    (``matmul_point_interval``, ``matmul_interval_point``: numpy's matmul, BLAS's sums)
+    here, on preconditioners and boxes of every kind (special values among them)."""
+    from critera.intervals.matrix_products import matmul_interval_point, matmul_point_interval
+
+    rng = np.random.default_rng(20261226)
+    n, m = 96, 6
+    Y = rng.standard_normal((2, n, m, m)) * 10.0 ** rng.integers(-30, 30, (2, n, m, m))
+    A = rng.standard_normal((n, m, m)) * 10.0 ** rng.integers(-30, 30, (n, m, m))
+    special = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308, -1e-320])
+    A.reshape(-1)[::31] = special[np.arange(A.size)[::31] % special.size]
+    Y.reshape(-1)[::37] = special[np.arange(Y.size)[::37] % special.size]
+    with np.errstate(all="ignore"):
+        lo, hi = A - 1e-9 * np.abs(A), A + 1e-9 * np.abs(A)
+        lo[::5], hi[::5] = A[::5], A[::5]
+        got = np.empty((n, m, m)), np.empty((n, m, m))
+        fn(n, m, _c(Y[0]), _c(Y[1]), _c(lo), _c(hi), _constants(m), *got)
+        T = matmul_point_interval(Y[0], lo, hi)
+        want = matmul_interval_point(*T, Y[1])
+    return all(np.array_equal(g, w, equal_nan=True) for g, w in zip(got, want))
+
+
+def enclosure(A_lo, A_hi):
+    """``(lo, hi)`` (N,): ``critera.intervals.determinant.det_enclosure`` of the boxes
+    (N, m, m) in one pass of the kernel (preconditioners, products and elimination), the
+    same floats; or None (also where this numpy computes the preconditioners or the
+    products otherwise than the kernel: see the module)."""
+    global _agrees, _products_agree
+    fn = _fn("det_enclosure")
+    nm = None if fn is None else _batch(A_lo)
+    if nm is None or A_hi.shape != A_lo.shape:
+        return None
+    if _agrees is None:
+        _agrees = _check(_fn("det_preconditioners"))
+    if _products_agree is None:
+        _products_agree = _check_products(_fn("det_products"))
+    if not (_agrees and _products_agree):
+        return None
+    n, m = nm
+    lo, hi = np.empty(n), np.empty(n)
+    fn(n, m, _c(A_lo), _c(A_hi), _constants(m), lo, hi)
+    return lo, hi
 
 
 def enclosure_tail(B_lo, B_hi, A_lo, A_hi, sign, dg, xu_ok):

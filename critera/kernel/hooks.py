@@ -7,8 +7,9 @@ multiplication (:data:`critera.intervals.arithmetic.compiled`) and the float ste
 arrays (:data:`critera.intervals.rounding.compiled_steps`, ``compiled_nudges``) and the
 determinant kernels' interval product (:data:`critera.intervals.determinant.compiled_imul`)
 and the midpoint-radius form (:data:`critera.intervals.matrix_products.compiled_mid_rad`),
-the determinant enclosure's preconditioners and interval part
-(:data:`critera.intervals.determinant.compiled_preconditioners`, ``compiled_tail``) and the
+the determinant enclosure, whole or its preconditioners and interval part
+(:data:`critera.intervals.determinant.compiled_enclosure`, ``compiled_preconditioners``,
+``compiled_tail``) and the
 preconditioned Krawczyk solve (:data:`critera.intervals.linear_system.compiled_solve`).  Each installed function
 follows ``CRITERA_KERNEL`` at every call (None on the numpy path: the numpy code runs).
 :mod:`critera.kinematics.interval` calls :func:`install` when it is imported.
@@ -23,7 +24,7 @@ def install() -> None:
                                    rounding, trigforms)
 
     from .arith import det_mul, interval_op, mid_rad, nudges, steps
-    from .det import enclosure_tail, preconditioners
+    from .det import enclosure, enclosure_tail, preconditioners
     from .forms import forms_over, forms_over_rows
     from .systems import solve
 
@@ -37,3 +38,4 @@ def install() -> None:
     determinant.compiled_tail = enclosure_tail
     linear_system.compiled_solve = solve
     determinant.compiled_preconditioners = preconditioners
+    determinant.compiled_enclosure = enclosure

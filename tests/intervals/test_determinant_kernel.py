@@ -198,3 +198,39 @@ def test_without_the_agreement_numpy_preconditions(compiled):
     assert det.preconditioners(lo, hi) is None
     got = determinant.det_enclosure(lo, hi)
     assert all(_same_floats(g, w) for g, w in zip(got, with_kernel))
+
+
+@pytest.mark.parametrize("hw", [1, 0])
+def test_the_products_are_the_numpy_codes(compiled, hw):
+    """det_enclosure's two rigorous products through the kernel (the processor's fma, and
+    libm's): numpy's floats (BLAS's sums), on boxes with special values and on the
+    preconditioners of boxes of every kind."""
+    from critera.intervals.matrix_products import matmul_interval_point, matmul_point_interval
+    from critera.kernel import det
+
+    assert det._check_products(_bounds.det_products)
+    rng = np.random.default_rng(14 + hw)
+    lo, hi = _boxes(rng, 300)
+    PA_lo, PA_hi, _, XL, XU, _, _ = det.preconditioners(lo, hi)
+    XL = np.where(rng.random(XL.shape) < 0.02, rng.choice(SPECIAL, XL.shape), XL)
+    got = np.empty(lo.shape), np.empty(lo.shape)
+    _bounds.det_products(300, 6, XL, XU, PA_lo, PA_hi, det._constants(6), *got, hw)
+    want = _numpy(compiled, lambda: matmul_interval_point(
+        *matmul_point_interval(XL, PA_lo, PA_hi), XU))
+    assert all(np.array_equal(g, w, equal_nan=True) for g, w in zip(got, want))
+
+
+def test_the_pieces_without_the_one_pass(compiled):
+    """Where the products are left to numpy (the check failed), the kernel's
+    preconditioners and elimination still give the numpy path's floats."""
+    from critera.kernel import det
+
+    rng = np.random.default_rng(16)
+    lo, hi = _boxes(rng, 300)
+    one_pass = determinant.det_enclosure(lo, hi)
+    compiled.setattr(det, "_products_agree", False)
+    assert det.enclosure(lo, hi) is None and det.preconditioners(lo, hi) is not None
+    pieces = determinant.det_enclosure(lo, hi)
+    want = _numpy(compiled, determinant.det_enclosure, lo, hi)
+    assert all(_same_floats(g, w) for g, w in zip(one_pass, want))
+    assert all(_same_floats(g, w) for g, w in zip(pieces, want))
