@@ -20,5 +20,6 @@ setup(ext_modules=[Extension("critera.kernel._bounds", ["critera/kernel/_bounds.
                                       "critera/kernel/segment_gaps.h",
                                       "critera/kernel/point_legs.h", "critera/kernel/det.h",
                                       "critera/kernel/det_products.h",
-                                      "critera/kernel/krawczyk.h"], extra_compile_args=FLAGS,
+                                      "critera/kernel/krawczyk.h", "critera/kernel/tau.h"],
+                             extra_compile_args=FLAGS,
                              optional=True)])

@@ -370,6 +370,7 @@ static PyObject *py_environment_ok(PyObject *s, PyObject *a) {
 
 #include "point_legs.h"
 #include "krawczyk.h"
+#include "tau.h"
 
 /* point_legs(n, R, C, b, A, CB, AB), point_rho(n, AB, rho), point_m(n, CB, AB, M): the
  * point kinematics' leg vectors, lengths and rows of M (point_legs.h). */
@@ -489,6 +490,8 @@ static PyMethodDef methods[] = {
      "True when the floating-point environment is round-to-nearest with gradual underflow."},
     {"ps_solve", py_ps_solve, METH_VARARGS,
      "PreconditionedSystem.solve over a batch, bit for bit (krawczyk.h)."},
+    {"tau_dmag", py_tau_dmag, METH_VARARGS,
+     "leg_forces.dtau_magnitude over a batch of boxes, bit for bit (tau.h)."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_bounds",

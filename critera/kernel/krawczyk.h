@@ -160,40 +160,47 @@ static void ps_radius(const PsSolve *P, Py_ssize_t c, const double *xt, const do
     for (Py_ssize_t i = 0; i < m; i++) R[i] = ck_bound(R[i] + rho[i], 2);
 }
 
+/* PreconditionedSystem.solve for column c with the right-hand side bl (bh NULL: a point
+ * b) of m entries: x_lo, x_hi (m each), the entire line where not ok; returns ok */
+static int ps_solve_col(const PsSolve *P, Py_ssize_t c, const double *bl, const double *bh,
+                        double *x_lo, double *x_hi) {
+    Py_ssize_t m = P->m;
+    double bc[CK_PS_MAX], br[CK_PS_MAX], xt[CK_PS_MAX], rc[CK_PS_MAX], rr[CK_PS_MAX];
+    double xc[CK_PS_MAX], R[CK_PS_MAX];
+    if (bh == NULL) {
+        for (Py_ssize_t i = 0; i < m; i++) bc[i] = bl[i];
+    } else { /* bc in [lo, hi], br: numpy's maximum (nan propagates) */
+        for (Py_ssize_t i = 0; i < m; i++) {
+            bc[i] = (bl[i] + bh[i]) * 0.5;
+            br[i] = ck_max(bh[i] - bc[i], bc[i] - bl[i]);
+        }
+    }
+    ps_residual(P, c, bc, bh == NULL ? NULL : br, xt, rc, rr);
+    ps_radius(P, c, xt, rc, rr, xc, R);
+    double sum = 0.0;
+    for (Py_ssize_t i = 0; i < m; i++) {
+        x_lo[i] = xc[i] - R[i];
+        x_hi[i] = xc[i] + R[i];
+        double a = fabs(xc[i]) + R[i];
+        sum = i == 0 ? a : sum + a;
+    }
+    int ok = P->ok[c] && isfinite(sum);
+    if (!ok)
+        for (Py_ssize_t i = 0; i < m; i++) {
+            x_lo[i] = -INFINITY;
+            x_hi[i] = INFINITY;
+        }
+    return ok;
+}
+
 /* PreconditionedSystem.solve over the columns c < N: x_lo, x_hi (N, m) and ok_out (N) */
 static void ps_solve(const PsSolve *P, Py_ssize_t N, double *x_lo, double *x_hi,
                      unsigned char *ok_out) {
     Py_ssize_t m = P->m;
-    for (Py_ssize_t c = 0; c < N; c++) {
-        double bc[CK_PS_MAX], br[CK_PS_MAX], xt[CK_PS_MAX], rc[CK_PS_MAX], rr[CK_PS_MAX];
-        double xc[CK_PS_MAX], R[CK_PS_MAX];
-        const double *bl = P->b_lo + c * m;
-        if (P->b_hi == NULL) {
-            for (Py_ssize_t i = 0; i < m; i++) bc[i] = bl[i];
-        } else { /* bc in [lo, hi], br: numpy's maximum (nan propagates) */
-            const double *bh = P->b_hi + c * m;
-            for (Py_ssize_t i = 0; i < m; i++) {
-                bc[i] = (bl[i] + bh[i]) * 0.5;
-                br[i] = ck_max(bh[i] - bc[i], bc[i] - bl[i]);
-            }
-        }
-        ps_residual(P, c, bc, P->b_hi == NULL ? NULL : br, xt, rc, rr);
-        ps_radius(P, c, xt, rc, rr, xc, R);
-        double sum = 0.0;
-        for (Py_ssize_t i = 0; i < m; i++) {
-            x_lo[c * m + i] = xc[i] - R[i];
-            x_hi[c * m + i] = xc[i] + R[i];
-            double a = fabs(xc[i]) + R[i];
-            sum = i == 0 ? a : sum + a;
-        }
-        int ok = P->ok[c] && isfinite(sum);
-        ok_out[c] = (unsigned char)ok;
-        if (!ok)
-            for (Py_ssize_t i = 0; i < m; i++) {
-                x_lo[c * m + i] = -INFINITY;
-                x_hi[c * m + i] = INFINITY;
-            }
-    }
+    for (Py_ssize_t c = 0; c < N; c++)
+        ok_out[c] = (unsigned char)ps_solve_col(P, c, P->b_lo + c * m,
+                                                P->b_hi == NULL ? NULL : P->b_hi + c * m,
+                                                x_lo + c * m, x_hi + c * m);
 }
 
 /* ---------------------------------------------------------------- Python glue */

@@ -64,7 +64,6 @@ def solve(system, b_lo, b_hi, iterations=3, A_lo=None, A_hi=None):
     if fn is None or _agrees is False:
         return None
     if _agrees is None:
-        _agrees = False  # the check's own solves run the numpy code
         _agrees = _check(fn)
         if not _agrees:
             return None
@@ -105,7 +104,17 @@ def _same(x, y) -> bool:
 
 def _check(fn) -> bool:
     """Whether the kernel's solve gives the numpy code's floats here (every iteration
-    count 0, 1 and 3, own and other matrices, point and interval right-hand sides)."""
+    count 0, 1 and 3, own and other matrices, point and interval right-hand sides); the
+    reference solves run the numpy code meanwhile."""
+    global _agrees
+    was, _agrees = _agrees, False
+    try:
+        return _compare(fn)
+    finally:
+        _agrees = was
+
+
+def _compare(fn) -> bool:
     rng = np.random.default_rng(20261225)
     with np.errstate(all="ignore"):
         cases = list(_cases(rng))

@@ -16,6 +16,7 @@ import numpy as np
 
 from critera.intervals.matrix_products import matvec_interval_interval
 from critera.intervals.rounding import nudge_down, nudge_up, scale_up
+from critera.kernel import tau as _compiled
 
 
 def tau_mean_value(ctx):
@@ -131,7 +132,11 @@ def dtau_magnitude(ctx, d_lo, d_hi, dW, s, rho, half_inv):
     """``(max |τ'|, max |σ'|, max |ρ'|)`` per box and leg (float (n, 6)), from the
     enclosures ``[d_lo, d_hi]`` (n, 7, 6) of the derivatives of the 42 forms
     and of the wrench (``dW``: (lo, hi) arrays (n, 6), or None for a zero
-    derivative), with enclosures ``s`` of σ and ``rho`` of ρ over the boxes."""
+    derivative), with enclosures ``s`` of σ and ``rho`` of ρ over the boxes (the compiled
+    kernel's one call where it runs: the same floats, critera.kernel.tau)."""
+    out = _compiled.dtau_magnitude(ctx, d_lo, d_hi, dW, s, rho, half_inv, dtau_magnitude)
+    if out is not None:
+        return out
     B, n = ctx.B, ctx.n
     d_lo, d_hi = np.broadcast_to(d_lo, (n, 7, 6)), np.broadcast_to(d_hi, (n, 7, 6))
     rhs_lo, rhs_hi = matvec_interval_interval(np.ascontiguousarray(d_lo[:, :6, :]),
