@@ -4,8 +4,10 @@ It sits above the interval layer (it calls a backend's operations by name, and
 :mod:`critera.domain_conditions` lists an expression's domain conditions) and
 beside the DSL (whose printer words the conditions).
 
-``compile_expression(expr, functions)`` walks the sympy tree once and builds a
-tree of closures.  Calling the result evaluates the whole expression for every
+``compile_expression(expr, functions)`` walks the sympy tree once into a *form*
+(:func:`form_of`: nested tuples of strings and integers, which ``marshal`` writes and the
+cache on disk keeps) and builds a tree of closures from it (:func:`compile_form`, which
+needs no sympy: a criterion read from the cache is compiled without importing it).  Calling the result evaluates the whole expression for every
 pose (point mode, float arrays) or every box (interval mode) in one pass: one
 array operation per node, never a Python loop over poses or boxes.
 
@@ -22,7 +24,6 @@ from fractions import Fraction
 from typing import Any, Callable, Mapping
 
 import numpy as np
-import sympy
 
 from critera.errors import CriteraError
 from critera.intervals.fpstate import quiet
@@ -44,10 +45,12 @@ class CompiledExpression:
     the result encloses the expression over every box.
     """
 
-    expr: Any
+    expr: Any  # None when compiled from a form alone
     symbols: tuple[str, ...]
     _point: Callable[[Env], Any]
     _interval: Callable[[Env, Any], Any]
+    #: the form it was compiled from (:func:`form_of`)
+    form: Any = None
 
     def point(self, env: Env):
         with quiet():
@@ -58,20 +61,26 @@ class CompiledExpression:
             return self._interval(env, backend)
 
 
-def _fraction(num: sympy.Rational) -> Fraction:
-    return Fraction(int(num.p), int(num.q))
-
-
 def compile_expression(expr, functions: Mapping[str, Any] | None = None) -> CompiledExpression:
-    """Compile ``expr``; ``functions`` (name -> DSLFunction) supplies plugin heads."""
-    plugin_heads = {}
-    for f in (functions or {}).values():
-        if f.head is not None:
-            plugin_heads[f.head] = f
-    point = _build(expr, _POINT, plugin_heads, "point")
-    interval = _build(expr, _INTERVAL, plugin_heads, "interval")
-    names = tuple(sorted(s.name for s in expr.free_symbols))
-    return CompiledExpression(expr, names, point, interval)
+    """Compile ``expr`` (a sympy expression, or an exact number: ``int``, ``Fraction``);
+    ``functions`` (name -> DSLFunction) supplies plugin heads.  The same closures as
+    :func:`compile_form` of :func:`form_of` ``expr``: it is that."""
+    return compile_form(form_of(expr, functions), functions, expr)
+
+
+def compile_form(form, functions: Mapping[str, Any] | None = None, expr=None) -> CompiledExpression:
+    """Compile a form (:func:`form_of`: nested tuples of str and int, what the cache on disk
+    keeps of a criterion) into its point and interval closures, without sympy.
+
+    Guarantee: the closures of a form are those ``form_of``'s walk of the sympy tree
+    describes, node for node and argument for argument, so a form read back from the
+    cache computes the same floats, bit for bit, as the expression it was written from.
+    ``functions``: name (or alias) -> DSLFunction, for the ``call`` nodes (plugin heads).
+    """
+    plugins = dict(functions or {})
+    point = _build(form, _POINT, plugins, "point")
+    interval = _build(form, _INTERVAL, plugins, "interval")
+    return CompiledExpression(expr, form_symbols(form), point, interval, form)
 
 
 # Each op table maps a node kind to a function building a closure from the
@@ -199,8 +208,8 @@ _INTERVAL = {
 # (f(b) - f(a) is the integral of the derivative, which exists almost everywhere).
 # The values are exact: no rounding is involved.
 #              (below 0, at 0 (hull of one-sided values), above 0)
-_STEPS = {sympy.sign: ((-1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)),
-          sympy.Heaviside: ((0.0, 0.0), (0.0, 1.0), (1.0, 1.0))}
+_STEPS = {"sign": ((-1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)),
+          "Heaviside": ((0.0, 0.0), (0.0, 1.0), (1.0, 1.0))}
 
 
 def _p_step(table, child):
@@ -232,58 +241,121 @@ _POINT["step"] = _p_step
 _INTERVAL["step"] = _i_step
 
 _UNARY_HEADS = {
-    sympy.Abs: "abs",
-    sympy.exp: "exp",
-    sympy.log: "log",
-    sympy.sin: "sin",
-    sympy.cos: "cos",
-    sympy.tan: "tan",
-    sympy.atan: "atan",
+    "Abs": "abs",
+    "exp": "exp",
+    "log": "log",
+    "sin": "sin",
+    "cos": "cos",
+    "tan": "tan",
+    "atan": "atan",
 }
 
 
-def _build(expr, ops, plugin_heads, mode):
-    """Closure evaluating ``expr`` in ``mode`` ('point' or 'interval')."""
+def form_of(expr, functions: Mapping[str, Any] | None = None):
+    """The form of the sympy expression ``expr`` (or an exact number: ``int``, ``Fraction``):
+    one walk of its tree, each node as :func:`compile_form` reads it.  Raises
+    :class:`CompileError` for a construct the compiler has no implementation for."""
+    if isinstance(expr, (int, Fraction)) and not isinstance(expr, bool):
+        q = Fraction(expr)
+        return ("const", (q.numerator, q.denominator))
+    import sympy  # here: compiling a form needs no sympy
+
+    plugin_heads: dict = {}
+    for name, f in (functions or {}).items():
+        if f.head is not None:
+            plugin_heads[f.head] = name  # the last record of a head, as the compiler took
+    steps = {sympy.sign: "sign", sympy.Heaviside: "Heaviside"}
+    unary = {getattr(sympy, k): v for k, v in _UNARY_HEADS.items()}
+    half = sympy.Rational(1, 2)
 
     def rec(e):
         if e.is_Rational:
-            return ops["const"](_fraction(e))
+            return ("const", (int(e.p), int(e.q)))
         if e is sympy.pi:
-            return ops["const"]("pi")
+            return ("const", "pi")
         if e is sympy.E:
-            return ops["const"]("E")
+            return ("const", "E")
         if e.is_Symbol:
-            return ops["symbol"](e.name)
+            return ("symbol", e.name)
         if e.is_Add:
-            return ops["add"]([rec(a) for a in e.args])
+            return ("add", tuple(rec(a) for a in e.args))
         if e.is_Mul:
             args = list(e.args)
             if args[0] == -1:
                 rest = args[1:]
-                inner = rec(rest[0]) if len(rest) == 1 else ops["mul"]([rec(a) for a in rest])
-                return ops["neg"]([inner])
-            return ops["mul"]([rec(a) for a in args])
+                inner = rec(rest[0]) if len(rest) == 1 else ("mul", tuple(rec(a) for a in rest))
+                return ("neg", (inner,))
+            return ("mul", tuple(rec(a) for a in args))
         if e.is_Pow:
             base, ex = e.args
             if ex.is_Integer:
-                return ops["pown"](rec(base), int(ex))
-            if ex == sympy.Rational(1, 2):
-                return ops["sqrt"]([rec(base)])
-            return ops["pow"](rec(base), rec(ex))
-        if e.func in _UNARY_HEADS:
-            return ops[_UNARY_HEADS[e.func]]([rec(e.args[0])])
-        if e.func in (sympy.sign, sympy.Heaviside):  # only from sympy.diff of abs, Max, Min
-            return ops["step"](_STEPS[e.func], rec(e.args[0]))
+                return ("pown", rec(base), int(ex))
+            if ex == half:
+                return ("sqrt", (rec(base),))
+            return ("pow", rec(base), rec(ex))
+        if e.func in unary:
+            return (unary[e.func], (rec(e.args[0]),))
+        if e.func in steps:  # only from sympy.diff of abs, Max, Min
+            return ("step", steps[e.func], rec(e.args[0]))
         if e.func is sympy.Max:
-            return ops["max"]([rec(a) for a in e.args])
+            return ("max", tuple(rec(a) for a in e.args))
         if e.func is sympy.Min:
-            return ops["min"]([rec(a) for a in e.args])
+            return ("min", tuple(rec(a) for a in e.args))
         if e.func in plugin_heads:
-            f = plugin_heads[e.func]
-            children = [rec(a) for a in e.args]
-            if mode == "point":
-                return lambda env: f.point(*[c(env) for c in children])
-            return lambda env, B: f.interval(B, *[c(env, B) for c in children])
+            return ("call", plugin_heads[e.func], tuple(rec(a) for a in e.args))
         raise CompileError(f"cannot compile {type(e).__name__} in expression {e}")
 
     return rec(expr)
+
+
+def form_symbols(form) -> tuple[str, ...]:
+    """The sorted names of the symbols ``form`` reads (its expression's free symbols)."""
+    names: set[str] = set()
+    stack = [form]
+    while stack:
+        node = stack.pop()
+        op = node[0]
+        if op == "symbol":
+            names.add(node[1])
+        elif op in ("pown", "step"):
+            stack.append(node[1] if op == "pown" else node[2])
+        elif op == "pow":
+            stack.extend(node[1:])
+        elif op == "call":
+            stack.extend(node[2])
+        elif op != "const":
+            stack.extend(node[1])
+    return tuple(sorted(names))
+
+
+def _build(form, ops, plugins, mode):
+    """Closure evaluating ``form`` in ``mode`` ('point' or 'interval'); ``plugins``: name ->
+    DSLFunction of the ``call`` nodes."""
+
+    def rec(node):
+        op = node[0]
+        if op == "const":
+            v = node[1]
+            return ops["const"](v if isinstance(v, str) else Fraction(v[0], v[1]))
+        if op == "symbol":
+            return ops["symbol"](node[1])
+        if op == "pown":
+            return ops["pown"](rec(node[1]), node[2])
+        if op == "pow":
+            return ops["pow"](rec(node[1]), rec(node[2]))
+        if op == "step":
+            return ops["step"](_STEPS[node[1]], rec(node[2]))
+        if op == "call":
+            f = plugins.get(node[1])
+            if f is None:
+                raise CompileError(f"cannot compile the function '{node[1]}': no loaded plugin "
+                                   "registers it")
+            children = [rec(a) for a in node[2]]
+            if mode == "point":
+                return lambda env: f.point(*[c(env) for c in children])
+            return lambda env, B: f.interval(B, *[c(env, B) for c in children])
+        if op in ops:
+            return ops[op]([rec(a) for a in node[1]])
+        raise CompileError(f"cannot compile the node '{op}'")
+
+    return rec(form)

@@ -1,5 +1,7 @@
-"""critera's cache on disk: what a cold start would otherwise rebuild every run (today the
-grammars' parse tables, :mod:`critera.dsl.parser`).
+"""critera's cache on disk: what a cold start would otherwise rebuild every run (the
+grammars' parse tables, :mod:`critera.dsl.parser`; the criteria files' compiled forms,
+:mod:`critera.model.criterion_cache`; the pose angles' floats,
+:mod:`critera.model.angle_floats`).
 
 The entries live in ``$XDG_CACHE_HOME/critera`` (``~/.cache/critera`` where
 ``XDG_CACHE_HOME`` is unset or not absolute); ``CRITERA_CACHE=off`` (or ``0``, ``no``,

@@ -31,10 +31,8 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-import sympy
 
-from critera.compiler import CompiledExpression, compile_expression
-from critera.dsl.printer import dsl_str
+from critera.compiler import CompiledExpression, compile_form, form_of
 from critera.intervals import compare
 
 
@@ -45,8 +43,10 @@ class Condition:
 
     kind: str
     operation: str  # the partial operation, in words ("log(rho1 - 58.5)")
-    argument: Any  # g, a sympy expression
+    argument: Any  # g, a sympy expression (None: built from its form, :func:`from_forms`)
     compiled: CompiledExpression
+    #: g written in the DSL, cut to 60 characters (what :func:`describe` shows)
+    words: str = ""
 
 
 _WORDS = {"pos": "> 0", "nonneg": "≥ 0", "nonzero": "≠ 0", "base": "> 0"}
@@ -54,12 +54,17 @@ _WORDS = {"pos": "> 0", "nonneg": "≥ 0", "nonzero": "≠ 0", "base": "> 0"}
 
 def _short(e, n: int = 60) -> str:
     """``e`` written in the DSL, cut to ``n`` characters."""
+    from critera.dsl.printer import dsl_str
+
     s = dsl_str(e)
     return s if len(s) <= n else s[: n - 1] + "…"
 
 
-def conditions(expr, functions: Mapping[str, Any] | None = None) -> list[Condition]:
-    """The domain conditions of ``expr`` (each partial operation once, outermost first)."""
+def _found(expr) -> dict:
+    """(kind, g) -> (operation in words, g) of every partial operation of ``expr``, once,
+    outermost first."""
+    import sympy  # here: the conditions of a cached criterion come from their forms
+
     found: dict[tuple, tuple[str, Any]] = {}
     for e in sympy.preorder_traversal(expr):
         cond = None
@@ -80,8 +85,29 @@ def conditions(expr, functions: Mapping[str, Any] | None = None) -> list[Conditi
                 cond = ("base", base, f"({_short(base)})^({_short(ex)})")
         if cond is not None and not cond[1].is_number:
             found.setdefault((cond[0], cond[1]), (cond[2], cond[1]))
-    return [Condition(kind, words, g, compile_expression(g, functions))
-            for (kind, _), (words, g) in found.items()]
+    return found
+
+
+def conditions(expr, functions: Mapping[str, Any] | None = None) -> list[Condition]:
+    """The domain conditions of ``expr`` (each partial operation once, outermost first)."""
+    return [Condition(kind, words, g, compile_form(form_of(g, functions), functions, g),
+                      _short(g))
+            for (kind, _), (words, g) in _found(expr).items()]
+
+
+def condition_forms(expr, functions: Mapping[str, Any] | None = None) -> tuple:
+    """The domain conditions of ``expr`` as plain data: ``(kind, operation, words, form)``
+    per condition (:class:`Condition`'s fields, ``g`` as its compiler form), in the order of
+    :func:`conditions`; what the cache on disk keeps of a criterion."""
+    return tuple((kind, words, _short(g), form_of(g, functions))
+                 for (kind, _), (words, g) in _found(expr).items())
+
+
+def from_forms(forms, functions: Mapping[str, Any] | None = None) -> list[Condition]:
+    """The conditions of :func:`condition_forms`, compiled without sympy: the same kinds,
+    words and closures (bit for bit) as :func:`conditions` of the expression."""
+    return [Condition(kind, operation, None, compile_form(form, functions), words)
+            for kind, operation, words, form in forms]
 
 
 def classify(cond: Condition, value) -> np.ndarray:
@@ -115,5 +141,6 @@ def holds(cond: Condition, value) -> np.ndarray:
 
 def describe(cond: Condition, value: float) -> str:
     """Why a point violates the condition, in words."""
-    return f"{cond.operation}: {_short(cond.argument)} = {value:.6g}, not {_WORDS[cond.kind]}"
+    words = cond.words or _short(cond.argument)
+    return f"{cond.operation}: {words} = {value:.6g}, not {_WORDS[cond.kind]}"
 

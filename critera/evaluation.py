@@ -13,13 +13,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-import sympy
 
-from critera.compiler import CompileError, compile_expression
+from critera.compiler import CompileError, compile_expression, compile_form
 from critera.errors import CriteraError, warn_input
 from critera.intervals.backend import complete_backend
 from critera.intervals.determinant import det_enclosure
-from critera.intervals.piecewise import PiecewiseLinear
+from critera.intervals.piecewise import PiecewiseLinear, table_path  # noqa: F401 (importers)
+from critera.intervals.piecewise import TablePath as _TablePath
+from critera.intervals.piecewise import TableSlope as _TableSlope
 from critera.intervals.rounding import nudge_up
 from critera.intervals.trigforms import (
     PreparedForms,
@@ -90,7 +91,7 @@ class ProblemFunctions:
         self.backend = complete_backend(
             self.registry.backend(backend or problem.backend))
         funcs = self.registry.function_table()
-        self.criterion = compile_expression(problem.criterion.expr, funcs)
+        self.criterion = compile_form(problem.criterion.form(funcs), funcs)
         if problem.trajectory is not None:
             table = problem.trajectory.table
             if table is not None:  # tabulated (CL data): linear in T between knots
@@ -106,7 +107,7 @@ class ProblemFunctions:
         self._pose_cache: dict = {}
         # the mean-value form of τ assumes a wrench that does not depend on φ
         self._mean_value = not any(sym.name == "phi" for e in problem.wrench.exprs.values()
-                                   for sym in e.free_symbols)
+                                   for sym in getattr(e, "free_symbols", ()))
         self._constant_wrench = None
         if problem.wrench.is_constant:
             B = self.backend
@@ -134,13 +135,15 @@ class ProblemFunctions:
             return None, None
         if tr.table is not None:
             return self._table_time_derivatives(funcs)
+        import sympy  # here: a pose problem has no time derivatives
+
         T = next((s for e in tr.exprs.values() for s in e.free_symbols if s.name == "T"),
                  sympy.Symbol("T", real=True))
         try:
             dpath = {k: compile_expression(sympy.diff(tr.exprs[k], T), funcs) for k in PATH_NAMES}
             subs = {}
             for e in self.problem.wrench.exprs.values():
-                for sym in e.free_symbols:
+                for sym in getattr(e, "free_symbols", ()):
                     if sym.name in PATH_NAMES:
                         subs[sym] = tr.exprs[sym.name]
                     elif sym.name == "T":
@@ -163,6 +166,8 @@ class ProblemFunctions:
             return self.path_derivatives
         if tr.table is not None:
             return table_path(tr.table)[1]
+        import sympy
+
         T = next((s for e in tr.exprs.values() for s in e.free_symbols if s.name == "T"),
                  sympy.Symbol("T", real=True))
         try:
@@ -251,6 +256,8 @@ class ProblemFunctions:
         chain rule ``∂W/∂T + Σ_q ∂W/∂q · q'`` (the path is piecewise linear, so every
         function of it is absolutely continuous in T and the mean-value forms hold
         with the derivative enclosed over the cell)."""
+        import sympy
+
         dpath = {k: _TableSlope(self.path[k].f) for k in PATH_NAMES}
         names = ("T",) + PATH_NAMES
         try:
@@ -391,43 +398,6 @@ def broadcast_interval(B, iv, n):
     lo = np.broadcast_to(np.asarray(iv.lo, float), (n,))
     hi = np.broadcast_to(np.asarray(iv.hi, float), (n,))
     return B.interval(lo.copy(), hi.copy())
-
-
-def table_path(table) -> tuple[dict, dict]:
-    """The coordinates of a CL table (:class:`~critera.model.toolpath.ToolPathTable`)
-    and their slopes in T, by name, as compiled-expression look-alikes (``point`` /
-    ``interval`` of an environment holding ``T``): linear in T between knots."""
-    values = {k: _TablePath(PiecewiseLinear(table.T, table.coord(k))) for k in PATH_NAMES}
-    return values, {k: _TableSlope(v.f) for k, v in values.items()}
-
-
-class _TablePath:
-    """A tabulated coordinate as a compiled-expression look-alike (``point`` /
-    ``interval`` of an environment holding ``T``)."""
-
-    def __init__(self, f: PiecewiseLinear):
-        self.f = f
-
-    def point(self, env):
-        return self.f.point(env["T"])
-
-    def interval(self, env, B):
-        T = env["T"]
-        lo, hi = self.f.enclose(np.asarray(T.lo, float), np.asarray(T.hi, float))
-        return B.wrap(lo, hi)
-
-
-class _TableSlope(_TablePath):
-    """The derivative in T of a tabulated coordinate (the segments' slopes)."""
-
-    def point(self, env):
-        T = np.asarray(env["T"], float)
-        return self.f.slope_enclose(T, T)[0]
-
-    def interval(self, env, B):
-        T = env["T"]
-        lo, hi = self.f.slope_enclose(np.asarray(T.lo, float), np.asarray(T.hi, float))
-        return B.wrap(lo, hi)
 
 
 class _ChainRule:

@@ -231,15 +231,19 @@ _CONDITIONS: dict = {}
 
 def _conditions(problem):
     """The domain conditions of the problem's criterion, with the functions of the
-    registry it was read against (cached per expression and registry)."""
-    from critera.domain_conditions import conditions
+    registry it was read against (cached per expression, or per form of a criterion read
+    from the cache, and registry)."""
+    from critera.domain_conditions import conditions, from_forms
 
     registry = problem_registry(problem)
-    key = (problem.criterion.expr, id(registry))
+    compiled = problem.criterion.compiled
+    key = (compiled.form if compiled is not None else problem.criterion.expr, id(registry))
     if key not in _CONDITIONS:
         if len(_CONDITIONS) > 64:
             _CONDITIONS.clear()
-        _CONDITIONS[key] = conditions(key[0], registry.function_table())
+        funcs = registry.function_table()
+        _CONDITIONS[key] = (from_forms(compiled.conditions, funcs) if compiled is not None
+                            else conditions(key[0], funcs))
     return _CONDITIONS[key]
 
 
@@ -301,15 +305,16 @@ _CRITERIA: dict = {}
 
 def _compiled_criterion(problem):
     """The problem's criterion compiled with the functions of its registry (cached per
-    expression and registry)."""
-    from critera.compiler import compile_expression
+    expression, or form, and registry)."""
+    from critera.compiler import compile_form
 
     registry = problem_registry(problem)
-    key = (problem.criterion.expr, id(registry))
+    funcs = registry.function_table()
+    key = (problem.criterion.form(funcs), id(registry))
     if key not in _CRITERIA:
         if len(_CRITERIA) > 64:
             _CRITERIA.clear()
-        _CRITERIA[key] = compile_expression(key[0], registry.function_table())
+        _CRITERIA[key] = compile_form(key[0], funcs)
     return _CRITERIA[key]
 
 

@@ -26,14 +26,21 @@ import functools
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping
 
-import sympy
-
-from critera.dsl.expr_builder import MAX_DEPTH
 from critera.dsl.functions import BUILTIN_FUNCTIONS, function_table
-from critera.dsl.namespace import CONSTANTS, Namespace
-from critera.dsl.parser import MAX_SOURCE_CHARS, check_source, parse_tree
-from critera.dsl.transformer import build_criterion, build_expression, build_maple
 from critera.errors import InputError
+
+# sympy, lark and the builders are imported by the parse functions, when they run: a
+# module that only names this package's records (the built-in functions) imports neither
+_LAZY = {"MAX_DEPTH": "critera.dsl.expr_builder", "CONSTANTS": "critera.dsl.namespace",
+         "MAX_SOURCE_CHARS": "critera.dsl.parser"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "ParsedCriterion",
@@ -100,7 +107,7 @@ def _functions(functions) -> dict:
     return function_table(functions)
 
 
-def _symbols_used(exprs: Iterable[Any], symbols: Mapping[str, sympy.Symbol]) -> list[str]:
+def _symbols_used(exprs: Iterable[Any], symbols: Mapping[str, Any]) -> list[str]:
     known = set(symbols.values())
     used: set[str] = set()
     for e in exprs:
@@ -116,6 +123,10 @@ def parse_criterion(
     functions: Mapping[str, Any] | Iterable[Any] | None = None,
 ) -> ParsedCriterion:
     """Parse and build a criteria file (docs/formats.md, criteria files)."""
+    from critera.dsl.namespace import Namespace
+    from critera.dsl.parser import check_source, parse_tree
+    from critera.dsl.transformer import build_criterion
+
     text = check_source(text, filename)
     tree = parse_tree(text, filename, "criteria")
     ns = Namespace(filename, text, dict(symbols), _functions(functions))
@@ -160,6 +171,10 @@ def parse_maple(
     ``kind``: how messages name the file ("trajectory" -> "trajectory does not
     define 'z'"); default "the file".
     """
+    from critera.dsl.namespace import Namespace
+    from critera.dsl.parser import check_source, parse_tree
+    from critera.dsl.transformer import build_maple
+
     text = check_source(text, filename)
     what = kind or "the file"
     required = list(dict.fromkeys(required))
@@ -210,6 +225,10 @@ def parse_expression(
     supplies the source line shown under the message.  Without them, errors
     point into the expression itself.
     """
+    from critera.dsl.namespace import Namespace
+    from critera.dsl.parser import check_source, parse_tree
+    from critera.dsl.transformer import build_expression
+
     try:
         text = check_source(text, filename, what="expression")
         tree = parse_tree(text, filename, "expression", what="expression")

@@ -15,8 +15,6 @@ from __future__ import annotations
 
 from typing import Iterable, Mapping
 
-import sympy
-
 from critera.plugin.specs import DSLFunction
 
 #: Largest |exponent| accepted when the exponent is a rational number.
@@ -51,12 +49,16 @@ def number_bits(expr) -> int:
 
 def checked_pow(base, exponent):
     """``base ** exponent``, refusing powers sympy could not evaluate in reasonable time."""
+    import sympy
+
     check_pow(base, exponent)
     return sympy.Pow(base, exponent)
 
 
 def check_pow(base, exponent) -> None:
     """Raise :class:`DSLValueError` where ``base ** exponent`` would take sympy too long."""
+    import sympy
+
     if exponent.is_Rational:
         if abs(exponent) > MAX_EXPONENT:
             raise DSLValueError(
@@ -89,6 +91,8 @@ def check_pow(base, exponent) -> None:
 
 
 def _sqr(x):
+    import sympy
+
     return checked_pow(x, sympy.Integer(2))
 
 
@@ -97,10 +101,24 @@ def _pow(x, n):
 
 
 def _sqrt(x):
+    import sympy
+
     return checked_pow(x, sympy.Rational(1, 2))
 
 
-def _minmax(cls, pick):
+def _head(name: str):
+    """A ``build`` calling sympy's ``name`` (sympy is imported when it is first called:
+    registering the built-in functions needs none)."""
+    def build(*args):
+        import sympy
+
+        return getattr(sympy, name)(*args)
+
+    build.__name__ = build.__qualname__ = f"sympy.{name}"
+    return build
+
+
+def _minmax(clsname: str, pick):
     """Max/Min without sympy's pairwise argument pruning.
 
     sympy's evaluating ``Max`` compares every pair of arguments through the
@@ -111,6 +129,9 @@ def _minmax(cls, pick):
     """
 
     def build(*args):
+        import sympy
+
+        cls = getattr(sympy, clsname)
         flat = []
         for a in args:
             flat.extend(a.args if isinstance(a, cls) else (a,))
@@ -120,23 +141,24 @@ def _minmax(cls, pick):
             others.append(pick(rationals))
         return cls(*others, evaluate=False)
 
+    build.__name__ = build.__qualname__ = f"{clsname}_flat"
     return build
 
 
 BUILTIN_FUNCTIONS: list[DSLFunction] = [
-    DSLFunction("Max", 1, None, _minmax(sympy.Max, max),
+    DSLFunction("Max", 1, None, _minmax("Max", max),
                 "the largest of its arguments", aliases=("max",)),
-    DSLFunction("Min", 1, None, _minmax(sympy.Min, min),
+    DSLFunction("Min", 1, None, _minmax("Min", min),
                 "the smallest of its arguments", aliases=("min",)),
-    DSLFunction("abs", 1, 1, sympy.Abs, "absolute value"),
+    DSLFunction("abs", 1, 1, _head("Abs"), "absolute value"),
     DSLFunction("sqrt", 1, 1, _sqrt, "square root"),
     DSLFunction("sqr", 1, 1, _sqr, "square, sqr(x) = x^2"),
-    DSLFunction("exp", 1, 1, sympy.exp, "exponential"),
-    DSLFunction("log", 1, 1, sympy.log, "natural logarithm", aliases=("ln",)),
-    DSLFunction("sin", 1, 1, sympy.sin, "sine (radians)"),
-    DSLFunction("cos", 1, 1, sympy.cos, "cosine (radians)"),
-    DSLFunction("tan", 1, 1, sympy.tan, "tangent (radians)"),
-    DSLFunction("atan", 1, 1, sympy.atan, "arc tangent (radians)"),
+    DSLFunction("exp", 1, 1, _head("exp"), "exponential"),
+    DSLFunction("log", 1, 1, _head("log"), "natural logarithm", aliases=("ln",)),
+    DSLFunction("sin", 1, 1, _head("sin"), "sine (radians)"),
+    DSLFunction("cos", 1, 1, _head("cos"), "cosine (radians)"),
+    DSLFunction("tan", 1, 1, _head("tan"), "tangent (radians)"),
+    DSLFunction("atan", 1, 1, _head("atan"), "arc tangent (radians)"),
     DSLFunction("pow", 2, 2, _pow, "power, pow(x, n) = x^n"),
 ]
 

@@ -130,3 +130,40 @@ class PiecewiseLinear:
         lo = np.where(outside, 0.0, np.where(beyond, np.minimum(lo, 0.0), lo))
         hi = np.where(outside, 0.0, np.where(beyond, np.maximum(hi, 0.0), hi))
         return lo, hi
+
+
+def table_path(table, names=("x", "y", "z", "psi", "theta")) -> tuple[dict, dict]:
+    """The coordinates ``names`` of a CL table (:class:`~critera.model.toolpath.ToolPathTable`)
+    and their slopes in T, by name, as compiled-expression look-alikes (``point`` /
+    ``interval`` of an environment holding ``T``): linear in T between knots."""
+    values = {k: TablePath(PiecewiseLinear(table.T, table.coord(k))) for k in names}
+    return values, {k: TableSlope(v.f) for k, v in values.items()}
+
+
+class TablePath:
+    """A tabulated coordinate as a compiled-expression look-alike (``point`` /
+    ``interval`` of an environment holding ``T``)."""
+
+    def __init__(self, f: PiecewiseLinear):
+        self.f = f
+
+    def point(self, env):
+        return self.f.point(env["T"])
+
+    def interval(self, env, B):
+        T = env["T"]
+        lo, hi = self.f.enclose(np.asarray(T.lo, float), np.asarray(T.hi, float))
+        return B.wrap(lo, hi)
+
+
+class TableSlope(TablePath):
+    """The derivative in T of a tabulated coordinate (the segments' slopes)."""
+
+    def point(self, env):
+        T = np.asarray(env["T"], float)
+        return self.f.slope_enclose(T, T)[0]
+
+    def interval(self, env, B):
+        T = env["T"]
+        lo, hi = self.f.slope_enclose(np.asarray(T.lo, float), np.asarray(T.hi, float))
+        return B.wrap(lo, hi)

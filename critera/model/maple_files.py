@@ -10,8 +10,7 @@ the pose) of the :class:`~critera.plugin.manager.Registry` the caller passes.
 from __future__ import annotations
 
 from pathlib import Path
-
-import sympy
+from typing import Any
 
 from critera.errors import InputError
 from critera.model.criteria_files import function_table, symbol_table
@@ -51,7 +50,7 @@ def read_trajectory_file(path: str | Path, registry):
         aliases={"psi": "p", "theta": "t"},
         kind="trajectory file",
     )
-    exprs: dict[str, sympy.Expr] = {}
+    exprs: dict[str, Any] = {}
     for name, expr in parsed.assignments.items():
         canon = TRAJECTORY_NAMES.get(name)
         if canon is not None:
@@ -82,6 +81,8 @@ def read_wrench_file(path: str | Path, registry):
         allowed=WRENCH_NAMES,
         kind="wrench file",
     )
+    import sympy  # here: a pose problem reads no MAPLE file
+
     exprs = {n: sympy.Integer(0) for n in WRENCH_NAMES}
     for name, expr in parsed.assignments.items():
         if name in exprs:

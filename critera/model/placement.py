@@ -13,7 +13,6 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-import sympy
 
 from critera.model.problem import PartialPose, Trajectory, angle_to_radians, exact_rational
 
@@ -35,6 +34,8 @@ class Placement:
 
     def _exact(self):
         """(cos γ, sin γ, γ, tx, ty, tz) as sympy numbers (exact where sympy can be)."""
+        import sympy  # here: a pose problem without [placement] reads no sympy
+
         g = angle_to_radians(self.rotation_deg)
         return (sympy.cos(g), sympy.sin(g), g,
                 exact_rational(self.x), exact_rational(self.y), exact_rational(self.z))

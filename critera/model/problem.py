@@ -11,12 +11,22 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-import sympy
-
 from critera.errors import CriteraError, InputError
+from critera.model.exact_numbers import (  # noqa: F401 - their home before, kept for importers
+    _number,
+    angle_to_radians,
+    angle_to_radians_float,
+    degrees_to_radians,
+    exact_fraction,
+    exact_rational,
+    format_number,
+    reduce_degrees,
+    reduce_degrees_fraction,
+)
 from critera.model.robot import Robot, type_name
 
 POSE_NAMES = ("x", "y", "z", "psi", "theta")
@@ -49,9 +59,10 @@ SMOOTH_LAWS = ("slack", "taut", "minimax")
 def periodic_in_phi(criterion, wrench) -> bool:
     """True when a problem with this criterion and load is 2π-periodic in φ: neither uses
     φ itself (the kinematics depend on φ through cos φ and sin φ only)."""
-    exprs = [criterion.expr, *wrench.exprs.values()]
-    return not any(getattr(sym, "name", None) == "phi"
-                   for e in exprs for sym in getattr(e, "free_symbols", ()))
+    names = criterion.symbol_names() if isinstance(criterion, Criterion) else \
+        {getattr(s, "name", None) for s in free_symbols(criterion.expr)}
+    return "phi" not in names and not any(getattr(sym, "name", None) == "phi"
+                                          for e in wrench.exprs.values() for sym in free_symbols(e))
 
 
 def steps_error(T0: float, T1: float, dt: float) -> str | None:
@@ -104,7 +115,7 @@ class Trajectory:
     for a problem not 2π-periodic in φ).
     """
 
-    exprs: dict[str, sympy.Expr]
+    exprs: dict[str, Any]  # sympy expressions
     filename: str | None = None
     T0: float = DEFAULT_T[0]
     T1: float = DEFAULT_T[1]
@@ -144,17 +155,17 @@ class Trajectory:
 class Wrench:
     """The external wrench (Fx, Fy, Fz, Mx, My, Mz) on the platform, base frame, about C.
 
-    ``exprs`` has all six keys; each value is a sympy expression — a sympy
-    number for a constant load, or a function of ``T`` and the pose symbols
-    ``x y z psi theta phi`` when read from a MAPLE wrench file.
+    ``exprs`` has all six keys; each value is an exact number (a ``Fraction`` of the
+    decimal written, or a sympy number) for a constant load, or a sympy expression in
+    ``T`` and the pose symbols ``x y z psi theta phi`` when read from a MAPLE wrench file.
     """
 
-    exprs: dict[str, sympy.Expr]
+    exprs: dict[str, Any]
     filename: str | None = None
 
     @classmethod
     def zero(cls) -> "Wrench":
-        return cls({n: sympy.Integer(0) for n in WRENCH_NAMES}, None)
+        return cls({n: Fraction(0) for n in WRENCH_NAMES}, None)
 
     @classmethod
     def constant(cls, values: dict[str, float], filename: str | None = None) -> "Wrench":
@@ -165,7 +176,7 @@ class Wrench:
     @property
     def is_constant(self) -> bool:
         """True when no component depends on time or on the pose."""
-        return all(not sympy.sympify(e).free_symbols for e in self.exprs.values())
+        return all(not free_symbols(e) for e in self.exprs.values())
 
     def values(self) -> tuple[float, ...]:
         """The six components as floats (only for a constant wrench)."""
@@ -174,18 +185,57 @@ class Wrench:
         return tuple(float(self.exprs[n]) for n in WRENCH_NAMES)
 
 
-@dataclass(frozen=True)
+def free_symbols(e) -> set:
+    """The free symbols of ``e``: a sympy expression's, none for a plain number."""
+    return set(getattr(e, "free_symbols", ()))
+
+
+@dataclass(frozen=True, eq=False)
 class Criterion:
-    """The parsed criteria file: its text, sympy expression and the symbols it uses."""
+    """The parsed criteria file: its text, sympy expression and the symbols it uses.
+
+    ``compiled`` (not an argument: set by the loader, and dropped by
+    ``dataclasses.replace``) is its :class:`critera.model.criterion_cache.CriterionForm`,
+    what the pose path reads instead of ``expr`` (None: the expression itself is compiled).
+    Two criteria are equal when their text, expression, symbols, file and definitions are.
+    """
 
     text: str
-    expr: sympy.Expr
+    expr: Any  # a sympy expression
     symbols_used: Any  # names (or sympy Symbols) as reported by the DSL
     filename: str | None = None
     definitions: dict = field(default_factory=dict)
+    compiled: Any = field(default=None, init=False, repr=False)
+
+    def _fields(self) -> tuple:
+        return (self.text, self.expr, self.symbols_used, self.filename, self.definitions)
+
+    def __eq__(self, other):
+        if not isinstance(other, Criterion):
+            return NotImplemented
+        return self is other or self._fields() == other._fields()
+
+    __hash__ = None  # as before: its definitions are a dict
 
     def __str__(self) -> str:
-        return str(self.expr)
+        return self.compiled.label if self.compiled is not None else str(self.expr)
+
+    def form(self, functions):
+        """The compiler form of the criterion (:func:`critera.compiler.form_of`): the
+        cached one where the loader set ``compiled``, else that of ``expr``."""
+        if self.compiled is not None:
+            return self.compiled.form
+        from critera.compiler import form_of
+
+        return form_of(self.expr, functions)
+
+    def symbol_names(self) -> set:
+        """The names of the symbols the expression depends on."""
+        if self.compiled is not None:
+            from critera.compiler import form_symbols
+
+            return set(form_symbols(self.compiled.form))
+        return {s.name for s in free_symbols(self.expr)}
 
 
 @dataclass(frozen=True)
@@ -198,82 +248,68 @@ class CompareLaw:
     """
 
     label: str
-    expr: sympy.Expr
+    expr: Any  # a sympy expression
     source: str = ""
 
     @property
     def is_constant(self) -> bool:
-        return not self.expr.free_symbols
+        return not free_symbols(self.expr)
+
+    def form(self, functions):
+        """The compiler form of the law (:func:`critera.compiler.form_of`)."""
+        from critera.compiler import form_of
+
+        return form_of(self.expr, functions)
 
     @classmethod
     def from_degrees(cls, value: float, source: str = "", label: str | None = None) -> "CompareLaw":
-        """φ = value° exactly: ``r·π/180`` with ``r ≡ value (mod 360)`` an exact rational."""
-        expr = angle_to_radians(value)
-        return cls(label or f"φ = {format_number(value)}°", expr, source)
+        """φ = value° exactly: ``r·π/180`` with ``r ≡ value (mod 360)`` an exact rational
+        (an :class:`AngleLaw`: no sympy until its ``expr`` is read)."""
+        return AngleLaw(label or f"φ = {format_number(value)}°", reduce_degrees_fraction(value) / 180,
+                        source)
 
 
-def _number(v: Any) -> sympy.Expr:
-    """A TOML number as an exact sympy rational: ints as they are, floats as the
-    decimal the user wrote (``100.5`` -> 201/2, ``0.1`` -> 1/10).
+class AngleLaw(CompareLaw):
+    """The constant law ``φ = ratio·π`` (``ratio`` a ``Fraction``): its form is written
+    without sympy, the one :func:`critera.compiler.form_of` gives of ``expr`` (the sympy
+    ``Rational(ratio)·π``, built when first read), so it computes the same floats."""
 
-    Never a ``sympy.Float``: the compiler encloses exact rationals rigorously and
-    refuses floats, whose value it could not certify.
-    """
-    if isinstance(v, sympy.Basic):
-        if isinstance(v, sympy.Float):
-            return exact_rational(float(v))
-        return v
-    return exact_rational(v)
+    def __init__(self, label: str, ratio: Fraction, source: str = ""):
+        object.__setattr__(self, "ratio", Fraction(ratio))
+        super().__init__(label, None, source)
 
+    @property
+    def expr(self):
+        e = self.__dict__.get("_expr")
+        if e is None:
+            import sympy
 
-def exact_rational(value: float) -> sympy.Rational:
-    """The decimal number the user wrote (``0.1`` -> 1/10), exactly."""
-    if isinstance(value, int) and not isinstance(value, bool):
-        return sympy.Integer(value)
-    return sympy.Rational(repr(float(value)))
+            e = sympy.Rational(self.ratio.numerator, self.ratio.denominator) * sympy.pi
+            self.__dict__["_expr"] = e
+        return e
 
+    @expr.setter
+    def expr(self, value):
+        if value is not None:
+            self.__dict__["_expr"] = value
 
-def degrees_to_radians(value: float) -> sympy.Expr:
-    """``value`` degrees as the exact sympy expression ``value·π/180`` (no reduction:
-    for rates and other quantities that are not angles of a pose)."""
-    return exact_rational(value) * sympy.pi / 180
+    @property
+    def is_constant(self) -> bool:
+        return True
 
+    def form(self, functions):
+        q = self.ratio
+        pi = ("const", "pi")
+        if q == 0:
+            return ("const", (0, 1))
+        if q == 1:
+            return pi
+        if q == -1:
+            return ("neg", (pi,))
+        return ("mul", (("const", (q.numerator, q.denominator)), pi))
 
-def reduce_degrees(value: float) -> sympy.Rational:
-    """The angle ``value`` degrees reduced exactly into (−180, 180]: a rational ≡ value (mod 360).
-
-    ``value`` is read as the decimal the user wrote (like :func:`exact_rational`) and
-    reduced in exact arithmetic, so ``1e15`` gives 280 − 360 = −80 exactly.  Reducing
-    after a conversion to floating-point radians would certify another pose: the
-    float nearest 1e15·π/180 is off by about 1e-3 rad.
-    """
-    r = exact_rational(value) % 360
-    return r - 360 if r > 180 else r
-
-
-def angle_to_radians(value: float) -> sympy.Expr:
-    """A pose angle of ``value`` degrees as the exact expression ``r·π/180``, with
-    ``r = reduce_degrees(value)``: the same rotation, reduced without rounding."""
-    return reduce_degrees(value) * sympy.pi / 180
-
-
-def angle_to_radians_float(value: float) -> float:
-    """:func:`angle_to_radians` as the nearest float (error ≤ 1 ulp of a number ≤ π).
-
-    Fast for the angles of large pose tables: ``math.radians`` directly when
-    ``|value| ≤ 180`` (one rounding of a product of two floats, each within half an ulp).
-    """
-    if abs(value) <= 180:
-        return math.radians(value)
-    return float(angle_to_radians(value))
-
-
-def format_number(value: float) -> str:
-    """Short human form of a number: 10.0 -> '10', 0.5 -> '0.5'."""
-    f = float(value)
-    if f.is_integer() and abs(f) < 1e15:
-        return str(int(f))
-    return repr(f)
+    def __reduce__(self):
+        return (AngleLaw, (self.label, self.ratio, self.source))
 
 
 # -- settings validation (shared by the loader and with_overrides) -----------

@@ -16,10 +16,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-import sympy
-
 import critera.model.problem as pm
-from critera.dsl import parse_expression
 from critera.errors import InputError, suggest
 from critera.model.criteria_files import function_table, load_criterion, symbol_table
 from critera.model.file_kinds import CL_EXTENSIONS, content_kind, first_statement
@@ -33,8 +30,8 @@ from critera.model.problem import (
     Problem,
     Trajectory,
     Wrench,
-    angle_to_radians,
 )
+from critera.model.angle_floats import pose_angle
 from critera.model.problem_schema import (
     COMPARE_KEYS,
     MAX_COMPARE,
@@ -73,8 +70,8 @@ def _pose(ctx: ProblemContext) -> PartialPose:
         vals["x"],
         vals["y"],
         vals["z"],
-        float(angle_to_radians(psi)),
-        float(angle_to_radians(theta)),
+        pose_angle(psi),
+        pose_angle(theta),
     )
     placement = placement_table(ctx)
     return placement.apply_pose(pose) if placement is not None else pose
@@ -138,8 +135,12 @@ def _compare(ctx: ProblemContext) -> list[CompareLaw]:
     return laws
 
 
-def _compare_expression(ctx: ProblemContext, table: tuple, text: str) -> sympy.Expr:
-    """Parse ``phi = "..."`` so that errors point into the TOML file."""
+def _compare_expression(ctx: ProblemContext, table: tuple, text: str):
+    """Parse ``phi = "..."`` so that errors point into the TOML file (a sympy expression)."""
+    import sympy
+
+    from critera.dsl import parse_expression
+
     line, col = ctx.at_value(*table, "phi")
     entry = ctx.src.entries.get(table + ("phi",))
     quote = 1

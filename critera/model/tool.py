@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import sympy
 
 from critera.errors import InputError
 from critera.intervals.rounding import grow
@@ -111,6 +110,8 @@ def apply_tool(tool: Tool | None, trajectory: Trajectory | None = None,
         trajectory = dataclasses.replace(trajectory, table=_moved_table(
             trajectory.table, tool, trajectory.path_tolerance))
     elif trajectory is not None:
+        import sympy  # here: formulas only
+
         L = sympy.Rational(repr(_single(tool, "a path given by formulas")))
         e = trajectory.exprs
         s = sympy.sin(e["theta"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from critera.compiler import compile_expression
+from critera.compiler import compile_form
 from critera.postsolve.unwrap import representative, turns_of
 from critera.solver.result import Comparison, LawSamples, TrajectorySamples
 
@@ -16,7 +16,8 @@ def law_phi(funcs, law, T) -> np.ndarray:
     """φ of a comparison law at times ``T`` (its expression in T, psi, theta)."""
     T = np.atleast_1d(np.asarray(T, float))
     pose = funcs.partial_pose_point(T)
-    expr = compile_expression(law.expr, funcs.registry.function_table())
+    table = funcs.registry.function_table()
+    expr = compile_form(law.form(table), table)
     env = {"T": T, "psi": pose["psi"], "theta": pose["theta"], "x": pose["x"], "y": pose["y"],
            "z": pose["z"]}
     return np.broadcast_to(np.asarray(expr.point(env), float), T.shape)

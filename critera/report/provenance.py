@@ -83,8 +83,6 @@ def _floats(a) -> list:
 
 
 def _load(problem) -> dict:
-    from critera.dsl.printer import dsl_str
-
     w = problem.wrench
     out = {"file": None if w.filename is None else str(w.filename),
            "constant": bool(w.is_constant), "frame": "base, moments about C"}
@@ -94,17 +92,23 @@ def _load(problem) -> dict:
             v = float(expr)
             comps[name] = v if math.isfinite(v) else str(expr)
         else:
+            from critera.dsl.printer import dsl_str
+
             comps[name] = dsl_str(expr)
     out["components"] = comps
     return out
 
 
 def _criterion(problem) -> dict:
-    from critera.dsl.printer import dsl_str
-
     c = problem.criterion
+    if c.compiled is not None:
+        expression = c.compiled.dsl
+    else:
+        from critera.dsl.printer import dsl_str
+
+        expression = dsl_str(c.expr)
     return {"file": None if c.filename is None else str(c.filename),
-            "text": c.text, "expression": dsl_str(c.expr)}
+            "text": c.text, "expression": expression}
 
 
 def _robot(robot) -> dict:

@@ -113,8 +113,8 @@ def batch_problem(problem, poses: np.ndarray):
     """The problem whose tabulated path visits ``poses`` at ``T = 0, 1, …``."""
     from critera.model.problem import Trajectory
 
-    used = set()
-    for e in [problem.criterion.expr, *problem.wrench.exprs.values()]:
+    used = set(problem.criterion.symbol_names())
+    for e in problem.wrench.exprs.values():
         used |= {s.name for s in getattr(e, "free_symbols", ())}
     if "T" in used:
         raise CriteraError("the criterion or the load depends on T: a batch of poses has no T "

@@ -102,8 +102,38 @@ def test_a_quiet_pose_solve_imports_only_what_it_needs(tmp_path):
                            text=True, cwd=ROOT, env=env, timeout=300)
         seen = json.loads(r.stderr.strip().splitlines()[-1])
         assert seen["code"] == 0, r.stderr
-        assert "critera.solver.pose" in seen["heavy"] and "sympy" in seen["heavy"]  # read right
+        assert "critera.solver.pose" in seen["heavy"] and "numpy" in seen["heavy"]  # read right
         assert _loaded(seen["heavy"]) == [], extra
+
+
+@pytest.mark.parametrize("extra", [[], ["--json", "pose.json"]])
+def test_a_pose_solve_with_a_warm_cache_imports_no_sympy(tmp_path, extra):
+    """The second ``critera solve pose.toml --quiet`` with the same cache imports neither
+    sympy nor lark (the criterion, its domain conditions and the pose's angles are read
+    from the cache); the first, with an empty cache, parses with them, and both print the
+    same JSON (timing left out); ``CRITERA_CACHE=off`` parses every time, the same again."""
+    DRIVER_ALL = DRIVER.replace("m.split(\".\")[0] in %r" % (list(HEAVY),), "True")
+    env = dict(os.environ, CRITERA_CACHE=str(tmp_path / "cache"))
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    outs = []
+    for run, cache in enumerate((str(tmp_path / "cache"), str(tmp_path / "cache"), "off")):
+        args = ["solve", "examples/paper/pose.toml", "--quiet",
+                *[str(tmp_path / f"{run}-{e}") if e.endswith(".json") else e for e in extra]]
+        r = subprocess.run([sys.executable, "-c", DRIVER_ALL, json.dumps(args)],
+                           capture_output=True, text=True, cwd=ROOT,
+                           env=dict(env, CRITERA_CACHE=cache), timeout=300)
+        seen = json.loads(r.stderr.strip().splitlines()[-1])
+        assert seen["code"] == 0, r.stderr
+        assert "critera.solver.pose" in seen["heavy"]  # the listing is read right
+        heavy = {m.split(".")[0] for m in seen["heavy"]} & {"sympy", "lark", "mpmath"}
+        assert heavy == (set() if run == 1 else {"sympy", "lark", "mpmath"}), (run, heavy)
+        if extra:
+            out = json.loads((tmp_path / f"{run}-pose.json").read_text())
+            out.pop("elapsed_s", None)
+            out["provenance"].pop("command", None)
+            outs.append(out)
+    if extra:
+        assert outs[0] == outs[1] == outs[2]
 
 
 def test_every_command_is_in_its_module():
