@@ -92,7 +92,8 @@ class CandidateFinder:
         pts, own = pts[order], own[order]
         starts = np.searchsorted(own, np.arange(nsteps))
         ends = np.searchsorted(own, np.arange(nsteps), side="right")
-        for j in np.unique(own).tolist():
+        # the distinct owners of the sorted ``own`` (np.unique's, without its import of numpy.ma)
+        for j in own[np.concatenate(([True], own[1:] != own[:-1]))[:own.size]].tolist():
             best[j] = pts[starts[j]:ends[j]]
         return best
 
