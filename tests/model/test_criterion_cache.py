@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import pickle
-from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -220,4 +219,4 @@ def test_pose_angles_are_sympys_floats(cache_dir, monkeypatch):
     entry.write_bytes(b"\x01" * 40)  # a corrupt entry: ignored
     monkeypatch.setattr(angle_floats, "_table", None)
     assert angle_floats.pose_angle(-33.78) == float(angle_to_radians(-33.78))
-    assert Fraction(0) == 0
+    assert entry.read_bytes() != b"\x01" * 40  # and written again
