@@ -37,170 +37,210 @@ typedef struct {
     int a_point, iterations;
 } PsSolve;
 
-/* sum_j M[i, j] x[j] of the batch-last M (m, m, n) at column c, numpy's einsum order */
-static inline double ps_dot(const double *M, Py_ssize_t m, Py_ssize_t n, Py_ssize_t c,
-                            Py_ssize_t i, const double *x) {
-    double acc = 0.0;
-    for (Py_ssize_t j = 0; j < m; j++) acc = acc + M[(i * m + j) * n + c] * x[j];
-    return acc;
-}
+/* The columns are taken PS_BL at a time, each operation done for the block's columns in
+ * turn (so that the compiler interleaves them): every column sees the same operations in
+ * the same order as alone.  Block arrays hold entry i of column c0 + k at [i * PS_BL + k]. */
+#define PS_BL 8
 
-/* [A'] of column c as PreconditionedSystem._centre_w1 computes it: Ac' and W' (m * m each) */
-static void ps_centre_w(const PsSolve *P, Py_ssize_t c, double *Ac, double *W) {
-    Py_ssize_t mm = P->m * P->m;
-    const double *l = P->a_lo + c * mm, *h = P->a_hi + c * mm;
-    for (Py_ssize_t e = 0; e < mm; e++) {
-        double ac, w;
-        if (P->a_point) {
-            ac = l[e];
-            w = fabs(l[e]);
-        } else {
-            ac = l[e] + h[e];
-            ac = ac * 0.5;
-            w = fabs(ac);
-        }
-        w = w * P->g0;
-        w = w + CK_ATOL;
-        if (!P->a_point) w = w + ck_max(h[e] - ac, ac - l[e]);
-        Ac[e] = ac;
-        W[e] = w;
-    }
-}
-
-/* _residual for column c: x~ (xt), rc and rr (m each) */
-static void ps_residual(const PsSolve *P, Py_ssize_t c, const double *bc, const double *br,
-                        double *xt, double *rc, double *rr) {
-    Py_ssize_t m = P->m, n = P->n, mm = m * m, N3 = mm * n;
-    const double *Y = P->YY, *aY = P->YY + N3;
-    double axt[CK_PS_MAX], dc[CK_PS_MAX], w[CK_PS_MAX], p[CK_PS_MAX], q[CK_PS_MAX];
-    for (Py_ssize_t i = 0; i < m; i++) xt[i] = ps_dot(Y, m, n, c, i, bc);
-    if (P->a_lo == NULL) {
-        for (Py_ssize_t i = 0; i < m; i++) axt[i] = fabs(xt[i]);
+/* out[i][k] = sum_j M[i, j] x[j][k] of the batch-last M (m, m, n), columns c0 + k < c0 + nb,
+ * in numpy's einsum order (from 0.0, j = 0, 1, ...) */
+static inline void ps_dots(const double *M, Py_ssize_t m, Py_ssize_t n, Py_ssize_t c0, int nb,
+                           const double *x, double *out) {
+    if (nb == PS_BL) { /* a full block: a fixed trip count, which the compiler unrolls */
         for (Py_ssize_t i = 0; i < m; i++) {
-            p[i] = ps_dot(P->K, m, n, c, i, xt);
-            q[i] = ps_dot(P->K + N3, m, n, c, i, axt);
-        }
-    } else { /* one refinement step with mid A', then the products with [A'] (column c) */
-        double Ac[CK_PS_MAX * CK_PS_MAX], W[CK_PS_MAX * CK_PS_MAX], res[CK_PS_MAX];
-        ps_centre_w(P, c, Ac, W);
-        for (Py_ssize_t i = 0; i < m; i++) {
-            double acc = 0.0;
-            for (Py_ssize_t j = 0; j < m; j++) acc = acc + Ac[i * m + j] * xt[j];
-            res[i] = bc[i] - acc;
-        }
-        for (Py_ssize_t i = 0; i < m; i++) xt[i] = xt[i] + ps_dot(Y, m, n, c, i, res);
-        for (Py_ssize_t i = 0; i < m; i++) axt[i] = fabs(xt[i]);
-        for (Py_ssize_t i = 0; i < m; i++) {
-            double a1 = 0.0, a2 = 0.0;
+            double acc[PS_BL] = {0.0};
             for (Py_ssize_t j = 0; j < m; j++) {
-                a1 = a1 + Ac[i * m + j] * xt[j];
-                a2 = a2 + W[i * m + j] * axt[j];
+                const double *row = M + (i * m + j) * n + c0, *xj = x + j * PS_BL;
+                for (int k = 0; k < PS_BL; k++) acc[k] = acc[k] + row[k] * xj[k];
             }
-            p[i] = a1;
-            q[i] = a2;
-        }
-    }
-    for (Py_ssize_t i = 0; i < m; i++) {
-        dc[i] = bc[i] - p[i];
-        double wi = fabs(dc[i]) * P->g0u;
-        wi = wi + q[i];
-        if (br != NULL) wi = wi + br[i];
-        w[i] = wi + CK_ATOL;
-    }
-    for (Py_ssize_t i = 0; i < m; i++) {
-        rc[i] = ps_dot(Y, m, n, c, i, dc);
-        rr[i] = ck_bound(ps_dot(aY, m, n, c, i, w), (int)(4 * m + 6));
-    }
-}
-
-/* _radius for column c: the centre xc and the radius R (m each) */
-static void ps_radius(const PsSolve *P, Py_ssize_t c, const double *xt, const double *rc,
-                      const double *rr, double *xc, double *R) {
-    Py_ssize_t m = P->m, n = P->n, N3 = m * m * n;
-    double arc[CK_PS_MAX], rho[CK_PS_MAX];
-    double delta = 0.0;
-    for (Py_ssize_t i = 0; i < m; i++) {
-        arc[i] = fabs(rc[i]);
-        double v = arc[i] + rr[i];
-        delta = i == 0 ? v : ck_max(delta, v);
-    }
-    delta = delta * P->D[c];
-    if (P->iterations < 1) {
-        for (Py_ssize_t i = 0; i < m; i++) {
-            xc[i] = xt[i];
-            R[i] = ck_bound(fabs(xc[i]) * CK_TWO_U + delta, 3);
+            for (int k = 0; k < PS_BL; k++) out[i * PS_BL + k] = acc[k];
         }
         return;
     }
     for (Py_ssize_t i = 0; i < m; i++) {
-        xc[i] = xt[i] + rc[i];
-        R[i] = fabs(xc[i]) * CK_TWO_U;
-        rho[i] = P->s[i * n + c] * delta + rr[i];
+        double acc[PS_BL] = {0.0};
+        for (Py_ssize_t j = 0; j < m; j++) {
+            const double *row = M + (i * m + j) * n + c0, *xj = x + j * PS_BL;
+            for (int k = 0; k < nb; k++) acc[k] = acc[k] + row[k] * xj[k];
+        }
+        for (int k = 0; k < PS_BL; k++) out[i * PS_BL + k] = acc[k];
+    }
+}
+
+/* the same with a block matrix M[(i * m + j) * PS_BL + k] (the [A'] of the block) */
+static inline void ps_dots_local(const double *M, Py_ssize_t m, int nb, const double *x,
+                                 double *out) {
+    for (Py_ssize_t i = 0; i < m; i++) {
+        double acc[PS_BL] = {0.0};
+        for (Py_ssize_t j = 0; j < m; j++) {
+            const double *row = M + (i * m + j) * PS_BL, *xj = x + j * PS_BL;
+            for (int k = 0; k < nb; k++) acc[k] = acc[k] + row[k] * xj[k];
+        }
+        for (int k = 0; k < PS_BL; k++) out[i * PS_BL + k] = acc[k];
+    }
+}
+
+/* [A'] of the block's columns as PreconditionedSystem._centre_w1 computes it: Ac' and W' */
+static void ps_centre_w(const PsSolve *P, Py_ssize_t c0, int nb, double *Ac, double *W) {
+    Py_ssize_t mm = P->m * P->m;
+    for (int k = 0; k < nb; k++) {
+        const double *l = P->a_lo + (c0 + k) * mm, *h = P->a_hi + (c0 + k) * mm;
+        for (Py_ssize_t e = 0; e < mm; e++) {
+            double ac, w;
+            if (P->a_point) {
+                ac = l[e];
+                w = fabs(l[e]);
+            } else {
+                ac = l[e] + h[e];
+                ac = ac * 0.5;
+                w = fabs(ac);
+            }
+            w = w * P->g0;
+            w = w + CK_ATOL;
+            if (!P->a_point) w = w + ck_max(h[e] - ac, ac - l[e]);
+            Ac[e * PS_BL + k] = ac;
+            W[e * PS_BL + k] = w;
+        }
+    }
+}
+
+#define PS_FOR(i, k) \
+    for (Py_ssize_t i = 0; i < m; i++) \
+        for (int k = 0; k < nb; k++)
+#define PS_AT(a, i, k) a[(i) * PS_BL + (k)]
+
+/* _residual for the block: x~ (xt), rc and rr */
+static void ps_residual(const PsSolve *P, Py_ssize_t c0, int nb, const double *bc,
+                        const double *br, double *xt, double *rc, double *rr) {
+    Py_ssize_t m = P->m, n = P->n, N3 = m * m * n;
+    const double *Y = P->YY, *aY = P->YY + N3;
+    double axt[CK_PS_MAX * PS_BL], dc[CK_PS_MAX * PS_BL], w[CK_PS_MAX * PS_BL];
+    double p[CK_PS_MAX * PS_BL], q[CK_PS_MAX * PS_BL];
+    ps_dots(Y, m, n, c0, nb, bc, xt);
+    if (P->a_lo == NULL) {
+        PS_FOR(i, k) PS_AT(axt, i, k) = fabs(PS_AT(xt, i, k));
+        ps_dots(P->K, m, n, c0, nb, xt, p);
+        ps_dots(P->K + N3, m, n, c0, nb, axt, q);
+    } else { /* one refinement step with mid A', then the products with [A'] */
+        double Ac[CK_PS_MAX * CK_PS_MAX * PS_BL], W[CK_PS_MAX * CK_PS_MAX * PS_BL];
+        double res[CK_PS_MAX * PS_BL];
+        ps_centre_w(P, c0, nb, Ac, W);
+        ps_dots_local(Ac, m, nb, xt, p);
+        PS_FOR(i, k) PS_AT(res, i, k) = PS_AT(bc, i, k) - PS_AT(p, i, k);
+        ps_dots(Y, m, n, c0, nb, res, q);
+        PS_FOR(i, k) PS_AT(xt, i, k) = PS_AT(xt, i, k) + PS_AT(q, i, k);
+        PS_FOR(i, k) PS_AT(axt, i, k) = fabs(PS_AT(xt, i, k));
+        ps_dots_local(Ac, m, nb, xt, p);
+        ps_dots_local(W, m, nb, axt, q);
+    }
+    PS_FOR(i, k) {
+        double d = PS_AT(bc, i, k) - PS_AT(p, i, k);
+        double wi = fabs(d) * P->g0u;
+        wi = wi + PS_AT(q, i, k);
+        if (br != NULL) wi = wi + PS_AT(br, i, k);
+        PS_AT(dc, i, k) = d;
+        PS_AT(w, i, k) = wi + CK_ATOL;
+    }
+    ps_dots(Y, m, n, c0, nb, dc, rc);
+    ps_dots(aY, m, n, c0, nb, w, rr);
+    PS_FOR(i, k) PS_AT(rr, i, k) = ck_bound(PS_AT(rr, i, k), (int)(4 * m + 6));
+}
+
+/* _radius for the block: the centre xc and the radius R */
+static void ps_radius(const PsSolve *P, Py_ssize_t c0, int nb, const double *xt,
+                      const double *rc, const double *rr, double *xc, double *R) {
+    Py_ssize_t m = P->m, n = P->n, N3 = m * m * n;
+    double arc[CK_PS_MAX * PS_BL], rho[CK_PS_MAX * PS_BL], delta[PS_BL] = {0.0};
+    PS_FOR(i, k) {
+        PS_AT(arc, i, k) = fabs(PS_AT(rc, i, k));
+        double v = PS_AT(arc, i, k) + PS_AT(rr, i, k);
+        delta[k] = i == 0 ? v : ck_max(delta[k], v);
+    }
+    for (int k = 0; k < nb; k++) delta[k] = delta[k] * P->D[c0 + k];
+    if (P->iterations < 1) {
+        PS_FOR(i, k) {
+            PS_AT(xc, i, k) = PS_AT(xt, i, k);
+            PS_AT(R, i, k) = ck_bound(fabs(PS_AT(xc, i, k)) * CK_TWO_U + delta[k], 3);
+        }
+        return;
+    }
+    PS_FOR(i, k) {
+        PS_AT(xc, i, k) = PS_AT(xt, i, k) + PS_AT(rc, i, k);
+        PS_AT(R, i, k) = fabs(PS_AT(xc, i, k)) * CK_TWO_U;
+        PS_AT(rho, i, k) = P->s[i * n + c0 + k] * delta[k] + PS_AT(rr, i, k);
     }
     if (P->iterations == 1) {
-        for (Py_ssize_t i = 0; i < m; i++) R[i] = ck_bound(R[i] + rho[i], 5);
+        PS_FOR(i, k) PS_AT(R, i, k) = ck_bound(PS_AT(R, i, k) + PS_AT(rho, i, k), 5);
         return;
     }
-    for (Py_ssize_t i = 0; i < m; i++) rho[i] = ck_bound(rho[i], 3);
+    PS_FOR(i, k) PS_AT(rho, i, k) = ck_bound(PS_AT(rho, i, k), 3);
     const double *W = P->K + N3, *M0 = P->K + 2 * N3, *aY = P->YY + N3;
     for (int it = 0; it < P->iterations - 1; it++) {
-        double v[CK_PS_MAX], T0[CK_PS_MAX], T1[CK_PS_MAX];
-        for (Py_ssize_t i = 0; i < m; i++) v[i] = arc[i] + rho[i];
-        for (Py_ssize_t i = 0; i < m; i++) {
-            T0[i] = ps_dot(W, m, n, c, i, v) + CK_ATOL;
-            T1[i] = ps_dot(M0, m, n, c, i, v);
-        }
-        for (Py_ssize_t i = 0; i < m; i++) {
-            double t = ps_dot(aY, m, n, c, i, T0);
-            t = t + T1[i];
-            t = t + rr[i];
-            rho[i] = ck_min(rho[i], ck_bound(t, (int)(4 * m + 7)));
+        double v[CK_PS_MAX * PS_BL], T0[CK_PS_MAX * PS_BL], T1[CK_PS_MAX * PS_BL];
+        double t[CK_PS_MAX * PS_BL];
+        PS_FOR(i, k) PS_AT(v, i, k) = PS_AT(arc, i, k) + PS_AT(rho, i, k);
+        ps_dots(W, m, n, c0, nb, v, T0);
+        ps_dots(M0, m, n, c0, nb, v, T1);
+        PS_FOR(i, k) PS_AT(T0, i, k) = PS_AT(T0, i, k) + CK_ATOL;
+        ps_dots(aY, m, n, c0, nb, T0, t);
+        PS_FOR(i, k) {
+            double u = PS_AT(t, i, k) + PS_AT(T1, i, k);
+            u = u + PS_AT(rr, i, k);
+            PS_AT(rho, i, k) = ck_min(PS_AT(rho, i, k), ck_bound(u, (int)(4 * m + 7)));
         }
     }
-    for (Py_ssize_t i = 0; i < m; i++) R[i] = ck_bound(R[i] + rho[i], 2);
+    PS_FOR(i, k) PS_AT(R, i, k) = ck_bound(PS_AT(R, i, k) + PS_AT(rho, i, k), 2);
 }
 
-/* PreconditionedSystem.solve for column c with the right-hand side bl (bh NULL: a point
- * b) of m entries: x_lo, x_hi (m each), the entire line where not ok; returns ok */
-static int ps_solve_col(const PsSolve *P, Py_ssize_t c, const double *bl, const double *bh,
-                        double *x_lo, double *x_hi) {
+/* PreconditionedSystem.solve for the columns c0 + k, k < nb <= PS_BL, with the right-hand
+ * sides bl (bh NULL: point ones) as rows [k * m + i]: x_lo, x_hi in the same layout, the
+ * entire line where not ok, and ok[k] */
+static void ps_solve_block(const PsSolve *P, Py_ssize_t c0, int nb, const double *bl,
+                           const double *bh, double *x_lo, double *x_hi, unsigned char *ok) {
     Py_ssize_t m = P->m;
-    double bc[CK_PS_MAX], br[CK_PS_MAX], xt[CK_PS_MAX], rc[CK_PS_MAX], rr[CK_PS_MAX];
-    double xc[CK_PS_MAX], R[CK_PS_MAX];
-    if (bh == NULL) {
-        for (Py_ssize_t i = 0; i < m; i++) bc[i] = bl[i];
-    } else { /* bc in [lo, hi], br: numpy's maximum (nan propagates) */
-        for (Py_ssize_t i = 0; i < m; i++) {
-            bc[i] = (bl[i] + bh[i]) * 0.5;
-            br[i] = ck_max(bh[i] - bc[i], bc[i] - bl[i]);
+    double bc[CK_PS_MAX * PS_BL], br[CK_PS_MAX * PS_BL], xt[CK_PS_MAX * PS_BL];
+    double rc[CK_PS_MAX * PS_BL], rr[CK_PS_MAX * PS_BL], xc[CK_PS_MAX * PS_BL];
+    double R[CK_PS_MAX * PS_BL];
+    PS_FOR(i, k) {
+        double l = bl[k * m + i];
+        if (bh == NULL) {
+            PS_AT(bc, i, k) = l;
+        } else { /* bc in [lo, hi], br: numpy's maximum (nan propagates) */
+            double h = bh[k * m + i], c = (l + h) * 0.5;
+            PS_AT(bc, i, k) = c;
+            PS_AT(br, i, k) = ck_max(h - c, c - l);
         }
     }
-    ps_residual(P, c, bc, bh == NULL ? NULL : br, xt, rc, rr);
-    ps_radius(P, c, xt, rc, rr, xc, R);
-    double sum = 0.0;
-    for (Py_ssize_t i = 0; i < m; i++) {
-        x_lo[i] = xc[i] - R[i];
-        x_hi[i] = xc[i] + R[i];
-        double a = fabs(xc[i]) + R[i];
-        sum = i == 0 ? a : sum + a;
-    }
-    int ok = P->ok[c] && isfinite(sum);
-    if (!ok)
+    ps_residual(P, c0, nb, bc, bh == NULL ? NULL : br, xt, rc, rr);
+    ps_radius(P, c0, nb, xt, rc, rr, xc, R);
+    for (int k = 0; k < nb; k++) {
+        double sum = 0.0;
         for (Py_ssize_t i = 0; i < m; i++) {
-            x_lo[i] = -INFINITY;
-            x_hi[i] = INFINITY;
+            double c = PS_AT(xc, i, k), r = PS_AT(R, i, k);
+            x_lo[k * m + i] = c - r;
+            x_hi[k * m + i] = c + r;
+            double a = fabs(c) + r;
+            sum = i == 0 ? a : sum + a;
         }
-    return ok;
+        int good = P->ok[c0 + k] && isfinite(sum);
+        ok[k] = (unsigned char)good;
+        if (!good)
+            for (Py_ssize_t i = 0; i < m; i++) {
+                x_lo[k * m + i] = -INFINITY;
+                x_hi[k * m + i] = INFINITY;
+            }
+    }
 }
 
 /* PreconditionedSystem.solve over the columns c < N: x_lo, x_hi (N, m) and ok_out (N) */
 static void ps_solve(const PsSolve *P, Py_ssize_t N, double *x_lo, double *x_hi,
                      unsigned char *ok_out) {
     Py_ssize_t m = P->m;
-    for (Py_ssize_t c = 0; c < N; c++)
-        ok_out[c] = (unsigned char)ps_solve_col(P, c, P->b_lo + c * m,
-                                                P->b_hi == NULL ? NULL : P->b_hi + c * m,
-                                                x_lo + c * m, x_hi + c * m);
+    for (Py_ssize_t c0 = 0; c0 < N; c0 += PS_BL) {
+        int nb = (int)(N - c0 < PS_BL ? N - c0 : PS_BL);
+        ps_solve_block(P, c0, nb, P->b_lo + c0 * m, P->b_hi == NULL ? NULL : P->b_hi + c0 * m,
+                       x_lo + c0 * m, x_hi + c0 * m, ok_out + c0);
+    }
 }
 
 /* ---------------------------------------------------------------- Python glue */

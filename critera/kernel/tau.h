@@ -79,33 +79,41 @@ typedef struct {
     double g, f2, tiny_term;
 } TauIn;
 
-/* dtau_magnitude for box c: mt, ms, mr (6 each) */
-static void tau_dmag_box(const PsSolve *P, const TauIn *T, Py_ssize_t c, double *mt,
-                         double *ms, double *mr) {
-    const double *dl = T->d_lo + 42 * c, *dh = T->d_hi + 42 * c;
-    const double *sl = T->s_lo + 6 * c, *sh = T->s_hi + 6 * c;
-    double yl[6], yh[6], bl[6], bh[6], xl[6], xh[6];
-    tau_matvec(dl, dh, sl, sh, T->g, T->f2, T->tiny_term, yl, yh);
-    for (int i = 0; i < 6; i++) {
-        if (T->w_lo == NULL) { /* b = -[y] */
-            bl[i] = -yh[i];
-            bh[i] = -yl[i];
-        } else { /* b = [dW] - [y] = [dW] + (-[y]) */
-            ck_interval_add(T->w_lo[6 * c + i], T->w_hi[6 * c + i], -yh[i] + 0.0,
-                            -yl[i] + 0.0, &bl[i], &bh[i]);
+/* dtau_magnitude for the boxes c0 + k, k < nb <= PS_BL: mt, ms, mr (rows of 6) */
+static void tau_dmag_block(const PsSolve *P, const TauIn *T, Py_ssize_t c0, int nb,
+                           double *mt, double *ms, double *mr) {
+    double bl[6 * PS_BL], bh[6 * PS_BL], xl[6 * PS_BL], xh[6 * PS_BL];
+    unsigned char ok[PS_BL];
+    for (int k = 0; k < nb; k++) {
+        Py_ssize_t c = c0 + k;
+        double yl[6], yh[6];
+        tau_matvec(T->d_lo + 42 * c, T->d_hi + 42 * c, T->s_lo + 6 * c, T->s_hi + 6 * c, T->g,
+                   T->f2, T->tiny_term, yl, yh);
+        for (int i = 0; i < 6; i++) {
+            if (T->w_lo == NULL) { /* b = -[y] */
+                bl[6 * k + i] = -yh[i];
+                bh[6 * k + i] = -yl[i];
+            } else { /* b = [dW] - [y] = [dW] + (-[y]) */
+                ck_interval_add(T->w_lo[6 * c + i], T->w_hi[6 * c + i], -yh[i] + 0.0,
+                                -yl[i] + 0.0, &bl[6 * k + i], &bh[6 * k + i]);
+            }
         }
     }
-    ps_solve_col(P, c, bl, bh, xl, xh);
-    for (int i = 0; i < 6; i++) {
-        double drl, drh, al, ah, bl2, bh2, tl, th;
-        Py_ssize_t k = 6 * c + i;
-        ck_interval_mul(dl[36 + i], dh[36 + i], T->h_lo[k], T->h_hi[k], &drl, &drh);
-        ck_interval_mul(drl, drh, sl[i], sh[i], &al, &ah);
-        ck_interval_mul(T->r_lo[k], T->r_hi[k], xl[i], xh[i], &bl2, &bh2);
-        ck_interval_add(al, ah, bl2, bh2, &tl, &th);
-        mt[i] = tau_mag(tl, th);
-        ms[i] = tau_mag(xl[i], xh[i]);
-        mr[i] = tau_mag(drl, drh);
+    ps_solve_block(P, c0, nb, bl, bh, xl, xh, ok);
+    for (int k = 0; k < nb; k++) {
+        Py_ssize_t c = c0 + k;
+        const double *dl = T->d_lo + 42 * c, *dh = T->d_hi + 42 * c;
+        for (int i = 0; i < 6; i++) {
+            double drl, drh, al, ah, bl2, bh2, tl, th;
+            Py_ssize_t e = 6 * c + i;
+            ck_interval_mul(dl[36 + i], dh[36 + i], T->h_lo[e], T->h_hi[e], &drl, &drh);
+            ck_interval_mul(drl, drh, T->s_lo[e], T->s_hi[e], &al, &ah);
+            ck_interval_mul(T->r_lo[e], T->r_hi[e], xl[6 * k + i], xh[6 * k + i], &bl2, &bh2);
+            ck_interval_add(al, ah, bl2, bh2, &tl, &th);
+            mt[e] = tau_mag(tl, th);
+            ms[e] = tau_mag(xl[6 * k + i], xh[6 * k + i]);
+            mr[e] = tau_mag(drl, drh);
+        }
     }
 }
 
@@ -169,7 +177,8 @@ static PyObject *py_tau_dmag(PyObject *self, PyObject *args) {
     T.h_hi = b[14].buf;
     double *mt = b[15].buf, *ms = b[16].buf, *mr = b[17].buf;
     Py_BEGIN_ALLOW_THREADS
-    for (Py_ssize_t c = 0; c < n; c++) tau_dmag_box(&P, &T, c, mt + 6 * c, ms + 6 * c, mr + 6 * c);
+    for (Py_ssize_t c0 = 0; c0 < n; c0 += PS_BL)
+        tau_dmag_block(&P, &T, c0, (int)(n - c0 < PS_BL ? n - c0 : PS_BL), mt, ms, mr);
     Py_END_ALLOW_THREADS
     for (int j = 0; j < 18; j++)
         if (got[j]) PyBuffer_Release(&b[j]);
