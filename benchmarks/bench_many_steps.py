@@ -5,9 +5,11 @@
 
 Each size runs ``critera solve examples/paper/circle.toml --dt 1/N --json --csv
 --actuators [--plot]`` in a fresh subprocess, with the chunk solver replaced by one that
-certifies every step at once (φ = 0, plausible ranges and bounds): what is measured is
+certifies every step at once (φ = 0, plausible ranges and bounds; it replaces the
+name that :mod:`critera.solver.chunks` calls): what is measured is
 everything after the solve — the comparison sampling, the smooth law, the outputs — which
-grows with the number of steps.  Peak memory is the process's VmHWM.  The figures set
+grows with the number of steps.  Peak memory is the process's VmHWM; ``cpu_s`` its user
+and system time (the machine may be shared: compare CPU times).  The figures set
 ``critera.model.problem.MAX_STEPS`` (docs/formats.md).
 """
 
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import subprocess
 import sys
 import tempfile
@@ -26,6 +29,7 @@ CIRCLE = HERE.parent / "examples" / "paper" / "circle.toml"
 
 CHILD = r"""
 import sys
+import critera.solver.chunks as chunks
 import critera.solver.trajectory as trajectory
 from critera.solver.result import TrajectoryStep
 
@@ -36,7 +40,7 @@ def certified(funcs, accuracy, seed, width_min, t0, t1, progress=None, limits=No
             for a, b in zip(t0, t1)]
 
 
-trajectory.solve_chunk = certified
+trajectory.solve_chunk = chunks.solve_chunk = certified  # chunks calls its own import
 from critera.cli import main
 main(sys.argv[1:])
 """
@@ -62,12 +66,15 @@ def measure(n: int, plot: bool, out: Path) -> dict:
                "atexit.register(lambda: sys.stderr.write('VMHWM ' + open('/proc/self/status').read()"
                ".split('VmHWM:')[1].split()[0] + '\\n'))\n")
     t = time.perf_counter()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     proc = subprocess.run([sys.executable, "-c", wrapper + CHILD, *args], capture_output=True,
                           text=True)
     wall = time.perf_counter() - t
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     hwm = [line.split()[1] for line in proc.stderr.splitlines() if line.startswith("VMHWM ")]
     sizes = {p.name: p.stat().st_size for p in out.iterdir() if p.suffix in (".json", ".csv", ".png")}
-    return {"steps": n, "rc": proc.returncode, "wall_s": round(wall, 2),
+    return {"steps": n, "rc": proc.returncode, "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
             "peak_mb": round(int(hwm[0]) / 1024) if hwm else None,
             "output_mb": {k: round(v / 2**20, 1) for k, v in sizes.items()},
             "stderr": proc.stderr.splitlines()[-3:] if proc.returncode not in (0, 1) else []}
