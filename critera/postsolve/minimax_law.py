@@ -31,7 +31,7 @@ import numpy as np
 from critera.intervals.rounding import up_float
 from critera.postsolve.constant_phi import CHUNK, constant_bounds
 from critera.postsolve.smooth_law import SmoothStep
-from critera.postsolve.turns import sweep_verdicts
+from critera.postsolve.turns import forget_thin_times, sweep_verdicts
 from critera.solver.arcs import TWO_PI_HI, arc_set_contains
 from critera.solver.dead_times import arcs_at
 
@@ -40,44 +40,61 @@ GRID_DEG = 2.0
 SAMPLES = 5
 
 
+#: certified steps whose workspace arcs are computed together (bounds the memory)
+CANDIDATE_STEPS = 1024
+
+
 def grid_candidates(funcs, steps, ok, grid) -> np.ndarray:
     """``(n_steps, m)``: the grid φ inside the workspace arcs at each certified step's
-    ends and middle (a superset of those that can be held on the step)."""
+    ends and middle (a superset of those that can be held on the step).  The arcs are
+    computed :data:`CANDIDATE_STEPS` steps at a time (each time on its own, so the
+    answer does not depend on the blocks): the memory is one block's."""
     out = np.zeros((len(steps), grid.size), bool)
-    ks = np.flatnonzero(ok)
-    if ks.size:
-        t0 = np.array([steps[k].t0 for k in ks], float)
-        t1 = np.array([steps[k].t1 for k in ks], float)
+    ks_all = np.flatnonzero(ok)
+    for a in range(0, ks_all.size, CANDIDATE_STEPS):
+        ks = ks_all[a:a + CANDIDATE_STEPS]
+        t0 = np.fromiter((steps[k].t0 for k in ks), float, ks.size)
+        t1 = np.fromiter((steps[k].t1 for k in ks), float, ks.size)
         times = np.stack([t0, 0.5 * (t0 + t1), t1], axis=1)
         uniq, inv = np.unique(times.ravel(), return_inverse=True)
-        inside = np.array([arc_set_contains(a.arcs, grid) for a in arcs_at(funcs, uniq)])
+        inside = np.array([arc_set_contains(r.arcs, grid) for r in arcs_at(funcs, uniq)])
         out[ks] = inside[inv.reshape(times.shape)].all(axis=1)
+        forget_thin_times(funcs)  # the block's thin times: not needed again
     return out
 
 
 def sampled_maxima(funcs, steps, cand, grid) -> np.ndarray:
     """``(n_steps, m)``: the criterion's largest value over ``SAMPLES`` times of each
     step at each candidate φ, by point kinematics (nan where a sample is infeasible, or
-    not a candidate).  Only a guide for what to certify: nothing is claimed from it."""
+    not a candidate).  Only a guide for what to certify: nothing is claimed from it.
+
+    The candidates are taken in row-major order, a chunk of ``CHUNK // SAMPLES`` at a
+    time, each chunk's nodes found from its rows only: the memory is one chunk's, not
+    one array per candidate of the whole path."""
     out = np.full(cand.shape, np.nan)
-    k, j = np.nonzero(cand)
-    if k.size == 0:
+    per_row = np.count_nonzero(cand, axis=1)
+    total = int(per_row.sum())
+    if total == 0:
         return out
-    t0 = np.array([s.t0 for s in steps], float)[k]
-    t1 = np.array([s.t1 for s in steps], float)[k]
+    ends = np.cumsum(per_row)  # nodes in rows 0..r
     u = np.linspace(0.0, 1.0, SAMPLES)
-    T = (t0[:, None] + (t1 - t0)[:, None] * u[None, :]).ravel()
-    phi = np.repeat(grid[j], SAMPLES)
-    best = np.empty(k.size)
     rows = CHUNK // SAMPLES
-    for a in range(0, k.size, rows):  # a chunk of nodes at a time: bounded memory
-        s = slice(a * SAMPLES, (a + rows) * SAMPLES)
+    for a in range(0, total, rows):  # a chunk of nodes at a time: bounded memory
+        b = min(a + rows, total)
+        r0 = int(np.searchsorted(ends, a, side="right"))
+        r1 = int(np.searchsorted(ends, b - 1, side="right")) + 1
+        k, j = np.nonzero(cand[r0:r1])
+        skip = a - (int(ends[r0 - 1]) if r0 else 0)
+        k, j = k[skip:skip + b - a] + r0, j[skip:skip + b - a]
+        t0 = np.fromiter((steps[i].t0 for i in k), float, k.size)
+        t1 = np.fromiter((steps[i].t1 for i in k), float, k.size)
+        T = (t0[:, None] + (t1 - t0)[:, None] * u[None, :]).ravel()
+        phi = np.repeat(grid[j], SAMPLES)
         with np.errstate(all="ignore"):
-            ctx = funcs.point_context(phi[s], T[s])
+            ctx = funcs.point_context(phi, T)
             c = funcs.criterion_point(ctx).reshape(-1, SAMPLES)
             feas = funcs.feasible_point(ctx).reshape(-1, SAMPLES).all(axis=1)
-        best[a:a + rows] = np.where(feas & np.isfinite(c).all(axis=1), c.max(axis=1), np.nan)
-    out[k, j] = best
+        out[k, j] = np.where(feas & np.isfinite(c).all(axis=1), c.max(axis=1), np.nan)
     return out
 
 
@@ -105,6 +122,7 @@ def boundary_cells(bounder, T, grid) -> np.ndarray:
         verdict, _ = sweep_verdicts(bounder, np.tile(grid, t.size), np.tile(ends, t.size),
                                     np.repeat(t, m), feasible_only=True)
         out[a:a + rows] = (verdict == "feasible").reshape(t.size, m)
+        forget_thin_times(bounder)  # these boundaries' thin times: memory stays one block's
     return out
 
 

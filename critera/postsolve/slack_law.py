@@ -81,7 +81,11 @@ def slack_law(funcs, bounder, steps, law, slack: float):
     cells = boundary_cells(bounder, T, grid) if T.size else np.zeros((0, grid.size), bool)
     cell_of = dict(zip(joined, cells))
     limits = [_turn_cells(law, steps, k, h) for k in range(n - 1)]
-    cost = TIE_WEIGHT * np.where(allowed, sampled / max(abs(budget), 1e-300), 0.0)
+    # TIE_WEIGHT · (sampled / |budget|) on the allowed nodes, 0 elsewhere, in place
+    cost = np.divide(sampled, max(abs(budget), 1e-300), out=sampled)
+    cost[~allowed] = 0.0
+    cost *= TIE_WEIGHT
+    del sampled
     eps = float(funcs.problem.accuracy)
     proved: dict = {}  # (step, φ) -> its certified bound (nan: not certified)
     for rnd in range(LAZY_ROUNDS + 1):
@@ -140,14 +144,14 @@ def _plan(steps, allowed, cost, cell_of, limits) -> dict:
         if not has[k]:
             k += 1
             continue
-        run = [k]
-        while run[-1] in cell_of and has[run[-1] + 1]:
-            run.append(run[-1] + 1)
-        path, turns = least_motion(allowed[run], cost[run],
-                                   lambda i, run=run: grid_moves(cell_of[run[i]], limits[run[i]]))
+        end = k + 1  # the run is steps k .. end − 1 (views of the rows, not copies)
+        while end - 1 in cell_of and has[end]:
+            end += 1
+        path, turns = least_motion(allowed[k:end], cost[k:end],
+                                   lambda i, k=k: grid_moves(cell_of[k + i], limits[k + i]))
         for i, j in enumerate(path):
-            out[run[i]] = (j, turns[i - 1] if i else None)
-        k = run[len(path) - 1] + 1
+            out[k + i] = (j, turns[i - 1] if i else None)
+        k += len(path)
     return out
 
 
@@ -156,11 +160,14 @@ def least_motion(allowed, cost, move):
     index of each step of the longest prefix an allowed law can cross, of the least total
     motion plus ``cost`` of its nodes, and each turn in signed grid steps.  ``move(k)``
     gives boundary ``k``'s ``(d, s)`` (:func:`~critera.postsolve.minimax_law.grid_moves`).
-    The first step must have an allowed node."""
+    The first step must have an allowed node.  The back pointers and turns are kept in
+    the smallest integer types that hold ``m``: a long run needs about ``3·m`` bytes a step."""
     L, m = allowed.shape
     h = 2 * math.pi / m
     V = np.where(allowed[0], cost[0], np.inf)
-    back, turn = [], []
+    back = np.empty((max(L - 1, 0), m), np.min_scalar_type(m))
+    turn = np.empty((max(L - 1, 0), m), np.promote_types(np.min_scalar_type(-m), np.int16))
+    crossed = 0  # boundaries crossed
     cols = np.arange(m)
     for k in range(1, L):
         d, sign = move(k - 1)
@@ -171,12 +178,13 @@ def least_motion(allowed, cost, move):
             break
         with np.errstate(invalid="ignore"):
             t = np.where(np.isfinite(d[b, cols]), sign[b, cols] * d[b, cols], 0)
-        back.append(b)
-        turn.append(t.astype(np.int64))
+        back[k - 1] = b
+        turn[k - 1] = t
+        crossed = k
         V = nxt
     j = int(np.argmin(V))
     path, turns = [j], []
-    for k in range(len(back) - 1, -1, -1):
+    for k in range(crossed - 1, -1, -1):
         turns.append(int(turn[k][j]))
         j = int(back[k][j])
         path.append(j)

@@ -30,6 +30,18 @@ from critera.intervals import compare
 #: bisection levels of an undecided sweep; turns smaller than this (rad) are not checked
 LEVELS = 8
 MIN_TURN = 1e-12
+#: turns classified together (bounds the memory of a long path)
+TURNS_PER_BATCH = 4096
+
+
+def forget_thin_times(owner) -> None:
+    """Forget what the problem functions ``owner`` (or a bounder's) keep per thin time (see
+    :meth:`critera.evaluation.ProblemFunctions.clear_time_cache`; results never depend
+    on it): called after each batch of boundary times, so that the memory of a long
+    path's post-solve stays that of one batch (an object without it: nothing to do)."""
+    clear = getattr(getattr(owner, "funcs", owner), "clear_time_cache", None)
+    if clear is not None:
+        clear()
 
 
 @dataclass
@@ -68,7 +80,12 @@ def law_turns(bounder, steps, phi) -> list[Turn]:
         return []
     T = np.array([steps[j].t1 for j in k], float)
     lo, hi = np.minimum(phi[k], phi[k + 1]), np.maximum(phi[k], phi[k + 1])
-    verdict, viol = sweep_verdicts(bounder, lo, hi, T)
+    verdict = np.empty(k.size, object)
+    viol = np.empty(k.size, np.int64)
+    for a in range(0, k.size, TURNS_PER_BATCH):  # each sweep on its own: batches change nothing
+        s = slice(a, a + TURNS_PER_BATCH)
+        verdict[s], viol[s] = sweep_verdicts(bounder, lo[s], hi[s], T[s])
+        forget_thin_times(bounder)
     names = [c.name for c in bounder.constraints]
     return [Turn(int(j), float(t), float(phi[j]), float(phi[j + 1]), v,
                  names[c] if v == "infeasible" and c >= 0 else None)
