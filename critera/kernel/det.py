@@ -16,8 +16,9 @@ larger than :data:`MAXM` (the numpy code then runs).
 The preconditioners are approximations (the guarantee does not depend on them), but the
 enclosures do: to be the numpy path's bit for bit they must be its values.  The kernel
 sums ``_inv_upper``'s einsum in order and takes numpy's matmul of a column by a row as
-``0 + l·u``; :func:`preconditioners` checks once, on boxes with special values, that this
-numpy computes the same values, and leaves the preconditioners to numpy where it does not.
+``0 + l·u``; :func:`preconditioners` checks once for each size of matrix, on boxes with
+special values, that this numpy computes the same values, and leaves the preconditioners
+to numpy where it does not.
 The signs of zero entries may differ (a BLAS dot of one term may give ``-0`` where
 ``0 + l·u`` gives ``+0``): they reach no bound, since ``XL`` and ``XU`` enter the
 products only through ``fl(Y·Ac)``, whose sign of zero is lost in ``fl(Y·Ac) ∓ rad``
@@ -27,8 +28,8 @@ zero.
 The same for the products (``fl(Y·Ac)``, ``|Y|·Ar``, ``|Y|·|Ac|``): numpy's matmul calls
 BLAS, whose dgemm here sums each entry by fused multiply-adds in the order of the inner
 index (OpenBLAS's kernels for 6 x 6); the kernel does the same (C99 ``fma``, exact then
-rounded once), and :func:`enclosure` checks once that the two give the same floats,
-leaving the products to numpy otherwise.  Their error bound (``gamma_m``,
+rounded once), and :func:`enclosure` checks once for each size that the two give the same
+floats, leaving the products to numpy otherwise.  Their error bound (``gamma_m``,
 :mod:`critera.intervals.matrix_products`) holds for any order, with or without FMA, so the
 guarantee does not depend on the check; the "same floats" does.
 """
@@ -63,20 +64,29 @@ def _batch(lo):
     return lo.shape[0], lo.shape[-1]
 
 
-_agrees = None  # whether the kernel's preconditioners are this numpy's (checked once)
+#: per size m: whether the kernel's preconditioners are this numpy's (checked once)
+_agrees: dict = {}
 
 
-def _check(fn) -> bool:
+def _agreed(cache: dict, check, fn, m: int) -> bool:
+    """``cache[m]``, from ``check(fn, m)`` the first time (False without ``fn``)."""
+    ok = cache.get(m)
+    if ok is None:
+        ok = cache[m] = fn is not None and bool(check(fn, m))
+    return ok
+
+
+def _check(fn, m: int) -> bool:
     """Whether ``fn`` (``det_preconditioners``) gives the values of the numpy code of
-    ``_triangular_preconditioners`` here, on boxes of every kind (thin, wide, singular,
+    ``_triangular_preconditioners`` for m x m boxes here, on boxes of every kind (thin, wide, singular,
     overflowing, with infinities, nan and subnormals among the bounds)."""
     from critera.intervals.determinant import _triangular_preconditioners
 
     rng = np.random.default_rng(20261225)
-    n, m = 96, 6
+    n = 96
     A = rng.standard_normal((n, m, m)) * 10.0 ** rng.integers(-4, 5, (n, 1, 1))
-    A[:8, :, 5] = A[:8, :, 4]
-    A[8:16, 3] = 0.0
+    A[:8, :, -1] = A[:8, :, 0]
+    A[8:16, m // 2] = 0.0
     A[16:24] *= 1e300
     A[24:32] *= 1e-310
     special = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308, -1e-320])
@@ -105,21 +115,17 @@ def preconditioners(A_lo, A_hi):
     box permuted by ``critera.intervals.determinant._triangular_preconditioners``'s
     ``perm`` and its other results, the same values (see the module); or None (also where
     this numpy computes them otherwise than the kernel)."""
-    global _agrees
     fn = _fn("det_preconditioners")
     nm = None if fn is None else _batch(A_lo)
-    if nm is None or A_hi.shape != A_lo.shape:
-        return None
-    if _agrees is None:
-        _agrees = _check(fn)
-    if not _agrees:
+    if nm is None or A_hi.shape != A_lo.shape or not _agreed(_agrees, _check, fn, nm[1]):
         return None
     out = _call(fn, A_lo, A_hi)
     out[-1] = out[-1] != 0.0
     return tuple(out)
 
 
-_products_agree = None  # whether the kernel's products are this numpy's (checked once)
+#: per size m: whether the kernel's products are this numpy's (checked once)
+_products_agree: dict = {}
 
 
 def _constants(m):
@@ -128,14 +134,14 @@ def _constants(m):
     return np.array(radius_constants(1, m), dtype=_F64)
 
 
-def _check_products(fn) -> bool:
+def _check_products(fn, m: int) -> bool:
     """Whether ``fn`` (``det_products``) gives the floats of det_enclosure's two products
     (``matmul_point_interval``, ``matmul_interval_point``: numpy's matmul, BLAS's sums)
-    here, on preconditioners and boxes of every kind (special values among them)."""
+    for m x m matrices here, on preconditioners and boxes of every kind (special values among them)."""
     from critera.intervals.matrix_products import matmul_interval_point, matmul_point_interval
 
     rng = np.random.default_rng(20261226)
-    n, m = 96, 6
+    n = 96
     Y = rng.standard_normal((2, n, m, m)) * 10.0 ** rng.integers(-30, 30, (2, n, m, m))
     A = rng.standard_normal((n, m, m)) * 10.0 ** rng.integers(-30, 30, (n, m, m))
     special = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308, -1e-320])
@@ -156,18 +162,14 @@ def enclosure(A_lo, A_hi):
     (N, m, m) in one pass of the kernel (preconditioners, products and elimination), the
     same floats; or None (also where this numpy computes the preconditioners or the
     products otherwise than the kernel: see the module)."""
-    global _agrees, _products_agree
     fn = _fn("det_enclosure")
     nm = None if fn is None else _batch(A_lo)
     if nm is None or A_hi.shape != A_lo.shape:
         return None
-    if _agrees is None:
-        _agrees = _check(_fn("det_preconditioners"))
-    if _products_agree is None:
-        _products_agree = _check_products(_fn("det_products"))
-    if not (_agrees and _products_agree):
-        return None
     n, m = nm
+    if not (_agreed(_agrees, _check, _fn("det_preconditioners"), m)
+            and _agreed(_products_agree, _check_products, _fn("det_products"), m)):
+        return None
     lo, hi = np.empty(n), np.empty(n)
     fn(n, m, _c(A_lo), _c(A_hi), _constants(m), lo, hi)
     return lo, hi

@@ -24,8 +24,9 @@ SPECIAL = np.array([0.0, -0.0, 5e-324, -5e-324, 2.0**-1022, 1e-310, 1.0, -1.0, 1
 def compiled(monkeypatch):
     import critera.kinematics  # noqa: F401  (installs the hooks)
 
-    if not hasattr(_bounds, "det_tail"):  # an older in-place build: numpy runs instead
-        pytest.skip("this build of the kernel has no det_tail")
+    if not all(hasattr(_bounds, f) for f in ("det_tail", "det_preconditioners",
+                                              "det_products", "det_enclosure")):
+        pytest.skip("this build of the kernel has not the determinant's functions")
     monkeypatch.setenv(kernel.ENV, "compiled")
     kernel.reset()
     yield monkeypatch
@@ -179,7 +180,7 @@ def test_the_preconditioners_are_the_numpy_codes(compiled, seed):
     lo[20:40] *= 1e-310  # subnormal pivots: XU not finite
     hi[20:40] *= 1e-310
     got = det.preconditioners(lo, hi)
-    assert got is not None and det._agrees is True
+    assert got is not None and det._agrees[6] is True
     want = _numpy(compiled, _reference_preconditioners, lo, hi)
     for g, w in zip(got, want):
         assert g.shape == np.shape(w) and np.array_equal(g, w, equal_nan=True)
@@ -194,7 +195,7 @@ def test_without_the_agreement_numpy_preconditions(compiled):
     rng = np.random.default_rng(13)
     lo, hi = _boxes(rng, 50)
     with_kernel = determinant.det_enclosure(lo, hi)
-    compiled.setattr(det, "_agrees", False)
+    compiled.setattr(det, "_agrees", {6: False})
     assert det.preconditioners(lo, hi) is None
     got = determinant.det_enclosure(lo, hi)
     assert all(_same_floats(g, w) for g, w in zip(got, with_kernel))
@@ -208,7 +209,7 @@ def test_the_products_are_the_numpy_codes(compiled, hw):
     from critera.intervals.matrix_products import matmul_interval_point, matmul_point_interval
     from critera.kernel import det
 
-    assert det._check_products(_bounds.det_products)
+    assert det._check_products(_bounds.det_products, 6)
     rng = np.random.default_rng(14 + hw)
     lo, hi = _boxes(rng, 300)
     PA_lo, PA_hi, _, XL, XU, _, _ = det.preconditioners(lo, hi)
@@ -228,9 +229,25 @@ def test_the_pieces_without_the_one_pass(compiled):
     rng = np.random.default_rng(16)
     lo, hi = _boxes(rng, 300)
     one_pass = determinant.det_enclosure(lo, hi)
-    compiled.setattr(det, "_products_agree", False)
+    compiled.setattr(det, "_products_agree", {6: False})
     assert det.enclosure(lo, hi) is None and det.preconditioners(lo, hi) is not None
     pieces = determinant.det_enclosure(lo, hi)
     want = _numpy(compiled, determinant.det_enclosure, lo, hi)
     assert all(_same_floats(g, w) for g, w in zip(one_pass, want))
     assert all(_same_floats(g, w) for g, w in zip(pieces, want))
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 5, 7, 8])
+def test_each_size_is_checked_on_its_own(compiled, m):
+    """The one-time checks are made per size of matrix (BLAS and einsum may sum each size
+    otherwise): a size checked gives the numpy path's floats, in one pass or in pieces."""
+    from critera.kernel import det
+
+    rng = np.random.default_rng(40 + m)
+    lo, hi = _boxes(rng, 120, m)
+    got = determinant.det_enclosure(lo, hi)
+    assert det._agrees.get(m) is not None and det._products_agree.get(m) is not None
+    want = _numpy(compiled, determinant.det_enclosure, lo, hi)
+    assert all(_same_floats(g, w) for g, w in zip(got, want))
+    assert det._check(_bounds.det_preconditioners, m)
+    assert det._check_products(_bounds.det_products, m)
