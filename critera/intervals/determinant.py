@@ -6,8 +6,10 @@ matrices) and ``_ige_det`` (interval Gaussian elimination), with their private
 helpers: the outward-rounded scalar interval operations ``_imul``, ``_idiv``,
 ``_isub`` and the approximate LU and triangular inverses of the midpoint
 (``_lu_batched``, ``_inv_upper``; any approximation is fine there), and ``_tail``, the
-interval part of :func:`det_enclosure` after its preconditioners and products, which the
-compiled kernel runs where it is in use (:mod:`critera.kernel.det`: the same floats).
+interval part of :func:`det_enclosure` after its preconditioners and products.  Where the
+compiled kernel is in use it runs :func:`det_enclosure` in one pass, or its preconditioners
+and ``_tail`` (the hooks ``compiled_enclosure``, ``compiled_preconditioners``,
+``compiled_tail``; :mod:`critera.kernel.det`): the same floats, this code the reference.
 
 Inputs and outputs are pairs of numpy arrays ``(lo, hi)`` (no interval class),
 with arbitrary leading batch dimensions, vectorised over the batch.

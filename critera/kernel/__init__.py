@@ -6,8 +6,9 @@ C compiler still works, on the numpy path).  It bounds the prepared trigonometri
 ``r·cos(φ + s) + γ'`` over a batch of φ-boxes in one call, the hot pass of
 :meth:`critera.intervals.trigforms.PreparedForms.over` (the 42 forms of M and ρ², their
 derivatives in φ, the harmonics of det M), and the preconditioned Krawczyk solve and τ's
-derivative magnitudes (``krawczyk.h``, ``tau.h``: :mod:`.systems`, :mod:`.tau`, the numpy
-code's floats bit for bit).  The numpy code stays the reference: both give
+derivative magnitudes (``krawczyk.h``, ``tau.h``: :mod:`.systems`, :mod:`.tau`) and the
+determinant enclosure of interval matrices (``det.h``, ``det_products.h``: :mod:`.det`),
+the numpy code's floats bit for bit.  The numpy code stays the reference: both give
 enclosures by the same argument, and the kernel's are inside the numpy path's (they agree
 bit for bit except where the kernel intersects the cos bounds the numpy path chooses
 between per batch, and where libm's cos differs from numpy's by an ulp, inside the margin).
