@@ -77,3 +77,23 @@ def nategh_pose(tol, trk):
                              / "pose.toml")
     return dataclasses.replace(p, compare=[], robot=dataclasses.replace(
         p.robot, tolerance=tol, tracking=trk))
+
+
+def agrees_or_skip(agrees, what: str) -> None:
+    """Go on where the compiled kernel's one-time check found this numpy computing ``what``
+    in the kernel's order (``agrees`` true); skip the test otherwise.  The order BLAS and
+    numpy's loops sum in depends on the processor and the build: where it differs the
+    kernel hands that part back to the numpy code (each fallback has its own test, forced),
+    which is correct but not what a bit-for-bit comparison of the two paths can show.
+    ``CRITERA_REQUIRE_AGREEMENT=1`` makes a disagreement a failure instead."""
+    import os
+
+    import pytest
+
+    if agrees:
+        return
+    message = (f"this numpy computes {what} in another order than the compiled kernel; "
+               "the kernel leaves it to the numpy code here")
+    if os.environ.get("CRITERA_REQUIRE_AGREEMENT") == "1":
+        pytest.fail(message)
+    pytest.skip(message)
