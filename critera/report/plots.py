@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from critera.report.plot_thinning import band_envelope, caption_note, envelope, failed_spans
+
 #: the file formats ``--plot`` writes, by suffix
 PLOT_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 
@@ -154,9 +156,11 @@ def _caption(result, problem) -> str:
     units = problem.robot.units if problem is not None else None
     length = f"lengths in {units}" if units else "lengths in the robot file's unit (not stated)"
     text = " ".join(str(result.criterion).split())
+    samples = result.samples
+    note = caption_note(len(result.steps or []), 0 if samples is None else samples.T.size)
     return (f"criterion = {text}  (its unit: that of the expression; forces in the unit of "
             f"the load)\n{length}; φ in degrees.  Certified: each step's φ-range and upper "
-            "bound; the curves are point samples.")
+            "bound; the curves are point samples." + note)
 
 
 def _figure(result, law="optimal", problem=None):
@@ -177,10 +181,10 @@ def trajectory_figure(result, law: str = "optimal", problem=None):
     ax_c, ax_p = fig.subplots(2, 1, sharex=True)
 
     ok = [s.status == "ok" and s.phi is not None for s in steps]
-    failed = [s for s, good in zip(steps, ok) if not good]
+    failed = failed_spans(steps, ok)  # consecutive ones merged on a path too long to show
     for ax in (ax_c, ax_p):
-        for j, s in enumerate(failed):
-            ax.axvspan(s.t0, s.t1, label="failed step" if j == 0 else None, **_FAILED)
+        for j, (t0, t1) in enumerate(failed):
+            ax.axvspan(t0, t1, label="failed step" if j == 0 else None, **_FAILED)
     laws = _laws(result, law)
     exported = " (exported)" if len(laws) > 1 else ""
 
@@ -198,10 +202,10 @@ def trajectory_figure(result, law: str = "optimal", problem=None):
     if steps:
         staircase = _stairs(steps, laws[0][3])
     lo, hi = _criterion_range(laws, samples, staircase)
-    for T, values, style, label in curves:
-        ax_c.plot(T, values, label=label, **style)
+    for T, values, style, label in curves:  # a long path: the min–max envelope
+        ax_c.plot(*envelope(T, values), label=label, **style)
     if staircase is not None:
-        ax_c.plot(*staircase, color="gray", lw=0.8, ls="--",
+        ax_c.plot(*envelope(*staircase), color="gray", lw=0.8, ls="--",
                   label=f"certified upper bound (per step{', ' + laws[0][0] if exported else ''})")
     if lo is not None:
         ax_c.set_ylim(lo, hi)
@@ -235,7 +239,7 @@ def _phi_panel(ax_p, result, laws, ok, exported) -> None:
             note = ""
             if i == 0:
                 note = " (exported, constant per step)" if exported else " (constant per step)"
-            ax_p.plot(x, y, label=name + note, **style)
+            ax_p.plot(*envelope(x, y), label=name + note, **style)
         bands = [("phi_range", "tab:blue", 0.3, "certified φ-range")]
         for attr, alpha, label in (("optimal_range", 0.16, "certified ε-optimal range"),
                                    ("feasible_range", 0.08, "certified feasible range")):
@@ -248,13 +252,14 @@ def _phi_panel(ax_p, result, laws, ok, exported) -> None:
                   for s, good in zip(steps, ok)]
             _, ylo = _stairs(steps, lo)
             _, yhi = _stairs(steps, hi)
+            xb, ylo, yhi = band_envelope(x, ylo, yhi)
             band = np.isfinite(ylo) & np.isfinite(yhi)
             if band.any():
-                ax_p.fill_between(x, np.where(band, ylo, 0), np.where(band, yhi, 0), where=band,
+                ax_p.fill_between(xb, np.where(band, ylo, 0), np.where(band, yhi, 0), where=band,
                                   color=colour, alpha=alpha, lw=0, label=label)
     if samples is not None and samples.T.size:
         for k, law in enumerate(samples.laws):
-            ax_p.plot(samples.T, np.degrees(law.phi), lw=1.1, color=f"C{k % 10}", label=law.label)
+            ax_p.plot(*envelope(samples.T, np.degrees(law.phi)), lw=1.1, color=f"C{k % 10}", label=law.label)
     ax_p.set_ylabel("φ (deg)")
     ax_p.grid(True, alpha=0.3)
     ax_p.legend(**_LEGEND)
