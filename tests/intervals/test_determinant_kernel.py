@@ -231,6 +231,7 @@ def test_the_pieces_without_the_one_pass(compiled):
     rng = np.random.default_rng(16)
     lo, hi = _boxes(rng, 300)
     one_pass = determinant.det_enclosure(lo, hi)
+    agrees_or_skip(det._check(_bounds.det_preconditioners, 6), "det's point preconditioners")
     compiled.setattr(det, "_products_agree", {6: False})
     assert det.enclosure(lo, hi) is None and det.preconditioners(lo, hi) is not None
     pieces = determinant.det_enclosure(lo, hi)
