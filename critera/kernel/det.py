@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernel
+from .draws import Draws
 
 _F64 = np.float64
 #: the largest matrices the kernel takes (det.h's CKD_MAXM)
@@ -82,7 +83,7 @@ def _check(fn, m: int) -> bool:
     overflowing, with infinities, nan and subnormals among the bounds)."""
     from critera.intervals.determinant import _triangular_preconditioners
 
-    rng = np.random.default_rng(20261225)
+    rng = Draws(20261225)
     n = 96
     A = rng.standard_normal((n, m, m)) * 10.0 ** rng.integers(-4, 5, (n, 1, 1))
     A[:8, :, -1] = A[:8, :, 0]
@@ -140,7 +141,7 @@ def _check_products(fn, m: int) -> bool:
     for m x m matrices here, on preconditioners and boxes of every kind (special values among them)."""
     from critera.intervals.matrix_products import matmul_interval_point, matmul_point_interval
 
-    rng = np.random.default_rng(20261226)
+    rng = Draws(20261226)
     n = 96
     Y = rng.standard_normal((2, n, m, m)) * 10.0 ** rng.integers(-30, 30, (2, n, m, m))
     A = rng.standard_normal((n, m, m)) * 10.0 ** rng.integers(-30, 30, (n, m, m))

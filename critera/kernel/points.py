@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernel
+from .draws import Draws
 
 _F64 = np.float64
 _agrees = None  # whether the kernel's R·b_i is numpy's einsum here (checked once)
@@ -37,7 +38,7 @@ def einsum_reference(R, b):
 def _check(fn) -> bool:
     """Whether ``fn`` gives numpy's einsum of R·b_i (and (C + R·b_i) − A_i) here, on random
     operands with zeros of both signs, infinities and NaNs among them."""
-    rng = np.random.default_rng(20261225)
+    rng = Draws(20261225)
     R = rng.standard_normal((64, 3, 3)) * 10.0 ** rng.integers(-3, 4, (64, 3, 3))
     b = rng.standard_normal((6, 3))
     special = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308])

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernel
+from .draws import Draws
 
 _F64 = np.float64
 _M_MAX = 8  # krawczyk.h's CK_PS_MAX
@@ -115,7 +116,7 @@ def _check(fn) -> bool:
 
 
 def _compare(fn) -> bool:
-    rng = np.random.default_rng(20261225)
+    rng = Draws(20261225)
     with np.errstate(all="ignore"):
         cases = list(_cases(rng))
     for system, bl, bh, al, ah in cases:

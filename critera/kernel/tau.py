@@ -20,6 +20,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from . import kernel
+from .draws import Draws
 
 _F64 = np.float64
 _agrees = None  # whether the kernel's magnitudes are the numpy code's here (checked once)
@@ -129,7 +130,7 @@ def _check(fn, reference) -> bool:
 
 
 def _compare(fn, reference) -> bool:
-    rng = np.random.default_rng(20261225)
+    rng = Draws(20261225)
     with np.errstate(all="ignore"):
         for n in (1, 2, 5, 40):
             ctx, d_lo, d_hi, dW, s, rho, h = _case(rng, n)

@@ -111,7 +111,8 @@ def test_a_pose_solve_with_a_warm_cache_imports_no_sympy(tmp_path, extra):
     """The second ``critera solve pose.toml --quiet`` with the same cache imports neither
     sympy nor lark (the criterion, its domain conditions and the pose's angles are read
     from the cache); the first, with an empty cache, parses with them, and both print the
-    same JSON (timing left out); ``CRITERA_CACHE=off`` parses every time, the same again."""
+    same JSON (timing left out); ``CRITERA_CACHE=off`` parses every time, the same again.
+    None imports numpy.random or numpy.ma."""
     DRIVER_ALL = DRIVER.replace("m.split(\".\")[0] in %r" % (list(HEAVY),), "True")
     env = dict(os.environ, CRITERA_CACHE=str(tmp_path / "cache"))
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
@@ -127,6 +128,9 @@ def test_a_pose_solve_with_a_warm_cache_imports_no_sympy(tmp_path, extra):
         assert "critera.solver.pose" in seen["heavy"]  # the listing is read right
         heavy = {m.split(".")[0] for m in seen["heavy"]} & {"sympy", "lark", "mpmath"}
         assert heavy == (set() if run == 1 else {"sympy", "lark", "mpmath"}), (run, heavy)
+        # nor numpy's random and masked-array packages (the kernel's checks draw their own)
+        assert [m for m in seen["heavy"] if m.split(".")[:2] in (["numpy", "random"],
+                                                                ["numpy", "ma"])] == []
         if extra:
             out = json.loads((tmp_path / f"{run}-pose.json").read_text())
             out.pop("elapsed_s", None)
