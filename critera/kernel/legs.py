@@ -108,8 +108,9 @@ def _stacked(vectors, skip_upper):
     shape = np.broadcast_shapes(*(np.shape(b) for b in bounds))
     n = int(np.prod(shape))
     X = np.empty((24, n))
+    rows = X.reshape((24,) + tuple(shape))  # a view of X: assignment broadcasts each bound
     for j in range(24):
-        X[j] = np.broadcast_to(bounds[j], shape).reshape(-1)
+        rows[j] = bounds[j]
     skip = np.full(n, np.nan) if skip_upper is None else \
         np.ascontiguousarray(np.broadcast_to(bounds[24], shape), _F64).reshape(-1)
     return X, skip, shape
