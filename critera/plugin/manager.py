@@ -98,6 +98,9 @@ class Registry:
     posts: dict[str, Post] = field(default_factory=dict)
     plugins: list[PluginInfo] = field(default_factory=list)
     owner: dict[tuple[str, str], str] = field(default_factory=dict)
+    #: ``name -> (record, backend)``: the backends registered by their ``build``, built
+    #: (:meth:`backend`)
+    built_backends: dict[str, tuple] = field(default_factory=dict, compare=False, repr=False)
     #: built by :func:`load_plugins` (the default registry of its process)
     is_default: bool = field(default=False, compare=False, repr=False)
 
@@ -135,11 +138,21 @@ class Registry:
         return out
 
     def backend(self, name: str = "numpy"):
+        """The interval backend ``name``, complete (every optional operation present).  A
+        backend registered by its ``build`` is built here on first use, once per registry;
+        a builder that fails is a :class:`PluginError` naming its plugin."""
         try:
-            return self.backends[name].module
+            record = self.backends[name]
         except KeyError:
             known = ", ".join(sorted(self.backends)) or "none"
             raise CriteraError(f"unknown interval backend '{name}' (known: {known})") from None
+        if record.module is not None:
+            return record.module
+        built = self.built_backends.get(name)
+        if built is None or built[0] is not record:
+            plugin = self.owner.get(("backends", name), "?")
+            built = self.built_backends[name] = (record, _build_backend(plugin, record))
+        return built[1]
 
     def post(self, name: str) -> Post:
         """The post-processor ``name`` (``--post``)."""
@@ -220,15 +233,44 @@ def _make_register(registry: Registry, plugin: str, hook_name: str, registry_bui
                                       "marked builtin=True; only critera's built-in plugins are")
         if isinstance(record, DSLFunction) and record.derivative is not None:
             _attach_derivative(plugin, hook_name, record)
-        if isinstance(record, IntervalBackend):  # the contract, completed once, here
-            try:
-                complete_backend(record.module)
-            except TypeError as exc:
-                raise PluginError(plugin, f"{hook_name}: {exc}") from None
+        if isinstance(record, IntervalBackend):
+            _check_backend_record(plugin, hook_name, record)
         table[rec_name] = record
         registry.owner[(attr, rec_name)] = plugin
 
     return register
+
+
+def _check_backend_record(plugin: str, hook_name: str, record: IntervalBackend) -> None:
+    """A backend given as ``module`` is completed here, once (the contract checked at
+    registration); one given by its ``build`` is only checked to have a callable
+    builder: it is built and completed on first use (:meth:`Registry.backend`)."""
+    if record.module is not None:
+        if record.build is not None:
+            raise PluginError(plugin, f"{hook_name}: IntervalBackend '{record.name}' has both "
+                                      "a module and a build; give one of them")
+        try:
+            complete_backend(record.module)
+        except TypeError as exc:
+            raise PluginError(plugin, f"{hook_name}: {exc}") from None
+    elif not callable(record.build):
+        raise PluginError(plugin, f"{hook_name}: IntervalBackend '{record.name}' has neither a "
+                                  "module nor a callable build")
+
+
+def _build_backend(plugin: str, record: IntervalBackend):
+    """``record.build()``, completed (:func:`complete_backend`): a builder that raises
+    (its library missing, say) or returns an object that lacks an operation is a
+    :class:`PluginError` naming ``plugin`` (exit code 2)."""
+    try:
+        backend = record.build()
+    except Exception as exc:
+        raise PluginError(plugin, f"interval backend '{record.name}' could not be built: "
+                                  f"{type(exc).__name__}: {exc}") from exc
+    try:
+        return complete_backend(backend)
+    except TypeError as exc:
+        raise PluginError(plugin, f"interval backend '{record.name}': {exc}") from None
 
 
 def _attach_derivative(plugin: str, hook_name: str, record: DSLFunction) -> None:

@@ -176,11 +176,25 @@ class IntervalBackend:
     ``module`` exposes the operations listed in ``REQUIRED_OPS`` (see
     :mod:`critera.intervals.backend`); all of them must be rigorous (outward
     rounding, elementary functions widened beyond their error).
+
+    A backend that is costly to build (one that imports a large library) is registered
+    by its builder instead: ``IntervalBackend(name, description=..., build=f)``, with
+    ``module`` left None and ``f()`` returning the backend.  The core calls ``f`` once
+    per registry, the first time a problem or option asks for ``name``
+    (:meth:`critera.plugin.manager.Registry.backend`), never at registration: a run
+    that does not select it never imports what ``f`` imports.  Exactly one of
+    ``module`` and ``build`` is given.
     """
 
     name: str
-    module: Any
+    module: Any = None
     description: str = ""
+    build: Callable[[], Any] | None = None
+
+    @property
+    def lazy(self) -> bool:
+        """Whether the backend is built on first use (registered by its ``build``)."""
+        return self.module is None
 
 
 @dataclass(frozen=True)
