@@ -180,3 +180,31 @@ def test_version_without_click_prints_what_click_prints(kernel_env):
     assert outs[0].stdout == outs[1].stdout
     assert outs[0].stdout.startswith("critera, version ")
     assert "\nbounding: " + ("numpy" if kernel_env == "numpy" else "") in outs[0].stdout
+
+
+def test_a_pose_solve_with_the_arb_plugin_not_selected_imports_no_flint(tmp_path):
+    """The critera-arb plugin registers its backend by its builder: a pose solve with a
+    warm cache (sympy, which imports python-flint, not needed) that does not select it
+    loads the plugin but imports neither python-flint nor the backend's module;
+    ``--backend arb`` imports both (the listing is read right)."""
+    from importlib import metadata
+
+    if not any(ep.name == "arb" for ep in metadata.entry_points(group="critera")):
+        pytest.skip("the critera-arb plugin is not installed")
+    DRIVER_ALL = DRIVER.replace("m.split(\".\")[0] in %r" % (list(HEAVY),), "True")
+    env = dict(os.environ, CRITERA_CACHE=str(tmp_path / "cache"))
+    env.pop("CRITERA_PLUGINS", None)
+    # this tree's plugin before the installed one's
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "plugins" / "critera-arb"),
+                                         env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    for extra, built in (([], None), ([], False), (["--backend", "arb"], True)):
+        args = ["solve", "examples/paper/pose.toml", "--quiet", *extra]
+        r = subprocess.run([sys.executable, "-c", DRIVER_ALL, json.dumps(args)],
+                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+        seen = json.loads(r.stderr.strip().splitlines()[-1])
+        assert seen["code"] == 0, r.stderr
+        assert "critera_arb" in seen["heavy"] and "critera.solver.pose" in seen["heavy"]
+        if built is None:  # the first run, which fills the cache
+            continue
+        assert ("flint" in seen["heavy"]) is built, extra
+        assert ("critera_arb.balls" in seen["heavy"]) is built, extra

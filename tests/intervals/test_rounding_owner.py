@@ -117,7 +117,7 @@ def test_no_module_but_rounding_moves_a_bound_outward():
 
 def test_the_sources_are_read():
     names = {p.relative_to(REPO).as_posix() for p in shipped_sources()}
-    assert {"critera/solver/arcs.py", "plugins/critera-arb/critera_arb.py"} <= names
+    assert {"critera/solver/arcs.py", "plugins/critera-arb/critera_arb/balls.py"} <= names
     assert not any("/tests/" in n for n in names)
     # the owner itself holds every primitive the others call
     owner = {what for _, what in outward_moves((REPO / OWNER).read_text(encoding="utf-8"))}

@@ -24,7 +24,8 @@ from critera.plugin.specs import IntervalBackend
 
 def test_the_entry_point_registers_the_backend():
     reg = load_plugins()
-    assert "arb" in reg.backends and reg.backends["arb"].module is A.ARB_BACKEND
+    assert "arb" in reg.backends and reg.backends["arb"].lazy  # registered by its builder
+    assert reg.backend("arb") is A.ARB_BACKEND and reg.backend("arb") is A.ARB_BACKEND
     assert any(p.name == "arb" and p.version == "0.1.0" and "register_backends" in p.hooks
                for p in reg.plugins)
 

@@ -1,4 +1,5 @@
-"""critera-arb: a second interval backend for critera, on python-flint's arb balls.
+"""The arb backend itself, on python-flint's arb balls (imported by
+:func:`critera_arb.build_backend`, the first time a problem asks for the backend ``arb``).
 
 What is arb's own is here: the balls of FLINT's arb at :data:`PREC` bits of working
 precision, their rigorous elementary functions (argument reduction of sin, cos and tan
@@ -50,16 +51,10 @@ from flint import arb, fmpq
 from critera.intervals.ball_backend import ball_backend
 from critera.intervals.interval import Interval
 from critera.intervals.rounding import down_float, up_float
-from critera.plugin.hookspecs import hookimpl
-from critera.plugin.specs import IntervalBackend
 
-__version__ = "0.1.0"
+from critera_arb import PREC
 
-__all__ = ["PREC", "ArbInterval", "ARB_BACKEND", "BALLS", "lower_float", "upper_float",
-           "register_backends"]
-
-#: Working precision of the arb balls, in bits (float64 has 53).
-PREC = 80
+__all__ = ["PREC", "ArbInterval", "ARB_BACKEND", "BALLS", "lower_float", "upper_float"]
 
 _INF = math.inf
 _MAX = sys.float_info.max
@@ -244,9 +239,3 @@ BALLS = SimpleNamespace(
 
 ARB_BACKEND = ball_backend("arb", ArbInterval, BALLS, prec=PREC)
 
-
-@hookimpl
-def register_backends(register):
-    register(IntervalBackend(
-        "arb", ARB_BACKEND,
-        f"python-flint arb balls ({PREC}-bit), elementwise, bounds rounded outward to float64"))
