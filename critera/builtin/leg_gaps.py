@@ -154,12 +154,19 @@ def pair_gaps(ictx, skip_upper=None):
 
 def axis_from_pose(ictx):
     """Enclosures of ``C`` and of the tool axis ``R·e_z = (sψ sθ, −cψ sθ, cθ)`` from the
-    pose's intervals, (n, 1) each."""
-    B, pose = ictx.B, ictx.pose
-    col = lambda iv: _bcast(B, iv, ictx.n)  # noqa: E731
-    sp, cp = B.sin(col(pose["psi"])), B.cos(col(pose["psi"]))
-    st, ct = B.sin(col(pose["theta"])), B.cos(col(pose["theta"]))
+    pose's intervals, (n, 1) each.  Angles the same for every box (one interval each, a
+    pose problem's) are evaluated once and the axis broadcast to the boxes (the
+    operations are elementwise: the same intervals as evaluated box by box)."""
+    B, pose, n = ictx.B, ictx.pose, ictx.n
+    col = lambda iv: _bcast(B, iv, n)  # noqa: E731
+    psi, theta = pose["psi"], pose["theta"]
+    once = np.size(psi.lo) == 1 and np.size(theta.lo) == 1
+    at = (lambda iv: _bcast(B, iv, 1)) if once else col  # noqa: E731
+    sp, cp = B.sin(at(psi)), B.cos(at(psi))
+    st, ct = B.sin(at(theta)), B.cos(at(theta))
     W = (B.mul(sp, st), B.neg(B.mul(cp, st)), ct)
+    if once:
+        W = tuple(col(w) for w in W)
     C = (col(pose["x"]), col(pose["y"]), col(pose["z"]))
     return C, W
 
