@@ -8,8 +8,9 @@ from critera.compiler import compile_form
 from critera.postsolve.unwrap import representative, turns_of
 from critera.solver.result import Comparison, LawSamples, TrajectorySamples
 
-#: points (samples × laws) per batch of the point kinematics; one batch in all usual cases
-_CHUNK = 250_000
+#: points (samples × laws) per batch of the point kinematics (each point on its own: the
+#: batches change no value; about 1.3 kB a point while it is evaluated)
+_CHUNK = 65_536
 
 
 def law_phi(funcs, law, T) -> np.ndarray:
