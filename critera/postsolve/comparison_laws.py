@@ -154,5 +154,6 @@ def compare_trajectory(funcs, steps, samples_per_step: int = 20):
         comparisons.append(Comparison(law.label, feasible, *stats, m, *failure))
         law_samples.append(LawSamples(law.label, phi_laws[k], crit, feas))
     samples = TrajectorySamples(T=T, step=step, ok=ok, phi_opt=phi_opt, crit_opt=crit_opt,
-                                feasible_opt=feas_opt, laws=law_samples, turns=turns)
+                                feasible_opt=feas_opt, laws=law_samples,
+                                turns=turns if turns.any() else None)  # None: all 0 (8 B a sample)
     return comparisons, samples
