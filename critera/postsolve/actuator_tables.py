@@ -53,6 +53,9 @@ CELLS_PER_STEP = 8
 SLACK_FRACTION = 1e-3
 #: half-width, in ulps of φ, of the φ-interval of the brackets
 _PHI_ULPS = 8
+#: steps whose brackets are bisected together (one batch of cells at the start: a path
+#: this long or shorter is bisected as one; the memory is one block's)
+BRACKET_STEPS = 8_192
 
 
 @dataclass
@@ -135,7 +138,8 @@ def leg_length_brackets(funcs, steps, phi_steps, cells: int = CELLS_PER_STEP,
     limits ``[cert_leg_min, cert_leg_max]`` (what its certificate proves): the step ``ok`` with the φ in one of its certified
     ranges, or ``law_steps[k]`` (the smooth law's
     :class:`~critera.postsolve.smooth_law.SmoothStep`, certified at its φ with every
-    constraint) holding that φ."""
+    constraint) holding that φ.  The steps are bisected :data:`BRACKET_STEPS` at a time
+    (each step's cells on their own), so the memory is one block's."""
     from critera.intervals.rounding import ulps_around
     from critera.postsolve.tight_ranges import tight_bounds
 
@@ -166,7 +170,12 @@ def leg_length_brackets(funcs, steps, phi_steps, cells: int = CELLS_PER_STEP,
     tol = fraction * (leg_max - leg_min)
     t0 = np.array([steps[k].t0 for k in idx], float)
     t1 = np.array([steps[k].t1 for k in idx], float)
-    lo, hi, _ = tight_bounds(evaluate, sample, t0, t1, tol, cells)
+    lo, hi = np.empty((idx.size, 6)), np.empty((idx.size, 6))
+    for a in range(0, idx.size, BRACKET_STEPS):  # a block of steps at a time: bounded memory
+        b = min(a + BRACKET_STEPS, idx.size)
+        lo[a:b], hi[a:b], _ = tight_bounds(lambda k, T_lo, T_hi, a=a: evaluate(k + a, T_lo, T_hi),
+                                           lambda k, T, a=a: sample(k + a, T),
+                                           t0[a:b], t1[a:b], tol, cells)
     # a non-finite bound proves nothing: no bracket rather than a wrong one
     bad = ~(np.isfinite(lo) & np.isfinite(hi))
     lo[bad], hi[bad] = -np.inf, np.inf
