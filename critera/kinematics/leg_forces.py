@@ -56,7 +56,9 @@ def tau_mean_value(ctx):
     Mc_lo, Mc_hi = f_lo[:, :6, :], f_hi[:, :6, :]  # [column, leg] = Mᵀ
     # the centre's matrix lies inside the box's: same preconditioner and [G]
     sc_lo, sc_hi, _ = ctx._system.solve(*W_c, iterations=1, A_lo=Mc_lo, A_hi=Mc_hi)
-    tau_c = B.sqrt(B.wrap(f_lo[:, 6, :], f_hi[:, 6, :])) * B.wrap(sc_lo, sc_hi)
+    rho_c = B.sqrt(B.wrap(f_lo[:, 6, :], f_hi[:, 6, :]))  # ρ at the centre, once
+    sigma_c = B.wrap(sc_lo, sc_hi)
+    tau_c = rho_c * sigma_c
     # derivatives over the box, in φ and (with time data) in T
     d_phi = dprep.over(plo[:, None, None], phi_hi[:, None, None])
     W_T = None
@@ -67,8 +69,6 @@ def tau_mean_value(ctx):
         d_T = dT.over(plo[:, None, None], phi_hi[:, None, None])
         W_T = _interval_arrays(time.dwrench, n)
     sigma, rho = ctx.sigma, ctx.rho
-    rho_c = B.sqrt(B.wrap(f_lo[:, 6, :], f_hi[:, 6, :]))
-    sigma_c = B.wrap(sc_lo, sc_hi)
     for refine in (True, False):
         half_inv = _half_inverse(B, rho)
         mag, ds, dr = dtau_magnitude(ctx, *d_phi, None, sigma, rho, half_inv)
