@@ -155,20 +155,41 @@ def pair_gaps(ictx, skip_upper=None):
 def axis_from_pose(ictx):
     """Enclosures of ``C`` and of the tool axis ``R·e_z = (sψ sθ, −cψ sθ, cθ)`` from the
     pose's intervals, (n, 1) each.  Angles the same for every box (one interval each, a
-    pose problem's) are evaluated once and the axis broadcast to the boxes (the
-    operations are elementwise: the same intervals as evaluated box by box)."""
+    pose problem's) are evaluated once — once per solve where the context shares a cache
+    between its batches (``ictx.shared``, keyed by the angles' bounds) — and the axis
+    broadcast to the boxes (the operations are elementwise: the same intervals as
+    evaluated box by box)."""
     B, pose, n = ictx.B, ictx.pose, ictx.n
     col = lambda iv: _bcast(B, iv, n)  # noqa: E731
     psi, theta = pose["psi"], pose["theta"]
-    once = np.size(psi.lo) == 1 and np.size(theta.lo) == 1
-    at = (lambda iv: _bcast(B, iv, 1)) if once else col  # noqa: E731
-    sp, cp = B.sin(at(psi)), B.cos(at(psi))
-    st, ct = B.sin(at(theta)), B.cos(at(theta))
-    W = (B.mul(sp, st), B.neg(B.mul(cp, st)), ct)
-    if once:
-        W = tuple(col(w) for w in W)
     C = (col(pose["x"]), col(pose["y"]), col(pose["z"]))
-    return C, W
+    if np.size(psi.lo) == 1 and np.size(theta.lo) == 1:
+        return C, tuple(col(w) for w in _pose_axis_once(ictx, B, psi, theta))
+    return C, _axis_of(B, col(psi), col(theta))
+
+
+def _axis_of(B, psi, theta):
+    """The tool axis ``(sψ sθ, −cψ sθ, cθ)`` over the intervals ``psi``, ``theta``."""
+    sp, cp = B.sin(psi), B.cos(psi)
+    st, ct = B.sin(theta), B.cos(theta)
+    return B.mul(sp, st), B.neg(B.mul(cp, st)), ct
+
+
+def _pose_axis_once(ictx, B, psi, theta):
+    """:func:`_axis_of` the single intervals ``psi``, ``theta``, (1, 1) each, kept in the
+    context's shared cache (where it has one) under the angles' bounds and the backend."""
+    bounds = tuple(float(np.asarray(v, float).reshape(-1)[0])
+                   for v in (psi.lo, psi.hi, theta.lo, theta.hi))
+    shared = getattr(ictx, "shared", None)
+    if any(b != b for b in bounds):  # an empty angle: nan bounds are no key
+        shared = None
+    key = ("leg_gaps.pose_axis", id(B)) + bounds
+    if shared is not None and key in shared:
+        return shared[key][1]
+    W = _axis_of(B, _bcast(B, psi, 1), _bcast(B, theta, 1))
+    if shared is not None:
+        shared[key] = (B, W)  # B held: its id stays its own while the entry lives
+    return W
 
 
 def _bcast(B, iv, n):

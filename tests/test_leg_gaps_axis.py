@@ -1,0 +1,48 @@
+"""The tool axis from a fixed pose's angles (critera.builtin.leg_gaps.axis_from_pose):
+evaluated once and broadcast, it is the axis evaluated box by box, bit for bit, and
+the contexts of one problem's batches share it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from critera.api import load_problem
+from critera.builtin import leg_gaps
+from critera.evaluation import ProblemFunctions
+from critera.intervals import Interval
+
+POSE = Path(__file__).resolve().parents[1] / "examples" / "paper" / "pose.toml"
+
+
+def _context(funcs, n, offset=0.0):
+    lo = np.linspace(-np.pi, np.pi, n, endpoint=False) + offset
+    return funcs.interval_context(Interval(lo, lo + 2 * np.pi / n), Interval(np.zeros(n)))
+
+
+def test_axis_once_is_the_axis_box_by_box():
+    funcs = ProblemFunctions(load_problem(POSE))
+    ictx = _context(funcs, 37)
+    B, n = ictx.B, ictx.n
+    C, W = leg_gaps.axis_from_pose(ictx)
+    col = lambda iv: leg_gaps._bcast(B, iv, n)  # noqa: E731
+    W_boxes = leg_gaps._axis_of(B, col(ictx.pose["psi"]), col(ictx.pose["theta"]))
+    for got, want in zip(W, W_boxes):
+        assert got.lo.shape == (n, 1)
+        assert np.array_equal(got.lo, want.lo) and np.array_equal(got.hi, want.hi)
+    for k, name in enumerate(("x", "y", "z")):
+        assert np.array_equal(C[k].lo, np.full((n, 1), ictx.pose[name].lo[0]))
+
+
+def test_axis_shared_between_batches_and_not_aliased():
+    funcs = ProblemFunctions(load_problem(POSE))
+    a, b = _context(funcs, 5), _context(funcs, 9, 0.1)
+    assert a.shared is b.shared
+    _, Wa = leg_gaps.axis_from_pose(a)
+    keys = [k for k in a.shared if isinstance(k, tuple) and k[0] == "leg_gaps.pose_axis"]
+    assert len(keys) == 1
+    Wa[0].lo[...] = np.nan  # the caller's arrays are its own: the cache is untouched
+    _, Wb = leg_gaps.axis_from_pose(b)
+    assert Wb[0].lo.shape == (9, 1) and not np.isnan(Wb[0].lo).any()
+    assert len([k for k in b.shared if isinstance(k, tuple) and k[0] == "leg_gaps.pose_axis"]) == 1
