@@ -1,6 +1,7 @@
-"""The tool axis from a fixed pose's angles (critera.builtin.leg_gaps.axis_from_pose):
-evaluated once and broadcast, it is the axis evaluated box by box, bit for bit, and
-the contexts of one problem's batches share it."""
+"""critera.builtin.leg_gaps's batched steps give the intervals of their step-by-step
+forms, bit for bit: the tool axis from a fixed pose's angles (axis_from_pose), evaluated
+once and broadcast, shared by the contexts of one problem's batches; the points along
+the legs (_along), the three components in one operation."""
 
 from __future__ import annotations
 
@@ -46,3 +47,21 @@ def test_axis_shared_between_batches_and_not_aliased():
     _, Wb = leg_gaps.axis_from_pose(b)
     assert Wb[0].lo.shape == (9, 1) and not np.isnan(Wb[0].lo).any()
     assert len([k for k in b.shared if isinstance(k, tuple) and k[0] == "leg_gaps.pose_axis"]) == 1
+
+
+def test_along_is_component_by_component():
+    B = ProblemFunctions(load_problem(POSE)).backend
+    rng = np.random.default_rng(3)
+    for shape in ((7, 6), (15,), (1, 15), (40, 15)):
+        m = shape[-1]
+        A = rng.normal(size=(m, 3)) * 0.3
+        f = rng.uniform(0, 1, m)
+        AB = []
+        for _ in range(3):
+            lo = rng.normal(size=shape)
+            AB.append(B.wrap(lo, lo + rng.uniform(0, 1e-3, shape)))
+        got = leg_gaps._along(B, A, tuple(AB), f)
+        for k in range(3):
+            want = B.add(leg_gaps._exact(B, A[:, k]), B.mul(AB[k], leg_gaps._exact(B, f)))
+            assert got[k].lo.shape == shape
+            assert np.array_equal(got[k].lo, want.lo) and np.array_equal(got[k].hi, want.hi)

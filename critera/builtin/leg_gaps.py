@@ -46,8 +46,19 @@ def leg_vectors(ictx):
 
 
 def _along(B, A, AB, f):
-    """``A + f·AB`` (exact ``A`` (m, 3) and ``f`` (m,), intervals ``AB`` (n, m))."""
-    return tuple(B.add(_exact(B, A[:, k]), B.mul(AB[k], _exact(B, f))) for k in range(3))
+    """``A + f·AB`` (exact ``A`` (m, 3) and ``f`` (m,), intervals ``AB`` (n, m) or (m,)):
+    the three components in one addition and one multiplication, on a leading axis of
+    three (the operations are elementwise: the same intervals as component by
+    component)."""
+    lo = [np.asarray(c.lo, float) for c in AB]
+    hi = [np.asarray(c.hi, float) for c in AB]
+    shape = lo[0].shape
+    if len(shape) == 0 or any(a.shape != shape for a in lo + hi):
+        return tuple(B.add(_exact(B, A[:, k]), B.mul(AB[k], _exact(B, f))) for k in range(3))
+    At = np.asarray(A, float).T.reshape((3,) + (1,) * (len(shape) - 1) + shape[-1:])
+    out = B.add(_exact(B, At), B.mul(B.wrap(np.stack(lo), np.stack(hi)), _exact(B, f)))
+    olo, ohi = np.asarray(out.lo, float), np.asarray(out.hi, float)
+    return tuple(B.wrap(olo[k], ohi[k]) for k in range(3))
 
 
 
