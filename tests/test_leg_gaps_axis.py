@@ -1,7 +1,8 @@
 """critera.builtin.leg_gaps's batched steps give the intervals of their step-by-step
 forms, bit for bit: the tool axis from a fixed pose's angles (axis_from_pose), evaluated
 once and broadcast, shared by the contexts of one problem's batches; the points along
-the legs (_along), the three components in one operation."""
+the legs (_along), the three components in one operation; the box of a cylinder
+(cylinder_box), its three coordinates in one operation each."""
 
 from __future__ import annotations
 
@@ -65,3 +66,22 @@ def test_along_is_component_by_component():
             want = B.add(leg_gaps._exact(B, A[:, k]), B.mul(AB[k], leg_gaps._exact(B, f)))
             assert got[k].lo.shape == shape
             assert np.array_equal(got[k].lo, want.lo) and np.array_equal(got[k].hi, want.hi)
+
+
+def test_cylinder_box_is_coordinate_by_coordinate():
+    problem = load_problem(POSE)
+    funcs = ProblemFunctions(problem)
+    ictx = _context(funcs, 23)
+    B = ictx.B
+    rng = np.random.default_rng(5)
+    C = tuple(B.wrap(v, v + 1e-4) for v in rng.normal(size=(3, 23, 1)))
+    W = tuple(B.wrap(v, v + 1e-4) for v in rng.normal(size=(3, 23, 1)))
+    for ko in problem.robot.keepouts:
+        lo, hi = leg_gaps.cylinder_box(B, C, W, ko)
+        assert lo.shape == (23, 1, 3) and lo.flags.c_contiguous
+        R = leg_gaps._exact(B, np.array([[ko.radius]]))
+        for k in range(3):
+            e0 = B.add(C[k], B.mul(W[k], leg_gaps._exact(B, np.array([[ko.start]]))))
+            e1 = B.add(C[k], B.mul(W[k], leg_gaps._exact(B, np.array([[ko.stop]]))))
+            assert np.array_equal(lo[..., k], B.sub(B.min(e0, e1), R).lo)
+            assert np.array_equal(hi[..., k], B.add(B.max(e0, e1), R).hi)

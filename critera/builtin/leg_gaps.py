@@ -299,9 +299,20 @@ def box_distance(Plo, Phi, Qlo, Qhi):
 def cylinder_box(B, C, W, ko):
     """Boxes ``(lo, hi)`` floats (n, 1, 3) holding the cylinder ``ko`` of axis ``W``
     through ``C`` (intervals (n, 1)): the hull of its axis's two ends, each widened by
-    the radius (a disc of radius R across ``W`` spans at most R along any coordinate)."""
-    lo, hi = [], []
+    the radius (a disc of radius R across ``W`` spans at most R along any coordinate).
+    The three coordinates on a leading axis, one operation each (elementwise: the same
+    floats as coordinate by coordinate)."""
     R = _exact(B, np.array([[ko.radius]]))
+    parts = [np.asarray(a, float) for V in (C, W) for c in V for a in (c.lo, c.hi)]
+    if all(a.shape == parts[0].shape for a in parts):
+        Cs = B.wrap(np.stack(parts[0:6:2]), np.stack(parts[1:6:2]))
+        Ws = B.wrap(np.stack(parts[6::2]), np.stack(parts[7::2]))
+        e0 = B.add(Cs, B.mul(Ws, _exact(B, np.array([[ko.start]]))))
+        e1 = B.add(Cs, B.mul(Ws, _exact(B, np.array([[ko.stop]]))))
+        lo = np.asarray(B.sub(B.min(e0, e1), R).lo, float)
+        hi = np.asarray(B.add(B.max(e0, e1), R).hi, float)
+        return np.stack(list(lo), axis=-1), np.stack(list(hi), axis=-1)
+    lo, hi = [], []
     for k in range(3):
         e0 = B.add(C[k], B.mul(W[k], _exact(B, np.array([[ko.start]]))))
         e1 = B.add(C[k], B.mul(W[k], _exact(B, np.array([[ko.stop]]))))
