@@ -42,7 +42,7 @@ def interval_op(op: str, x, y):
             shape = np.broadcast_shapes(xl.shape, yl.shape)
         except ValueError:
             return None
-        xl, xh, yl, yh = (np.broadcast_to(a, shape) for a in (xl, x.hi, yl, y.hi))
+        xl, xh, yl, yh = (_full(a, shape) for a in (xl, x.hi, yl, y.hi))
         x, y = _Bounds(xl, xh), _Bounds(yl, yh)
     n = yl.size if xl.size == 1 else xl.size
     lo = np.empty(shape)
@@ -50,6 +50,16 @@ def interval_op(op: str, x, y):
     fn = k.interval_add if op == "add" else k.interval_mul if op == "mul" else k.interval_div
     fn(n, _c(xl), _c(x.hi), _c(yl), _c(y.hi), lo, hi)
     return lo, hi
+
+
+def _full(a, shape):
+    """``a`` broadcast to ``shape`` as a C-contiguous float64 array (``a`` itself where it
+    is one already): the floats of ``np.broadcast_to``, copied by one assignment."""
+    if a.shape == shape:
+        return _c(a)
+    out = np.empty(shape)
+    out[...] = a
+    return out
 
 
 class _Bounds:
