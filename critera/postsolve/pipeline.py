@@ -193,12 +193,14 @@ def post_solve(funcs, steps, phi_rate_max, phi_accel_max, smooth_method="slack")
     from critera.postsolve.turns import law_turns
     from critera.postsolve.unwrap import lift_steps
     from critera.solver.bounding import Bounder
+    from critera.solver.chunks import trim_malloc
 
     problem = funcs.problem
     # φ on its continuous branch for everything below and every output (the solver,
     # the chunks and the checkpoint keep the certified representative in [-π, π])
     steps = lift_steps(steps)
     comparisons, samples = compare_trajectory(funcs, steps)
+    trim_malloc()  # after each phase: the resident size stays what is live, plus one phase
     tr = problem.trajectory
     rate, accel = phi_limits(problem, phi_rate_max, phi_accel_max)
     smooth = smooth_law(steps, rate, accuracy=problem.accuracy, periodic=is_periodic(problem),
@@ -214,9 +216,11 @@ def post_solve(funcs, steps, phi_rate_max, phi_accel_max, smooth_method="slack")
         smooth = slack_law(funcs, bounder, steps, smooth, problem.law_slack)
     else:
         smooth, _ = hold_through_turns(bounder, steps, smooth)
+    trim_malloc()
     samples.smooth = sample_law(funcs, samples, smooth.phi, "smooth law")
     turns = {"optimal": law_turns(bounder, steps, [s.phi for s in steps]),
              "smooth": law_turns(bounder, steps, [s.phi for s in smooth.steps])}
+    trim_malloc()
     return steps, comparisons, samples, smooth, turns
 
 

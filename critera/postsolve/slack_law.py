@@ -39,6 +39,7 @@ from critera.postsolve.law_totals import with_steps
 from critera.postsolve.minimax_law import (GRID_DEG, boundary_cells, grid_candidates, grid_moves,
                                            law_step, lifted, sampled_maxima)
 from critera.postsolve.smooth_law import SmoothStep
+from critera.solver.chunks import trim_malloc
 
 #: without any rate limit, the largest turn between two consecutive steps (degrees)
 DEFAULT_TURN_DEG = 30.0
@@ -78,7 +79,9 @@ def slack_law(funcs, bounder, steps, law, slack: float):
     has = allowed.any(axis=1)
     joined = [k for k in range(n - 1) if has[k] and has[k + 1] and steps[k].t1 == steps[k + 1].t0]
     T = np.array([steps[k].t1 for k in joined], float)
+    trim_malloc()  # the sampling's temporaries handed back before the sweeps
     cells = boundary_cells(bounder, T, grid) if T.size else np.zeros((0, grid.size), bool)
+    trim_malloc()
     cell_of = dict(zip(joined, cells))
     limits = [_turn_cells(law, steps, k, h) for k in range(n - 1)]
     # TIE_WEIGHT · (sampled / |budget|) on the allowed nodes, 0 elsewhere, in place

@@ -225,7 +225,11 @@ def write_actuators(path, result, funcs, law: str = "optimal") -> None:
     brackets to :func:`actuator_ranges_path` (each streamed, see :func:`open_output`)."""
     from critera.postsolve.actuator_tables import actuator_table
 
+    from critera.solver.chunks import trim_malloc
+
     unit = funcs.problem.robot.units
-    boundaries, brackets = actuator_rows(actuator_table(funcs, result, law), unit)
+    table = actuator_table(funcs, result, law)
+    trim_malloc()  # the brackets' temporaries handed back before the rows are written
+    boundaries, brackets = actuator_rows(table, unit)
     write_rows(path, boundaries)
     write_rows(actuator_ranges_path(path), brackets)

@@ -109,6 +109,21 @@ def tune_malloc() -> None:
         pass
 
 
+def trim_malloc() -> None:
+    """Hand the C heap's free memory back to the system (glibc's ``malloc_trim(0)``): after
+    a phase whose temporaries were large, so that the next phase does not start on a heap
+    the freed pieces keep big (long paths' post-solve: the resident size would otherwise
+    grow phase after phase, though what is live does not).  Nothing computed is touched.
+    A no-op where glibc is not the C library."""
+    try:
+        import ctypes
+        import ctypes.util
+
+        ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):  # not glibc (macOS, musl): nothing to hand back
+        pass
+
+
 def worker_registry(plugins=None):
     """The default registry of this (Dask worker) process; when ``plugins`` (the client's
     :func:`plugin_list`) is given, it is the worker's own plugin list, else a
