@@ -105,6 +105,7 @@ class ProblemFunctions:
         self.wrench = [compile_expression(problem.wrench.exprs[k], funcs) for k in WRENCH_NAMES]
         self.constraints = [c for c in self.registry.constraints.values() if c.enabled(problem)]
         self._pose_cache: dict = {}
+        self._fixed_pose = None  # a fixed pose's intervals (_fixed_pose_intervals)
         # the mean-value form of τ assumes a wrench that does not depend on φ
         self._mean_value = not any(sym.name == "phi" for e in problem.wrench.exprs.values()
                                    for sym in getattr(e, "free_symbols", ()))
@@ -273,6 +274,18 @@ class ProblemFunctions:
             return None, None
         return dpath, dW
 
+    def _fixed_pose_intervals(self) -> dict:
+        """A fixed pose's partial pose, intervals (1,) built once (read-only numpy arrays:
+        no context changes another's); a new dict each call."""
+        if self._fixed_pose is None:
+            pp, B = self.problem.pose, self.backend
+            self._fixed_pose = {k: B.interval(np.full(1, float(getattr(pp, k))),
+                                              np.full(1, float(getattr(pp, k)))) for k in PATH_NAMES}
+            for a in (a for iv in self._fixed_pose.values() for a in (iv.lo, iv.hi)):
+                if isinstance(a, np.ndarray):
+                    a.setflags(write=False)
+        return dict(self._fixed_pose)
+
     def interval_context(self, phi, T, mean_value: bool | None = None) -> IntervalContext:
         """Interval kinematics over boxes φ × T (intervals of shape (n,)).
 
@@ -287,9 +300,7 @@ class ProblemFunctions:
         wrap = B.wrap
         cells = cell_pose = None
         if self.path is None:
-            pp = self.problem.pose
-            pose = {k: B.interval(np.full(1, float(getattr(pp, k))), np.full(1, float(getattr(pp, k))))
-                    for k in PATH_NAMES}
+            pose = self._fixed_pose_intervals()
             Tc = T
         else:
             T_lo = np.broadcast_to(np.asarray(T.lo, float), (n,))
