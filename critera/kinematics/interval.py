@@ -291,8 +291,14 @@ class IntervalContext:
 
     @cached_property
     def _wrench_arrays(self):
-        Wlo = np.stack([np.broadcast_to(w.lo, (self.n,)) for w in self.wrench], axis=-1)
-        Whi = np.stack([np.broadcast_to(w.hi, (self.n,)) for w in self.wrench], axis=-1)
+        if not all(getattr(a, "dtype", None) == np.float64 for w in self.wrench for a in (w.lo, w.hi)):
+            Wlo = np.stack([np.broadcast_to(w.lo, (self.n,)) for w in self.wrench], axis=-1)
+            Whi = np.stack([np.broadcast_to(w.hi, (self.n,)) for w in self.wrench], axis=-1)
+            return Wlo, Whi
+        m = len(self.wrench)  # float64 columns filled by broadcasting assignment: np.stack's
+        Wlo, Whi = np.empty((self.n, m)), np.empty((self.n, m))
+        for j, w in enumerate(self.wrench):
+            Wlo[:, j], Whi[:, j] = w.lo, w.hi
         return Wlo, Whi
 
     @cached_property
