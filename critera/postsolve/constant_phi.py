@@ -17,8 +17,29 @@ ROUNDS = 6
 CHUNK = 20_000
 
 
+#: steps certified together (the cells of a block are halved together: a block's cells,
+#: up to ``CELLS · 2**ROUNDS`` a step, bound the memory)
+STEP_BLOCK = 4_096
+
+
 def constant_bounds(bounder, t0, t1, phi, eps: float = np.inf, settle: float = -np.inf,
                     cells: int = CELLS, rounds: int = ROUNDS):
+    """:func:`_constant_bounds` of :data:`STEP_BLOCK` steps at a time: each step is
+    bisected on its own, so its guarantee (see there) holds whatever the blocks; a path
+    of more steps may get bounds that differ in the last bits (the batch a box is bounded
+    in can move its rounding)."""
+    n = phi.size
+    if n <= STEP_BLOCK:
+        return _constant_bounds(bounder, t0, t1, phi, eps, settle, cells, rounds)
+    upper, lower = np.empty(n), np.empty(n)
+    for a in range(0, n, STEP_BLOCK):
+        s = slice(a, a + STEP_BLOCK)
+        upper[s], lower[s] = _constant_bounds(bounder, t0[s], t1[s], phi[s], eps, settle,
+                                              cells, rounds)
+    return upper, lower
+
+
+def _constant_bounds(bounder, t0, t1, phi, eps, settle, cells, rounds):
     """``(upper, lower)``: per ``i``, an upper bound of the criterion over
     ``[t0[i], t1[i]]`` at the constant ``phi[i]`` when every constraint is proved there
     (else nan), and a proved lower bound of its maximum there (all at once).
