@@ -420,7 +420,8 @@ class MpReference:
         self.leg_max = [mpmath.mpf(float(v)) for v in r.leg_max]
         self.det_min = mpmath.mpf(float(problem.det_min))
         with mpmath.workdps(MP_DPS):
-            self.W = [mpmath.mpf(sympy.Float(problem.wrench.exprs[n], MP_DPS + 10))
+            # a constant wrench's components are exact (Fractions or sympy numbers)
+            self.W = [mpmath.mpf(sympy.Float(sympy.sympify(problem.wrench.exprs[n]), MP_DPS + 10))
                       for n in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")]
         expr = problem.criterion.expr
         self.syms = sorted(expr.free_symbols, key=lambda s: s.name)
