@@ -123,7 +123,9 @@ class ProblemFunctions:
     def clear_time_cache(self) -> None:
         """Forget what is kept per thin time T across batches (the forms, prepared forms
         and det polynomials of :class:`_ThinTimeCache`): for a solver that moves on to
-        other times, to bound the memory; results never depend on it."""
+        other times, to bound the memory.  What a certificate proves never depends on it
+        (what was kept is computed again where needed); the floats of a bound may, by an
+        ulp, where the boxes then bounded together differ."""
         self._thin_times.clear()
 
     def _time_derivatives(self, funcs):

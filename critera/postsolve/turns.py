@@ -36,7 +36,7 @@ TURNS_PER_BATCH = 4096
 
 def forget_thin_times(owner) -> None:
     """Forget what the problem functions ``owner`` (or a bounder's) keep per thin time (see
-    :meth:`critera.evaluation.ProblemFunctions.clear_time_cache`; results never depend
+    :meth:`critera.evaluation.ProblemFunctions.clear_time_cache`; no certificate depends
     on it): called after each batch of boundary times, so that the memory of a long
     path's post-solve stays that of one batch (an object without it: nothing to do)."""
     clear = getattr(getattr(owner, "funcs", owner), "clear_time_cache", None)
