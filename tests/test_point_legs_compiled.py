@@ -119,7 +119,7 @@ def test_a_context_holds_the_numpy_paths_arrays(monkeypatch):
     got = funcs.point_context(phi, T)
     arrays = {k: getattr(got, k) for k in ("CB", "AB", "rho", "M", "det", "tau")}
     sub = got.rows(np.arange(0, 300, 7))
-    monkeypatch.setattr(points, "kernel", lambda: None)
+    monkeypatch.setattr(points, "_fn", lambda name: None)  # the numpy code
     ref = funcs.point_context(phi, T)
     for k, v in arrays.items():
         assert _same(v, getattr(ref, k)), k

@@ -38,24 +38,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernel
+from .buffers import c_float64 as _c
+from .buffers import function as _fn
 from .draws import Draws
 
 _F64 = np.float64
 #: the largest matrices the kernel takes (det.h's CKD_MAXM)
 MAXM = 8
-
-
-def _fn(name):
-    k = kernel()
-    return None if k is None else getattr(k, name, None)
-
-
-def _c(a):
-    a = np.asarray(a)
-    if a.dtype != _F64 or not a.flags.c_contiguous:
-        a = np.ascontiguousarray(a, dtype=_F64)
-    return a
 
 
 def _batch(lo):

@@ -16,13 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernel
-
-
-def _c(a):
-    a = np.asarray(a)
-    if a.dtype != np.float64 or not a.flags.c_contiguous:
-        a = np.ascontiguousarray(a, dtype=np.float64)
-    return a
+from .buffers import c_float64 as _c
 
 
 def forms_over(prep, phi_lo, phi_hi):

@@ -12,21 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernel
+from .buffers import c_float64 as _c
+from .buffers import function as _fn
 
 _F64 = np.float64
-
-
-def _c(a):
-    a = np.asarray(a)
-    if a.dtype != _F64 or not a.flags.c_contiguous:
-        a = np.ascontiguousarray(a, dtype=_F64)
-    return a
-
-
-def _fn(name):
-    k = kernel()
-    return None if k is None else getattr(k, name, None)
 
 
 def pair_tests(AB, rho, A, pairs, u, uA_i, uA_j, need_m, slack):

@@ -12,16 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernel
+from .buffers import function as _fn
 from .draws import Draws
 
 _F64 = np.float64
 _agrees = None  # whether the kernel's R·b_i is numpy's einsum here (checked once)
-
-
-def _fn(name):
-    k = kernel()
-    return None if k is None else getattr(k, name, None)
 
 
 def _plain(a, shape_tail) -> bool:
