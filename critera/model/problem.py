@@ -47,8 +47,9 @@ DEFAULT_LAW_SLACK = 0.05
 #: docs/conventions.md ("A scale-free singularity measure"), the same on any robot in any unit.
 DEFAULT_DET_REL_MIN = 1e-4
 #: Most nominal steps of a trajectory ((T_end - T_start) / dt): what a 24 GB, 2-core
-#: machine holds with every output (a million certified steps peak at 10.3 GB with
-#: --json --csv --actuators --plot; benchmarks/bench_many_steps.py, docs/formats.md).
+#: machine holds with every output (200,000 certified steps peak at 4.0 GB with --json
+#: --csv --actuators, growing by about 12 kB a step: a million near 14 GB, estimated;
+#: benchmarks/bench_many_steps.py, docs/formats.md).
 MAX_STEPS = 1_000_000
 
 
