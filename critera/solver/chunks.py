@@ -15,6 +15,7 @@ still tile ``[T0, T1]`` and the status is ``partial``.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import pickle
 import time
@@ -98,15 +99,10 @@ def tune_malloc() -> None:
     if _MALLOC_TUNED:
         return
     _MALLOC_TUNED = True
-    try:
-        import ctypes
-        import ctypes.util
-
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+    libc = _glibc()
+    if libc is not None:
         libc.mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD)
         libc.mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)
-    except (OSError, AttributeError):  # not glibc (macOS, musl): nothing to undo
-        pass
 
 
 def trim_malloc() -> None:
@@ -115,13 +111,24 @@ def trim_malloc() -> None:
     the freed pieces keep big (long paths' post-solve: the resident size would otherwise
     grow phase after phase, though what is live does not).  Nothing computed is touched.
     A no-op where glibc is not the C library."""
-    try:
-        import ctypes
-        import ctypes.util
+    libc = _glibc()
+    if libc is not None:
+        libc.malloc_trim(0)
 
-        ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim(0)
-    except (OSError, AttributeError):  # not glibc (macOS, musl): nothing to hand back
-        pass
+
+@functools.lru_cache(maxsize=1)
+def _glibc():
+    """The C library, loaded once, where it is glibc (it has ``mallopt`` and
+    ``malloc_trim``); None elsewhere (macOS, musl)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.mallopt, libc.malloc_trim  # noqa: B018  (glibc's own functions)
+    except (OSError, AttributeError):
+        return None
+    return libc
 
 
 def worker_registry(plugins=None):
